@@ -1,0 +1,67 @@
+cmake_minimum_required(VERSION 3.20)
+project(granseg VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(GRANSEG_WERROR "Treat compiler warnings as errors" OFF)
+option(GRANSEG_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(GRANSEG_BUILD_TESTS "Build the test suite" ON)
+option(GRANSEG_BUILD_BENCH "Build the benchmarks" ON)
+
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow)
+if(GRANSEG_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(GRANSEG_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+# Release flags: -O3 and the host ISA are left to the user (-DCMAKE_CXX_FLAGS=-march=native);
+# the default build must run on any x86-64 machine that CI or a user hands it.
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json REQUIRED)
+
+add_library(granseg_lib STATIC
+  src/config/config.cpp
+  src/config/toml_overrides.cpp
+  src/neighbor/verlet_list.cpp
+  src/engine/system.cpp
+  src/measure/time_series.cpp
+  src/measure/energy_budget.cpp
+  src/measure/density_profile.cpp
+  src/measure/virtual_window_counter.cpp
+  src/measure/containment_guard.cpp
+  src/measure/progress_reporter.cpp
+  src/analysis/block_average.cpp
+  src/scenario/initial_state.cpp
+  src/scenario/resolve.cpp
+  src/scenario/single_cell.cpp
+  src/io/particle_csv.cpp
+  src/run/run.cpp
+)
+target_include_directories(granseg_lib PUBLIC src)
+target_link_libraries(granseg_lib PUBLIC tomlplusplus::tomlplusplus fmt::fmt nlohmann_json::nlohmann_json)
+target_compile_definitions(granseg_lib PUBLIC GRANSEG_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                                              GRANSEG_VERSION="${PROJECT_VERSION}")
+
+add_executable(granseg src/cli/main.cpp)
+target_link_libraries(granseg PRIVATE granseg_lib CLI11::CLI11)
+
+if(GRANSEG_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(GRANSEG_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

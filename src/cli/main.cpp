@@ -1,0 +1,92 @@
+// granseg command line: run a scenario, plot a run directory, print the config reference.
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include "config/config.hpp"
+#include "measure/containment_guard.hpp"
+#include "run/run.hpp"
+
+namespace {
+
+std::filesystem::path python_dir() {
+  // Next to the binary's source tree (build/granseg -> python/), or where the build came from.
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const auto candidate = exe.parent_path().parent_path() / "python";
+    if (std::filesystem::exists(candidate / "granseg_plot.py")) return candidate;
+  }
+  return std::filesystem::path(GRANSEG_SOURCE_DIR) / "python";
+}
+
+std::string python_interpreter() {
+  // Debian's python3 has python3-matplotlib; a python3 earlier on PATH (pyenv) may not.
+  if (std::filesystem::exists("/usr/bin/python3")) return "/usr/bin/python3";
+  return "python3";
+}
+
+std::string shell_quote(const std::string& s) {
+  std::string out = "'";
+  for (char ch : s) out += (ch == '\'') ? std::string("'\\''") : std::string(1, ch);
+  return out + "'";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"granseg: DEM simulation of vibrated granular gases in compartmentalized cells"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("granseg ") + GRANSEG_VERSION);
+
+  std::string config_file, out_dir;
+  std::vector<std::string> overrides;
+  CLI::App* run = app.add_subcommand("run", "run one scenario; outputs go to --out DIR");
+  run->add_option("config", config_file, "scenario TOML file (see docs/config.md)")->required()->check(CLI::ExistingFile);
+  run->add_option("--out,-o", out_dir, "output directory (created)")->required();
+  run->add_option("--set", overrides, "override a config key: --set section.key=value (repeatable)");
+
+  std::string plot_dir;
+  CLI::App* plot = app.add_subcommand("plot", "draw PNG figures of a run directory (python3-matplotlib)");
+  plot->add_option("dir", plot_dir, "run directory")->required()->check(CLI::ExistingDirectory);
+
+  CLI::App* reference = app.add_subcommand("config-reference", "print every config key as a Markdown table");
+
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    if (*run) {
+      const granseg::Config config = granseg::load_config(config_file, overrides);
+      const auto summary = granseg::run_to_directory(config, out_dir);
+      fmt::print(stderr, "granseg: wrote {} ({} steps, {:.1f} s wall, {:.3g} particle-steps/s)\n", out_dir,
+                 summary["steps"].get<std::uint64_t>(), summary["wall_time_s"].get<double>(),
+                 summary["particle_steps_per_second"].get<double>());
+      return 0;
+    }
+    if (*plot) {
+      const std::string cmd = python_interpreter() + " " + shell_quote((python_dir() / "granseg_plot.py").string()) +
+                              " " + shell_quote(plot_dir);
+      const int rc = std::system(cmd.c_str());
+      return rc == 0 ? 0 : 1;
+    }
+    if (*reference) {
+      fmt::print("{}", granseg::config_reference_markdown());
+      return 0;
+    }
+  } catch (const granseg::ConfigError& e) {
+    fmt::print(stderr, "granseg: config error: {}\n", e.what());
+    return 2;
+  } catch (const granseg::ContainmentError& e) {
+    fmt::print(stderr, "granseg: run stopped: {}\n", e.what());
+    return 3;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "granseg: error: {}\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,109 @@
+#pragma once
+// The run configuration: plain data, no physics. Every key is declared once, in
+// visit_config() (config_schema.hpp); reading, writing the resolved config and the key
+// reference in docs/config.md all walk that one declaration.
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <toml++/toml.h>
+
+namespace granseg {
+
+// A configuration problem: names the key, the value and what is allowed.
+class ConfigError : public std::runtime_error {
+ public:
+  ConfigError(std::string key, std::string message)
+      : std::runtime_error(key.empty() ? message : key + ": " + message),
+        key_(std::move(key)),
+        message_(std::move(message)) {}
+  const std::string& key() const { return key_; }
+  const std::string& message() const { return message_; }
+
+ private:
+  std::string key_, message_;
+};
+
+struct ContactMaterialConfig {
+  double stiffness = 1.0e4;
+  double restitution = 0.8;
+  double friction = 0.3;
+  std::optional<double> tangential_damping;  // resolved to gamma_n / 2 when absent
+};
+
+struct VirtualWindowConfig {
+  std::string name;
+  double center = 0.0;  // x of the window centre [m]
+  double width = 0.012; // extent in x [m]; the window spans the full cell height
+};
+
+struct Config {
+  struct Run {
+    double duration = 60.0;
+    std::int64_t seed = 1;
+    double dt_fraction = 0.1;
+    std::optional<double> dt;  // takes precedence over dt_fraction when given
+    double output_interval = 0.01;
+    double progress_interval = 2.0;
+  } run;
+  struct Particles {
+    std::int64_t count = 2000;
+    double radius = 0.5e-3;
+    double density = 4500.0;
+    double initial_speed = 0.1;
+    std::string initial_state;  // CSV path; empty: random placement
+  } particles;
+  struct Contact {
+    ContactMaterialConfig particle;
+    ContactMaterialConfig wall;
+  } contact;
+  struct Cell {
+    std::string kind = "single";
+    double length = 0.080;
+    double width = 0.025;
+    double height = 0.025;
+  } cell;
+  struct Drive {
+    double amplitude = 3.0e-3;
+    double frequency = 10.0;
+    double phase = 0.0;
+  } drive;
+  struct Gravity {
+    std::array<double, 3> vector = {0.0, 0.0, 0.0};
+  } gravity;
+  struct Neighbor {
+    double skin = 0.2e-3;
+  } neighbor;
+  struct Measure {
+    std::optional<double> steady_start;  // resolved to duration / 2 when absent
+    double sample_interval = 1.0e-3;
+    std::int64_t blocks = 10;
+    std::int64_t profile_slabs = 20;
+    std::int64_t containment_check_steps = 100;
+  } measure;
+  std::vector<VirtualWindowConfig> virtual_windows = {
+      {"near_cool_end", 0.010, 0.012}, {"middle", 0.025, 0.012}, {"far", 0.040, 0.012}};
+};
+
+// Parse TOML text (with `--set key=value` overrides applied on top) into a Config.
+// Throws ConfigError for syntax errors, wrong types, values out of range and unknown keys.
+Config config_from_toml(const toml::table& table);
+Config load_config(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
+Config load_config_string(std::string_view text, const std::vector<std::string>& overrides = {});
+
+// Apply one `section.key=value` override to a parsed table. The value is read as a TOML
+// value (number, string, array, inline table); anything that does not parse is a string.
+void apply_override(toml::table& table, const std::string& assignment);
+
+// The config as TOML, every key written out.
+toml::table config_to_toml(const Config& config);
+std::string config_to_string(const Config& config);
+
+// Markdown table of every key: name, type, default, meaning.
+std::string config_reference_markdown();
+
+}  // namespace granseg

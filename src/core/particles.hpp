@@ -1,0 +1,52 @@
+#pragma once
+// Particle data in structure-of-arrays form: the one place the hot loops read and write.
+// granseg simulates monodisperse spheres (paper section 3.2), so radius, mass and moment of
+// inertia are scalars of the store, not per-particle arrays.
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "core/constants.hpp"
+#include "core/vec3.hpp"
+
+namespace granseg {
+
+struct ParticleStore {
+  double radius = 0.0;
+  double mass = 0.0;
+  double inertia = 0.0;  // 2/5 m R^2, solid sphere
+
+  std::vector<double> x, y, z;     // position [m]
+  std::vector<double> vx, vy, vz;  // velocity [m/s]
+  std::vector<double> wx, wy, wz;  // angular velocity [rad/s]
+  std::vector<double> fx, fy, fz;  // force of the last evaluation [N]
+  std::vector<double> tx, ty, tz;  // torque of the last evaluation [N m]
+  // Force and torque of the evaluation before (kept for the energy ledger's velocity estimate).
+  std::vector<double> fx_prev, fy_prev, fz_prev, tx_prev, ty_prev, tz_prev;
+  std::vector<std::uint32_t> id;   // input order, kept when the store is reordered
+
+  static ParticleStore spheres(double radius, double density) {
+    ParticleStore p;
+    p.radius = radius;
+    p.mass = density * 4.0 / 3.0 * kPi * radius * radius * radius;
+    p.inertia = 0.4 * p.mass * radius * radius;
+    return p;
+  }
+
+  std::size_t size() const { return x.size(); }
+
+  void add(const Vec3& pos, const Vec3& vel, const Vec3& omega) {
+    id.push_back(static_cast<std::uint32_t>(x.size()));
+    x.push_back(pos.x); y.push_back(pos.y); z.push_back(pos.z);
+    vx.push_back(vel.x); vy.push_back(vel.y); vz.push_back(vel.z);
+    wx.push_back(omega.x); wy.push_back(omega.y); wz.push_back(omega.z);
+    for (auto* a : {&fx, &fy, &fz, &tx, &ty, &tz, &fx_prev, &fy_prev, &fz_prev, &tx_prev, &ty_prev, &tz_prev})
+      a->push_back(0.0);
+  }
+
+  Vec3 position(std::size_t i) const { return {x[i], y[i], z[i]}; }
+  Vec3 velocity(std::size_t i) const { return {vx[i], vy[i], vz[i]}; }
+  Vec3 angular_velocity(std::size_t i) const { return {wx[i], wy[i], wz[i]}; }
+};
+
+}  // namespace granseg

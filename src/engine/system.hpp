@@ -1,0 +1,101 @@
+#pragma once
+// The simulated system and its time step: the only hot loop of granseg.
+//
+// Integration: velocity Verlet (kick-drift-kick) for translation and rotation. The forces at
+// t+dt are evaluated from positions at t+dt and the half-step velocities v(t+dt/2), w(t+dt/2)
+// (the velocity-dependent dashpot and tangential forces use those), as LAMMPS does.
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "contact/spring_dashpot.hpp"
+#include "core/particles.hpp"
+#include "core/vec3.hpp"
+#include "engine/observer.hpp"
+#include "geometry/plane_wall.hpp"
+#include "neighbor/verlet_list.hpp"
+
+namespace granseg {
+
+// A particle-wall contact that began in the last step (one per collision).
+struct WallContactOnset {
+  std::uint32_t particle;
+  std::uint32_t wall;
+  double px, py, pz;  // contact point: the centre's projection on the wall
+};
+
+// Energy bookkeeping, integrated alongside the motion (trapezoidal rule over steps).
+struct EnergyLedger {
+  double work_by_walls = 0.0;  // work done on the particles by the walls [J]
+  double dissipated = 0.0;     // energy lost in contacts (normal dashpot + friction) [J]
+  double elastic = 0.0;        // sum of k delta^2 / 2 over current contacts [J]
+  double max_overlap = 0.0;    // largest overlap in the last force evaluation [m]
+  std::uint64_t contacts = 0;  // pair + wall contacts in the last force evaluation
+};
+
+struct SystemSetup {
+  ParticleStore particles;
+  std::vector<PlaneWall> walls;
+  ContactMaterial pair_material;
+  ContactMaterial wall_material;
+  Vec3 gravity;
+  double dt = 0.0;
+  double skin = 0.0;
+  Box domain;  // where particles can be (for the cell grid)
+};
+
+class System {
+ public:
+  static constexpr std::size_t kMaxWalls = 32;  // wall contact flags are bits of a uint32
+
+  explicit System(SystemSetup setup);
+
+  void step();
+  // Advance by n steps, calling every observer after each.
+  void advance(std::uint64_t n, std::span<Observer* const> observers);
+
+  const ParticleStore& particles() const { return p_; }
+  ParticleStore& particles_mutable() { return p_; }
+  const std::vector<PlaneWall>& walls() const { return walls_; }
+  const SpringDashpot& pair_law() const { return pair_law_; }
+  const SpringDashpot& wall_law() const { return wall_law_; }
+  const Vec3& gravity() const { return gravity_; }
+  double dt() const { return dt_; }
+  double time() const { return static_cast<double>(step_) * dt_; }
+  std::uint64_t step_count() const { return step_; }
+  const EnergyLedger& ledger() const { return ledger_; }
+  const VerletList& neighbor_list() const { return list_; }
+  std::span<const WallContactOnset> wall_onsets() const { return onsets_; }
+
+  // Energies of the current state (full-step velocities) [J].
+  double kinetic_translational() const;
+  double kinetic_rotational() const;
+  double potential_gravity() const;  // -m g.r summed, zero at the origin
+
+  // Re-evaluate forces after the particle state was changed from outside (initial state).
+  void refresh();
+
+ private:
+  void kick_drift();  // v += F dt/2m, x += v dt, w += T dt/2I
+  void kick();        // v += F dt/2m, w += T dt/2I
+  void rebuild_lists();
+  void compute_forces();
+  void pair_forces(double& elastic, double& max_overlap, double& dissipation, std::uint64_t& contacts);
+  void wall_forces(double& elastic, double& max_overlap, double& dissipation, double& wall_power,
+                   std::uint64_t& contacts);
+
+  ParticleStore p_;
+  std::vector<PlaneWall> walls_;
+  SpringDashpot pair_law_, wall_law_;
+  Vec3 gravity_;
+  double dt_;
+  std::uint64_t step_ = 0;
+  VerletList list_;
+  std::vector<std::vector<std::uint32_t>> wall_candidates_;
+  std::vector<std::uint32_t> wall_contact_bits_, wall_contact_bits_scratch_;
+  std::vector<WallContactOnset> onsets_;
+  EnergyLedger ledger_;
+  double last_dissipation_rate_ = 0.0, last_wall_power_ = 0.0;
+};
+
+}  // namespace granseg

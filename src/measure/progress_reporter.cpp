@@ -1,0 +1,49 @@
+#include "measure/progress_reporter.hpp"
+
+#include <cstdio>
+
+#include <fmt/format.h>
+
+#include "engine/system.hpp"
+
+namespace granseg {
+namespace {
+std::string clock_text(double seconds) {
+  const auto s = static_cast<long long>(seconds + 0.5);
+  if (s >= 3600) return fmt::format("{}:{:02}:{:02}", s / 3600, (s / 60) % 60, s % 60);
+  return fmt::format("{}:{:02}", s / 60, s % 60);
+}
+}  // namespace
+
+ProgressReporter::ProgressReporter(double interval_seconds, std::uint64_t total_steps)
+    : interval_(interval_seconds), total_(total_steps) {}
+
+void ProgressReporter::start(const System&) { begin_ = last_ = Clock::now(); }
+
+void ProgressReporter::after_step(const System& s) {
+  // Reading the clock costs ~20 ns: look only every 1024 steps.
+  if (interval_ <= 0.0 || (s.step_count() & 1023u) != 0) return;
+  const auto now = Clock::now();
+  if (std::chrono::duration<double>(now - last_).count() < interval_) return;
+  last_ = now;
+  print(s, false);
+}
+
+void ProgressReporter::finish(const System& s) {
+  if (printed_) print(s, true);
+}
+
+void ProgressReporter::print(const System& s, bool final_line) {
+  const double wall = std::chrono::duration<double>(Clock::now() - begin_).count();
+  const double done = total_ ? static_cast<double>(s.step_count()) / static_cast<double>(total_) : 1.0;
+  const double eta = done > 0.0 ? wall * (1.0 - done) / done : 0.0;
+  const double rate = wall > 0.0 ? static_cast<double>(s.step_count()) * static_cast<double>(s.particles().size()) / wall : 0.0;
+  const std::string line = fmt::format("granseg: t = {:.3f} / {:.3f} s ({:5.1f}%)  wall {}  {} {}  {:.3g} particle-steps/s",
+                                       s.time(), static_cast<double>(total_) * s.dt(), 100.0 * done, clock_text(wall),
+                                       final_line ? "done" : "ETA", final_line ? "" : clock_text(eta), rate);
+  std::fprintf(stderr, "%s\n", line.c_str());
+  std::fflush(stderr);
+  printed_ = true;
+}
+
+}  // namespace granseg

@@ -1,0 +1,87 @@
+#include "neighbor/verlet_list.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace granseg {
+
+VerletList::VerletList(double cutoff, double skin, const Box& domain)
+    : cutoff_(cutoff), skin_(skin), domain_(domain) {
+  if (!(cutoff > 0.0) || !(skin > 0.0)) throw std::invalid_argument("VerletList: cutoff and skin must be > 0");
+  const double cell = cutoff + skin;
+  for (int a = 0; a < 3; ++a) {
+    const double extent = domain.hi[a] - domain.lo[a];
+    if (!(extent > 0.0)) throw std::invalid_argument("VerletList: empty domain");
+    nc_[a] = std::max(1, static_cast<int>(std::floor(extent / cell)));
+    inv_cell_[a] = nc_[a] / extent;
+  }
+  cell_start_.assign(static_cast<std::size_t>(nc_[0]) * nc_[1] * nc_[2] + 1, 0);
+}
+
+int VerletList::cell_of(double x, double y, double z) const {
+  const double c[3] = {x, y, z};
+  int idx[3];
+  for (int a = 0; a < 3; ++a) {
+    const int k = static_cast<int>(std::floor((c[a] - domain_.lo[a]) * inv_cell_[a]));
+    idx[a] = std::clamp(k, 0, nc_[a] - 1);
+  }
+  return (idx[2] * nc_[1] + idx[1]) * nc_[0] + idx[0];
+}
+
+bool VerletList::needs_rebuild(const ParticleStore& p) const {
+  const std::size_t n = p.size();
+  if (x0_.size() != n) return true;
+  const double limit2 = 0.25 * skin_ * skin_;
+  double max2 = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double dx = p.x[i] - x0_[i], dy = p.y[i] - y0_[i], dz = p.z[i] - z0_[i];
+    max2 = std::max(max2, dx * dx + dy * dy + dz * dz);
+  }
+  return max2 > limit2;
+}
+
+void VerletList::build(const ParticleStore& p) {
+  const std::size_t n = p.size();
+  x0_ = p.x;
+  y0_ = p.y;
+  z0_ = p.z;
+  ++builds_;
+
+  // Counting sort of particles into cells.
+  particle_cell_.resize(n);
+  std::fill(cell_start_.begin(), cell_start_.end(), 0u);
+  for (std::size_t i = 0; i < n; ++i) {
+    particle_cell_[i] = static_cast<std::uint32_t>(cell_of(p.x[i], p.y[i], p.z[i]));
+    ++cell_start_[particle_cell_[i] + 1];
+  }
+  for (std::size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
+  cell_items_.resize(n);
+  cell_fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) cell_items_[cell_fill_[particle_cell_[i]]++] = static_cast<std::uint32_t>(i);
+
+  const double rc = cutoff_ + skin_;
+  const double rc2 = rc * rc;
+  start_.resize(n + 1);
+  neighbors_.clear();
+  const int nx = nc_[0], ny = nc_[1], nz = nc_[2];
+  for (std::size_t i = 0; i < n; ++i) {
+    start_[i] = static_cast<std::uint32_t>(neighbors_.size());
+    const int c = static_cast<int>(particle_cell_[i]);
+    const int cx = c % nx, cy = (c / nx) % ny, cz = c / (nx * ny);
+    for (int z = std::max(cz - 1, 0); z <= std::min(cz + 1, nz - 1); ++z)
+      for (int y = std::max(cy - 1, 0); y <= std::min(cy + 1, ny - 1); ++y)
+        for (int x = std::max(cx - 1, 0); x <= std::min(cx + 1, nx - 1); ++x) {
+          const int cc = (z * ny + y) * nx + x;
+          for (std::uint32_t k = cell_start_[cc]; k < cell_start_[cc + 1]; ++k) {
+            const std::uint32_t j = cell_items_[k];
+            if (j <= i) continue;
+            const double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j], dz = p.z[i] - p.z[j];
+            if (dx * dx + dy * dy + dz * dz < rc2) neighbors_.push_back(j);
+          }
+        }
+  }
+  start_[n] = static_cast<std::uint32_t>(neighbors_.size());
+}
+
+}  // namespace granseg

@@ -1,0 +1,47 @@
+#pragma once
+// Cell list + Verlet (half) neighbour list with a skin. The list holds every pair closer than
+// cutoff + skin at build time; it stays valid until some particle has moved more than skin/2,
+// so no contact can be missed in between.
+#include <cstdint>
+#include <vector>
+
+#include "core/particles.hpp"
+#include "core/vec3.hpp"
+
+namespace granseg {
+
+struct Box {
+  Vec3 lo, hi;
+};
+
+class VerletList {
+ public:
+  // cutoff: contact distance (2R); domain: the region particles can occupy (positions
+  // outside are clamped into the edge cells, so a stray particle degrades speed, not safety).
+  VerletList(double cutoff, double skin, const Box& domain);
+
+  double skin() const { return skin_; }
+  std::uint64_t builds() const { return builds_; }
+
+  // True when some particle has moved more than skin/2 since the last build.
+  bool needs_rebuild(const ParticleStore& p) const;
+  void build(const ParticleStore& p);
+
+  // CSR half list: the neighbours j > i of particle i are neighbors[start[i] .. start[i+1]).
+  const std::vector<std::uint32_t>& start() const { return start_; }
+  const std::vector<std::uint32_t>& neighbors() const { return neighbors_; }
+
+ private:
+  int cell_of(double x, double y, double z) const;
+
+  double cutoff_, skin_;
+  Box domain_;
+  int nc_[3];
+  double inv_cell_[3];
+  std::vector<std::uint32_t> cell_start_, cell_fill_, cell_items_, particle_cell_;
+  std::vector<std::uint32_t> start_, neighbors_;
+  std::vector<double> x0_, y0_, z0_;
+  std::uint64_t builds_ = 0;
+};
+
+}  // namespace granseg

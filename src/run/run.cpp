@@ -1,0 +1,67 @@
+#include "run/run.hpp"
+
+#include <chrono>
+#include <fstream>
+
+#include <fmt/format.h>
+
+#include "io/particle_csv.hpp"
+#include "scenario/scenario.hpp"
+
+namespace granseg {
+namespace {
+void write_text(const std::filesystem::path& file, const std::string& text) {
+  std::ofstream out(file);
+  if (!out) throw std::runtime_error("cannot write " + file.string());
+  out << text;
+}
+}  // namespace
+
+nlohmann::json run_to_directory(const Config& config, const std::filesystem::path& out_dir) {
+  const Config resolved = resolve_config(config);
+  std::filesystem::create_directories(out_dir);
+  // Written before the run starts, so even an interrupted run says what it was.
+  write_text(out_dir / "config.toml", config_to_string(resolved));
+
+  Scenario sc = build_scenario(resolved, out_dir);
+  System& sys = *sc.system;
+  const auto observers = sc.observer_list();
+
+  const auto t0 = std::chrono::steady_clock::now();
+  for (Observer* o : observers) o->start(sys);
+  sys.advance(sc.total_steps, observers);
+  for (Observer* o : observers) o->finish(sys);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  const double n = static_cast<double>(sys.particles().size());
+  const double particle_steps = n * static_cast<double>(sc.total_steps);
+  nlohmann::json summary;
+  summary["granseg_version"] = GRANSEG_VERSION;
+  summary["cell"] = resolved.cell.kind;
+  summary["N"] = sys.particles().size();
+  summary["dt"] = sys.dt();
+  summary["t_c"] = sys.pair_law().duration();
+  summary["t_c_wall"] = sys.wall_law().duration();
+  summary["gamma_n"] = sys.pair_law().gamma_n;
+  summary["gamma_n_wall"] = sys.wall_law().gamma_n;
+  summary["steps"] = sc.total_steps;
+  summary["simulated_time"] = sys.time();
+  summary["wall_time_s"] = wall;
+  summary["particle_steps_per_second"] = wall > 0 ? particle_steps / wall : 0.0;
+  summary["ns_per_particle_step"] = particle_steps > 0 ? 1e9 * wall / particle_steps : 0.0;
+  summary["neighbor_list_builds"] = sys.neighbor_list().builds();
+  summary["steady_interval"] = {{"start", sc.steady.start}, {"end", sc.steady.end}, {"blocks", sc.steady.blocks}};
+  summary["energy"] = {{"work_by_walls", sys.ledger().work_by_walls},
+                       {"dissipated", sys.ledger().dissipated},
+                       {"kinetic_translational", sys.kinetic_translational()},
+                       {"kinetic_rotational", sys.kinetic_rotational()}};
+  for (Observer* o : observers) {
+    o->write_summary(summary);
+    o->write_files(out_dir);
+  }
+  write_particle_csv(out_dir / "final_state.csv", sys.particles());
+  write_text(out_dir / "summary.json", summary.dump(2) + "\n");
+  return summary;
+}
+
+}  // namespace granseg

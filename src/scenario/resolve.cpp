@@ -1,0 +1,70 @@
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "contact/spring_dashpot.hpp"
+#include "core/particles.hpp"
+#include "scenario/scenario.hpp"
+
+namespace granseg {
+
+std::vector<Observer*> Scenario::observer_list() const {
+  std::vector<Observer*> out;
+  for (const auto& o : observers) out.push_back(o.get());
+  return out;
+}
+
+std::uint64_t steps_in(double interval, double dt) {
+  const long long n = std::llround(interval / dt);
+  return n < 1 ? 1 : static_cast<std::uint64_t>(n);
+}
+
+namespace {
+ContactMaterial material_of(const ContactMaterialConfig& c) {
+  return {c.stiffness, c.restitution, c.friction, c.tangential_damping};
+}
+}  // namespace
+
+Config resolve_config(const Config& in) {
+  Config c = in;
+  const ParticleStore spheres = ParticleStore::spheres(c.particles.radius, c.particles.density);
+  const SpringDashpot pair = SpringDashpot::from(material_of(c.contact.particle), 0.5 * spheres.mass);
+  const SpringDashpot wall = SpringDashpot::from(material_of(c.contact.wall), spheres.mass);
+  c.contact.particle.tangential_damping = pair.gamma_t;
+  c.contact.wall.tangential_damping = wall.gamma_t;
+
+  // dt is set by the shortest contact duration: the pair contact (smaller reduced mass).
+  const double tc = std::min(pair.duration(), wall.duration());
+  if (c.run.dt) {
+    if (*c.run.dt > tc / 5.0)
+      throw ConfigError("run.dt", fmt::format("{:g} s is above t_c/5 = {:g} s (contact duration t_c = {:g} s): "
+                                              "contacts would not be resolved",
+                                              *c.run.dt, tc / 5.0, tc));
+  } else {
+    c.run.dt = c.run.dt_fraction * tc;
+  }
+  c.run.dt_fraction = *c.run.dt / tc;
+  const double dt = *c.run.dt;
+
+  if (c.run.output_interval < dt)
+    throw ConfigError("run.output_interval",
+                      fmt::format("{:g} s is shorter than the time step dt = {:g} s", c.run.output_interval, dt));
+  if (c.measure.sample_interval < dt)
+    throw ConfigError("measure.sample_interval",
+                      fmt::format("{:g} s is shorter than the time step dt = {:g} s", c.measure.sample_interval, dt));
+  if (!c.measure.steady_start) c.measure.steady_start = 0.5 * c.run.duration;
+  if (!(*c.measure.steady_start < c.run.duration))
+    throw ConfigError("measure.steady_start", fmt::format("{:g} s is not before the end of the run (run.duration = {:g} s)",
+                                                          *c.measure.steady_start, c.run.duration));
+
+  if (c.cell.kind == "single") check_single_cell(c);
+  return c;
+}
+
+Scenario build_scenario(const Config& config, const std::filesystem::path& out_dir) {
+  const Config resolved = resolve_config(config);
+  if (resolved.cell.kind == "single") return build_single_cell(resolved, out_dir);
+  throw ConfigError("cell.kind", fmt::format("\"{}\" is not a known cell", resolved.cell.kind));
+}
+
+}  // namespace granseg
