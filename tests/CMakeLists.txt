@@ -1,1 +1,18 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+add_executable(granseg_tests
+  test_contact_law.cpp
+  test_collisions.cpp
+  test_energy.cpp
+  test_neighbor_list.cpp
+  test_single_cell.cpp
+  test_config.cpp
+  test_particle_csv.cpp
+  test_cli.cpp
+)
+target_link_libraries(granseg_tests PRIVATE granseg_lib GTest::gtest_main)
+target_compile_definitions(granseg_tests PRIVATE GRANSEG_BINARY="$<TARGET_FILE:granseg>"
+                                                 GRANSEG_TEST_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_dependencies(granseg_tests granseg)
+gtest_discover_tests(granseg_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)

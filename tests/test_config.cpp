@@ -1,0 +1,112 @@
+// Config loading: every bad input is an error naming the key; the resolved config round-trips;
+// overrides work; docs/config.md matches the schema.
+#include <gtest/gtest.h>
+
+#include <cctype>
+#include <fstream>
+#include <sstream>
+
+#include "config/config.hpp"
+#include "scenario/scenario.hpp"
+
+using namespace granseg;
+
+namespace {
+// Load, resolve and build (every check, file reading included), returning the error's key, or "" if none.
+std::string error_key(const std::string& toml, const std::vector<std::string>& overrides = {},
+                      std::string* message = nullptr) {
+  try {
+    build_scenario(load_config_string(toml, overrides));
+  } catch (const ConfigError& e) {
+    if (message) *message = e.what();
+    return e.key();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(Config, DefaultsAreValid) { EXPECT_EQ(error_key(""), ""); }
+
+struct BadInput {
+  std::string override_text;
+  std::string key;
+  std::string mentions;  // the message must contain this (the value or the limit)
+  friend void PrintTo(const BadInput& b, std::ostream* os) { *os << "--set " << b.override_text; }
+};
+
+class ConfigErrors : public ::testing::TestWithParam<BadInput> {};
+
+TEST_P(ConfigErrors, NamesTheKeyAndTheValue) {
+  const auto& p = GetParam();
+  std::string msg;
+  EXPECT_EQ(error_key("", {p.override_text}, &msg), p.key) << msg;
+  EXPECT_NE(msg.find(p.mentions), std::string::npos) << msg;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    All, ConfigErrors,
+    ::testing::Values(BadInput{"particles.radius=-0.001", "particles.radius", "-0.001"},
+                      BadInput{"contact.particle.restitution=1.5", "contact.particle.restitution", "(0, 1]"},
+                      BadInput{"contact.wall.restitution=0", "contact.wall.restitution", "(0, 1]"},
+                      BadInput{"contact.wall.friction=-0.1", "contact.wall.friction", ">= 0"},
+                      BadInput{"run.dt_fraction=0.3", "run.dt_fraction", "0.3"},
+                      BadInput{"run.dt=1e-5", "run.dt", "t_c/5"},
+                      BadInput{"particles.count=200000", "particles.count", "more particles than fit"},
+                      BadInput{"particles.count=2.5", "particles.count", "integer"},
+                      BadInput{"virtual_windows=[{name=\"w\",center=0.079,width=0.012}]", "virtual_windows[0].center",
+                               "outside its wall"},
+                      BadInput{"virtual_windows=[{name=\"w\",cnter=0.01}]", "virtual_windows[0].cnter", "unknown key"},
+                      BadInput{"run.durtion=5", "run.durtion", "did you mean run.duration"},
+                      BadInput{"run.duration=\"long\"", "run.duration", "expected a number"},
+                      BadInput{"run.duration=nan", "run.duration", "finite"},
+                      BadInput{"gravity.vector=[0,9.81]", "gravity.vector", "3 numbers"},
+                      BadInput{"cell.kind=triple", "cell.kind", "triple"},
+                      BadInput{"drive.amplitude=0.0796", "drive.amplitude", "0.0796"},
+                      BadInput{"measure.steady_start=100", "measure.steady_start", "100"},
+                      BadInput{"particles.initial_state=/nonexistent/file.csv", "particles.initial_state",
+                               "/nonexistent/file.csv"}),
+    [](const ::testing::TestParamInfo<BadInput>& p) {
+      std::string name = std::to_string(p.index) + "_";
+      for (char ch : p.param.key) name += std::isalnum(static_cast<unsigned char>(ch)) ? ch : '_';
+      return name;
+    });
+
+TEST(Config, SyntaxErrorGivesLine) {
+  try {
+    load_config_string("[run]\nduration = = 3\n");
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("line 2"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Config, ResolvedConfigRoundTripsExactly) {
+  const Config a = resolve_config(load_config_string("[run]\nduration = 1.5\n[particles]\ncount = 123\n",
+                                                     {"drive.frequency=7", "gravity.vector=[9.81, 0, 0]"}));
+  const std::string text = config_to_string(a);
+  const Config b = resolve_config(load_config_string(text));
+  EXPECT_EQ(config_to_string(b), text);
+  EXPECT_EQ(*b.run.dt, *a.run.dt);  // bit for bit: a rerun takes the same step
+  EXPECT_EQ(*b.contact.wall.tangential_damping, *a.contact.wall.tangential_damping);
+  EXPECT_EQ(b.particles.count, 123);
+  EXPECT_EQ(b.drive.frequency, 7.0);
+  EXPECT_EQ(b.gravity.vector[0], 9.81);
+  // Every default is written out.
+  for (const char* key : {"stiffness", "tangential_damping", "dt_fraction", "steady_start", "profile_slabs"})
+    EXPECT_NE(text.find(key), std::string::npos) << key;
+}
+
+TEST(Config, OverrideCreatesAndReplacesKeys) {
+  const Config c = load_config_string("[drive]\nfrequency = 10\n", {"drive.frequency=20", "cell.kind=single"});
+  EXPECT_EQ(c.drive.frequency, 20.0);
+  EXPECT_THROW(load_config_string("", {"noequals"}), ConfigError);
+}
+
+TEST(Config, DocsListEveryKeyAsTheCodeDoes) {
+  std::ifstream in(std::string(GRANSEG_TEST_SOURCE_DIR) + "/docs/config.md");
+  ASSERT_TRUE(in) << "docs/config.md missing";
+  std::stringstream ss;
+  ss << in.rdbuf();
+  EXPECT_NE(ss.str().find(config_reference_markdown()), std::string::npos)
+      << "docs/config.md is out of date: regenerate its table with `build/granseg config-reference`";
+}

@@ -1,0 +1,60 @@
+#pragma once
+// Small systems for physics tests: a few particles, chosen walls, no scenario machinery.
+#include <cmath>
+#include <vector>
+
+#include "contact/spring_dashpot.hpp"
+#include "engine/system.hpp"
+
+namespace granseg::testing {
+
+inline constexpr double kR = 0.5e-3;
+inline constexpr double kRho = 4500.0;
+
+inline double particle_mass() { return ParticleStore::spheres(kR, kRho).mass; }
+
+inline ContactMaterial material(double e, double mu = 0.0, double k = 1.0e4) {
+  ContactMaterial m;
+  m.stiffness = k;
+  m.restitution = e;
+  m.friction = mu;
+  return m;
+}
+
+// Pair contact duration for the default particles (Eq. 7 with m_ij = m/2).
+inline double pair_tc(const ContactMaterial& m) {
+  return SpringDashpot::from(m, 0.5 * particle_mass()).duration();
+}
+inline double wall_tc(const ContactMaterial& m) { return SpringDashpot::from(m, particle_mass()).duration(); }
+
+struct Body {
+  Vec3 r, v, w;
+};
+
+inline PlaneWall plane(int axis, int side, double at, SinusoidalMotion motion = {}) {
+  PlaneWall w;
+  w.name = "wall";
+  w.axis = axis;
+  w.side = side;
+  w.motion = motion;
+  if (motion.amplitude == 0.0) w.motion.mean = at;
+  return w;
+}
+
+inline System make_system(const std::vector<Body>& bodies, std::vector<PlaneWall> walls, const ContactMaterial& pair,
+                          const ContactMaterial& wall, double dt, Box domain = {{-0.02, -0.02, -0.02}, {0.02, 0.02, 0.02}},
+                          Vec3 gravity = {}) {
+  SystemSetup s;
+  s.particles = ParticleStore::spheres(kR, kRho);
+  for (const auto& b : bodies) s.particles.add(b.r, b.v, b.w);
+  s.walls = std::move(walls);
+  s.pair_material = pair;
+  s.wall_material = wall;
+  s.gravity = gravity;
+  s.dt = dt;
+  s.skin = 0.2 * kR;
+  s.domain = domain;
+  return System(std::move(s));
+}
+
+}  // namespace granseg::testing

@@ -1,0 +1,56 @@
+// The Verlet list against brute force: every pair closer than cutoff + skin is listed once.
+#include <gtest/gtest.h>
+
+#include <set>
+#include <utility>
+
+#include "core/rng.hpp"
+#include "neighbor/verlet_list.hpp"
+
+using namespace granseg;
+
+TEST(VerletList, MatchesBruteForceAndHasNoDuplicates) {
+  ParticleStore p = ParticleStore::spheres(0.5e-3, 4500);
+  Rng rng(7);
+  const Box box{{0, 0, 0}, {0.01, 0.006, 0.004}};
+  for (int i = 0; i < 800; ++i)
+    p.add({rng.uniform(0, 0.01), rng.uniform(0, 0.006), rng.uniform(0, 0.004)}, {}, {});
+  // A few outside the domain must still be found (they are clamped into edge cells).
+  p.add({-0.0002, 0.003, 0.002}, {}, {});
+  p.add({0.0101, 0.003, 0.002}, {}, {});
+  const double cutoff = 1e-3, skin = 2e-4;
+  VerletList list(cutoff, skin, box);
+  list.build(p);
+  std::set<std::pair<std::uint32_t, std::uint32_t>> listed;
+  for (std::uint32_t i = 0; i + 1 < list.start().size(); ++i)
+    for (std::uint32_t k = list.start()[i]; k < list.start()[i + 1]; ++k) {
+      const std::uint32_t j = list.neighbors()[k];
+      EXPECT_GT(j, i);
+      EXPECT_TRUE(listed.insert({i, j}).second) << "duplicate pair";
+    }
+  std::size_t expected = 0;
+  const double rc2 = (cutoff + skin) * (cutoff + skin);
+  for (std::uint32_t i = 0; i < p.size(); ++i)
+    for (std::uint32_t j = i + 1; j < p.size(); ++j) {
+      const double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j], dz = p.z[i] - p.z[j];
+      if (dx * dx + dy * dy + dz * dz < rc2) {
+        ++expected;
+        EXPECT_TRUE(listed.count({i, j})) << i << "," << j;
+      }
+    }
+  EXPECT_EQ(listed.size(), expected);
+  EXPECT_GT(expected, 100u);
+}
+
+TEST(VerletList, RebuildOnlyAfterHalfSkinDisplacement) {
+  ParticleStore p = ParticleStore::spheres(0.5e-3, 4500);
+  p.add({0.001, 0.001, 0.001}, {}, {});
+  p.add({0.003, 0.001, 0.001}, {}, {});
+  VerletList list(1e-3, 2e-4, {{0, 0, 0}, {0.01, 0.01, 0.01}});
+  list.build(p);
+  EXPECT_FALSE(list.needs_rebuild(p));
+  p.x[1] += 0.99e-4;
+  EXPECT_FALSE(list.needs_rebuild(p));
+  p.x[1] += 0.02e-4;
+  EXPECT_TRUE(list.needs_rebuild(p));
+}

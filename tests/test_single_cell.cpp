@@ -1,0 +1,128 @@
+// The single cell scenario end to end: containment in a driven run, the virtual-window rate
+// of a particle bouncing at a known speed, and the density profile's bookkeeping.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "measure/containment_guard.hpp"
+#include "measure/density_profile.hpp"
+#include "measure/virtual_window_counter.hpp"
+#include "scenario/scenario.hpp"
+#include "test_helpers.hpp"
+
+using namespace granseg;
+using namespace granseg::testing;
+
+namespace {
+void run(Scenario& sc) {
+  auto obs = sc.observer_list();
+  for (auto* o : obs) o->start(*sc.system);
+  sc.system->advance(sc.total_steps, obs);
+  for (auto* o : obs) o->finish(*sc.system);
+}
+
+template <class T>
+T* find_observer(Scenario& sc) {
+  for (auto& o : sc.observers)
+    if (auto* t = dynamic_cast<T*>(o.get())) return t;
+  return nullptr;
+}
+}  // namespace
+
+TEST(SingleCell, NoParticleLeavesTheCellInADrivenRun) {
+  Config c;
+  c.particles.count = 400;
+  c.run.duration = 0.15;
+  c.run.progress_interval = 0;
+  c.drive.frequency = 30.0;  // strong drive: Gamma = 10.9, piston speed 0.57 m/s
+  c.measure.containment_check_steps = 1;
+  Scenario sc = build_scenario(c);
+  run(sc);  // the guard throws ContainmentError on the first escape
+  auto* guard = find_observer<ContainmentGuard>(sc);
+  ASSERT_NE(guard, nullptr);
+  EXPECT_EQ(guard->checks(), sc.total_steps + 2);  // every step, plus start and finish
+  EXPECT_GT(sc.system->ledger().work_by_walls, 0.0);
+}
+
+TEST(SingleCell, ContainmentGuardCatchesAnEscapedParticle) {
+  Config c;
+  c.particles.count = 10;
+  c.run.duration = 0.001;
+  Scenario sc = build_scenario(c);
+  sc.system->particles_mutable().y[3] = -1e-4;
+  EXPECT_THROW(ContainmentGuard::check_now(*sc.system), ContainmentError);
+}
+
+// One particle bouncing between the side walls along y, inside the first window and outside
+// the second, with e = 1: the period is 2 (W - 2R) / v of free flight plus two wall contacts
+// of duration t_c (Eq. 7 with m_ij = m), so the window on y = 0 sees one collision per period.
+TEST(SingleCell, VirtualWindowRateOfABouncingParticle) {
+  const auto dir = std::filesystem::temp_directory_path() / "granseg_window_test";
+  std::filesystem::create_directories(dir);
+  const double v = 0.1;
+  {
+    std::ofstream f(dir / "one.csv");
+    f << "x,y,z,vx,vy,vz,wx,wy,wz\n0.010,0.0125,0.0125,0," << v << ",0,0,0,0\n";
+  }
+  Config c;
+  c.particles.count = 1;
+  c.particles.initial_state = (dir / "one.csv").string();
+  c.contact.wall.restitution = 1.0;
+  c.contact.wall.friction = 0.0;
+  c.drive.amplitude = 0.0;
+  c.run.duration = 3.0;
+  c.run.progress_interval = 0;
+  c.measure.steady_start = 0.0;
+  c.virtual_windows = {{"hit", 0.010, 0.012}, {"miss", 0.040, 0.012}};
+  Scenario sc = build_scenario(c);
+  run(sc);
+  auto* win = find_observer<VirtualWindowCounter>(sc);
+  ASSERT_NE(win, nullptr);
+  const double tc = wall_tc(material(1.0));
+  const double period = 2.0 * (c.cell.width - 2.0 * kR) / v + 2.0 * tc;
+  // First hit on y = 0 after flying up, bouncing off y = W and coming back down.
+  const double first = (c.cell.width - kR - 0.0125) / v + tc + (c.cell.width - 2.0 * kR) / v;
+  const double expected = std::floor((c.run.duration - first) / period) + 1.0;
+  EXPECT_EQ(static_cast<double>(win->total_count(0)), expected);
+  EXPECT_EQ(win->total_count(1), 0u);
+  EXPECT_NEAR(win->rate(0).mean, 1.0 / period, 1.0 / c.run.duration);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(SingleCell, ProfileFractionsSumToOneAndFavourTheCoolEnd) {
+  Config c;
+  c.particles.count = 1500;
+  c.run.duration = 1.0;
+  c.run.progress_interval = 0;
+  c.measure.steady_start = 0.5;
+  Scenario sc = build_scenario(c);
+  run(sc);
+  auto* prof = find_observer<DensityProfile>(sc);
+  ASSERT_NE(prof, nullptr);
+  const auto f = prof->fractions();
+  ASSERT_EQ(f.size(), 20u);
+  double sum = 0.0;
+  for (const auto& m : f) sum += m.mean;
+  EXPECT_NEAR(sum, 1.0, 1e-12);
+  // After a second of driving the hot end (last slabs) is already depleted relative to a
+  // uniform 1/20, and the cool end holds more than the hot end.
+  EXPECT_LT(f[19].mean, 0.05);
+  EXPECT_GT(f[0].mean + f[1].mean, f[18].mean + f[19].mean);
+}
+
+TEST(SingleCell, SameSeedSameResult) {
+  Config c;
+  c.particles.count = 300;
+  c.run.duration = 0.05;
+  c.run.progress_interval = 0;
+  Scenario a = build_scenario(c), b = build_scenario(c);
+  run(a);
+  run(b);
+  EXPECT_EQ(a.system->particles().x, b.system->particles().x);
+  EXPECT_EQ(a.system->particles().wz, b.system->particles().wz);
+  c.run.seed = 2;
+  Scenario d = build_scenario(c);
+  EXPECT_NE(a.system->particles().x[0], d.system->particles().x[0]);
+}
