@@ -159,7 +159,9 @@ TEST(ObliqueCollision, FrictionBoundAndAngularMomentum) {
     ASSERT_TRUE(touched);
     EXPECT_GT(jn, 0.0);
     EXPECT_LE(jt, 0.3 * jn * (1 + 1e-12));
-    if (spin != 0.0) EXPECT_NEAR(max_ratio, 0.3, 1e-9) << "sliding contact should reach the Coulomb cap";
+    if (spin != 0.0) {
+      EXPECT_NEAR(max_ratio, 0.3, 1e-9) << "sliding contact should reach the Coulomb cap";
+    }
     // Spin changed: the tangential force did act.
     EXPECT_GT(std::abs(p.wz[0] - spin) + std::abs(p.wx[0]), 1.0);
   }
