@@ -16,6 +16,8 @@ option(GRANSEG_BUILD_TESTS "Build the test suite" ON)
 option(GRANSEG_BUILD_BENCH "Build the benchmarks" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow)
+# `#pragma omp simd` in the hot loops, without the OpenMP runtime.
+add_compile_options(-fopenmp-simd)
 if(GRANSEG_WERROR)
   add_compile_options(-Werror)
 endif()

@@ -1,6 +1,7 @@
 // The Verlet list against brute force: every pair closer than cutoff + skin is listed once.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <set>
 #include <utility>
 
@@ -25,8 +26,8 @@ TEST(VerletList, MatchesBruteForceAndHasNoDuplicates) {
   for (std::uint32_t i = 0; i + 1 < list.start().size(); ++i)
     for (std::uint32_t k = list.start()[i]; k < list.start()[i + 1]; ++k) {
       const std::uint32_t j = list.neighbors()[k];
-      EXPECT_GT(j, i);
-      EXPECT_TRUE(listed.insert({i, j}).second) << "duplicate pair";
+      EXPECT_NE(j, i);
+      EXPECT_TRUE(listed.insert({std::min(i, j), std::max(i, j)}).second) << "duplicate pair";
     }
   std::size_t expected = 0;
   const double rc2 = (cutoff + skin) * (cutoff + skin);

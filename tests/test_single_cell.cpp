@@ -126,3 +126,24 @@ TEST(SingleCell, SameSeedSameResult) {
   Scenario d = build_scenario(c);
   EXPECT_NE(a.system->particles().x[0], d.system->particles().x[0]);
 }
+
+// Looking at the state (every step here, rarely there) must not change the trajectory: the
+// engine's deferred half kick gives bitwise the same arithmetic either way.
+TEST(SingleCell, TrajectoryDoesNotDependOnHowOftenItIsObserved) {
+  Config c;
+  c.particles.count = 300;
+  c.run.duration = 0.05;
+  c.run.progress_interval = 0;
+  Config every_step = c;
+  every_step.run.output_interval = 1e-9;  // below dt: refused
+  EXPECT_THROW(build_scenario(every_step), ConfigError);
+  every_step.run.output_interval = resolve_config(c).run.dt.value();
+  every_step.measure.sample_interval = every_step.run.output_interval;
+  Scenario a = build_scenario(c), b = build_scenario(every_step);
+  run(a);
+  run(b);
+  EXPECT_GT(b.timeseries->rows().size(), 10 * a.timeseries->rows().size());
+  EXPECT_EQ(a.system->particles().x, b.system->particles().x);
+  EXPECT_EQ(a.system->particles().vy, b.system->particles().vy);
+  EXPECT_EQ(a.system->particles().wx, b.system->particles().wx);
+}

@@ -53,33 +53,35 @@ void System::rebuild_lists() {
   std::swap(wall_contact_bits_, wall_contact_bits_scratch_);
 }
 
-void System::step() {
-  kick_drift();
-  ++step_;
-  if (list_.needs_rebuild(p_)) rebuild_lists();
-  compute_forces();
-  kick();
-}
+namespace {
 
-void System::kick_drift() {
-  const std::size_t n = p_.size();
-  const double hm = 0.5 * dt_ / p_.mass, hi = 0.5 * dt_ / p_.inertia, dt = dt_;
-  double* __restrict x = p_.x.data();
-  double* __restrict y = p_.y.data();
-  double* __restrict z = p_.z.data();
-  double* __restrict vx = p_.vx.data();
-  double* __restrict vy = p_.vy.data();
-  double* __restrict vz = p_.vz.data();
-  double* __restrict wx = p_.wx.data();
-  double* __restrict wy = p_.wy.data();
-  double* __restrict wz = p_.wz.data();
-  const double* __restrict fx = p_.fx.data();
-  const double* __restrict fy = p_.fy.data();
-  const double* __restrict fz = p_.fz.data();
-  const double* __restrict tx = p_.tx.data();
-  const double* __restrict ty = p_.ty.data();
-  const double* __restrict tz = p_.tz.data();
+// Kernels over the particle arrays. The pointers are restrict-qualified parameters because
+// GCC honours restrict there (not on local variables): without it the 12-18 streams defeat
+// its alias checks and the loops stay scalar.
+
+// [v += hm F, w += hi T: the previous step's closing half kick, when still pending]
+// v += hm F, x += dt v, w += hi T; returns the largest squared displacement from the
+// reference positions (x0, y0, z0). Both half kicks are done as two separate additions, so
+// the result is bitwise the same as running kick_kernel first. GCC vectorizes a max
+// reduction of doubles only when told it may (omp simd, -fopenmp-simd; no OpenMP runtime).
+template <bool kPendingKick>
+double kick_drift_kernel(std::size_t n, double dt, double hm, double hi, double* __restrict x,
+                         double* __restrict y, double* __restrict z, double* __restrict vx, double* __restrict vy,
+                         double* __restrict vz, double* __restrict wx, double* __restrict wy, double* __restrict wz,
+                         const double* __restrict fx, const double* __restrict fy, const double* __restrict fz,
+                         const double* __restrict tx, const double* __restrict ty, const double* __restrict tz,
+                         const double* __restrict x0, const double* __restrict y0, const double* __restrict z0) {
+  double max2 = 0.0;
+#pragma omp simd reduction(max : max2)
   for (std::size_t i = 0; i < n; ++i) {
+    if constexpr (kPendingKick) {
+      vx[i] += hm * fx[i];
+      vy[i] += hm * fy[i];
+      vz[i] += hm * fz[i];
+      wx[i] += hi * tx[i];
+      wy[i] += hi * ty[i];
+      wz[i] += hi * tz[i];
+    }
     vx[i] += hm * fx[i];
     vy[i] += hm * fy[i];
     vz[i] += hm * fz[i];
@@ -89,24 +91,18 @@ void System::kick_drift() {
     wx[i] += hi * tx[i];
     wy[i] += hi * ty[i];
     wz[i] += hi * tz[i];
+    const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
+    const double d2 = dx * dx + dy * dy + dz * dz;
+    max2 = d2 > max2 ? d2 : max2;
   }
+  return max2;
 }
 
-void System::kick() {
-  const std::size_t n = p_.size();
-  const double hm = 0.5 * dt_ / p_.mass, hi = 0.5 * dt_ / p_.inertia;
-  double* __restrict vx = p_.vx.data();
-  double* __restrict vy = p_.vy.data();
-  double* __restrict vz = p_.vz.data();
-  double* __restrict wx = p_.wx.data();
-  double* __restrict wy = p_.wy.data();
-  double* __restrict wz = p_.wz.data();
-  const double* __restrict fx = p_.fx.data();
-  const double* __restrict fy = p_.fy.data();
-  const double* __restrict fz = p_.fz.data();
-  const double* __restrict tx = p_.tx.data();
-  const double* __restrict ty = p_.ty.data();
-  const double* __restrict tz = p_.tz.data();
+// v += hm F, w += hi T.
+void kick_kernel(std::size_t n, double hm, double hi, double* __restrict vx, double* __restrict vy,
+                 double* __restrict vz, double* __restrict wx, double* __restrict wy, double* __restrict wz,
+                 const double* __restrict fx, const double* __restrict fy, const double* __restrict fz,
+                 const double* __restrict tx, const double* __restrict ty, const double* __restrict tz) {
   for (std::size_t i = 0; i < n; ++i) {
     vx[i] += hm * fx[i];
     vy[i] += hm * fy[i];
@@ -115,6 +111,43 @@ void System::kick() {
     wy[i] += hi * ty[i];
     wz[i] += hi * tz[i];
   }
+}
+
+}  // namespace
+
+void System::step() {
+  const double max_displacement2 = kick_drift();
+  ++step_;
+  // The list stays valid while no particle has moved more than skin/2 since it was built.
+  if (max_displacement2 > 0.25 * list_.skin() * list_.skin()) rebuild_lists();
+  compute_forces();
+  // The closing half kick v(t+dt) = v(t+dt/2) + dt/2 F(t+dt)/m is left pending: the next
+  // step's drift loop does it (one pass over memory instead of two), or particles() does it
+  // when someone looks at the velocities first. Same arithmetic either way.
+  kick_pending_ = true;
+}
+
+void System::complete_pending_kick() const {
+  if (!kick_pending_) return;
+  kick();
+  kick_pending_ = false;
+}
+
+double System::kick_drift() {
+  const double hm = 0.5 * dt_ / p_.mass, hi = 0.5 * dt_ / p_.inertia;
+  const auto& ref = list_.reference_positions();
+  auto* kernel = kick_pending_ ? &kick_drift_kernel<true> : &kick_drift_kernel<false>;
+  kick_pending_ = false;
+  return kernel(p_.size(), dt_, hm, hi, p_.x.data(), p_.y.data(), p_.z.data(), p_.vx.data(),
+                           p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(), p_.wz.data(), p_.fx.data(),
+                           p_.fy.data(), p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data(), ref[0].data(),
+                           ref[1].data(), ref[2].data());
+}
+
+void System::kick() const {
+  const double hm = 0.5 * dt_ / p_.mass, hi = 0.5 * dt_ / p_.inertia;
+  kick_kernel(p_.size(), hm, hi, p_.vx.data(), p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(), p_.wz.data(),
+              p_.fx.data(), p_.fy.data(), p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data());
 }
 
 void System::advance(std::uint64_t nsteps, std::span<Observer* const> observers) {
@@ -272,21 +305,24 @@ void System::wall_forces(double& elastic, double& max_overlap, double& dissipati
 }
 
 double System::kinetic_translational() const {
+  const ParticleStore& p = particles();
   double s = 0.0;
-  for (std::size_t i = 0; i < p_.size(); ++i) s += p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i];
-  return 0.5 * p_.mass * s;
+  for (std::size_t i = 0; i < p.size(); ++i) s += p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i];
+  return 0.5 * p.mass * s;
 }
 
 double System::kinetic_rotational() const {
+  const ParticleStore& p = particles();
   double s = 0.0;
-  for (std::size_t i = 0; i < p_.size(); ++i) s += p_.wx[i] * p_.wx[i] + p_.wy[i] * p_.wy[i] + p_.wz[i] * p_.wz[i];
-  return 0.5 * p_.inertia * s;
+  for (std::size_t i = 0; i < p.size(); ++i) s += p.wx[i] * p.wx[i] + p.wy[i] * p.wy[i] + p.wz[i] * p.wz[i];
+  return 0.5 * p.inertia * s;
 }
 
 double System::potential_gravity() const {
+  const ParticleStore& p = particles();
   double s = 0.0;
-  for (std::size_t i = 0; i < p_.size(); ++i) s += gravity_.x * p_.x[i] + gravity_.y * p_.y[i] + gravity_.z * p_.z[i];
-  return -p_.mass * s;
+  for (std::size_t i = 0; i < p.size(); ++i) s += gravity_.x * p.x[i] + gravity_.y * p.y[i] + gravity_.z * p.z[i];
+  return -p.mass * s;
 }
 
 }  // namespace granseg

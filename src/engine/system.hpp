@@ -54,8 +54,15 @@ class System {
   // Advance by n steps, calling every observer after each.
   void advance(std::uint64_t n, std::span<Observer* const> observers);
 
-  const ParticleStore& particles() const { return p_; }
-  ParticleStore& particles_mutable() { return p_; }
+  // The state at the current time, velocities at full step.
+  const ParticleStore& particles() const {
+    complete_pending_kick();
+    return p_;
+  }
+  ParticleStore& particles_mutable() {
+    complete_pending_kick();
+    return p_;
+  }
   const std::vector<PlaneWall>& walls() const { return walls_; }
   const SpringDashpot& pair_law() const { return pair_law_; }
   const SpringDashpot& wall_law() const { return wall_law_; }
@@ -76,15 +83,18 @@ class System {
   void refresh();
 
  private:
-  void kick_drift();  // v += F dt/2m, x += v dt, w += T dt/2I
-  void kick();        // v += F dt/2m, w += T dt/2I
+  double kick_drift();  // v += F dt/2m, x += v dt, w += T dt/2I; returns max squared displacement
+  void kick() const;  // v += F dt/2m, w += T dt/2I (on the mutable store)
+  void complete_pending_kick() const;
   void rebuild_lists();
   void compute_forces();
   void pair_forces(double& elastic, double& max_overlap, double& dissipation, std::uint64_t& contacts);
   void wall_forces(double& elastic, double& max_overlap, double& dissipation, double& wall_power,
                    std::uint64_t& contacts);
 
-  ParticleStore p_;
+  // Mutable: the pending half kick is completed on first access (a cache, not a state change).
+  mutable ParticleStore p_;
+  mutable bool kick_pending_ = false;
   std::vector<PlaneWall> walls_;
   SpringDashpot pair_law_, wall_law_;
   Vec3 gravity_;

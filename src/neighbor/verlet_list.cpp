@@ -31,11 +31,11 @@ int VerletList::cell_of(double x, double y, double z) const {
 
 bool VerletList::needs_rebuild(const ParticleStore& p) const {
   const std::size_t n = p.size();
-  if (x0_.size() != n) return true;
+  if (ref_[0].size() != n) return true;
   const double limit2 = 0.25 * skin_ * skin_;
   double max2 = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    const double dx = p.x[i] - x0_[i], dy = p.y[i] - y0_[i], dz = p.z[i] - z0_[i];
+    const double dx = p.x[i] - ref_[0][i], dy = p.y[i] - ref_[1][i], dz = p.z[i] - ref_[2][i];
     max2 = std::max(max2, dx * dx + dy * dy + dz * dz);
   }
   return max2 > limit2;
@@ -43,9 +43,9 @@ bool VerletList::needs_rebuild(const ParticleStore& p) const {
 
 void VerletList::build(const ParticleStore& p) {
   const std::size_t n = p.size();
-  x0_ = p.x;
-  y0_ = p.y;
-  z0_ = p.z;
+  ref_[0] = p.x;
+  ref_[1] = p.y;
+  ref_[2] = p.z;
   ++builds_;
 
   // Counting sort of particles into cells.
@@ -69,16 +69,24 @@ void VerletList::build(const ParticleStore& p) {
     start_[i] = static_cast<std::uint32_t>(neighbors_.size());
     const int c = static_cast<int>(particle_cell_[i]);
     const int cx = c % nx, cy = (c / nx) % ny, cz = c / (nx * ny);
-    for (int z = std::max(cz - 1, 0); z <= std::min(cz + 1, nz - 1); ++z)
-      for (int y = std::max(cy - 1, 0); y <= std::min(cy + 1, ny - 1); ++y)
-        for (int x = std::max(cx - 1, 0); x <= std::min(cx + 1, nx - 1); ++x) {
-          const int cc = (z * ny + y) * nx + x;
-          for (std::uint32_t k = cell_start_[cc]; k < cell_start_[cc + 1]; ++k) {
-            const std::uint32_t j = cell_items_[k];
-            if (j <= i) continue;
-            const double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j], dz = p.z[i] - p.z[j];
-            if (dx * dx + dy * dy + dz * dz < rc2) neighbors_.push_back(j);
-          }
+    const double xi = p.x[i], yi = p.y[i], zi = p.z[i];
+    auto scan = [&](int cc, bool same_cell) {
+      for (std::uint32_t k = cell_start_[cc]; k < cell_start_[cc + 1]; ++k) {
+        const std::uint32_t j = cell_items_[k];
+        if (same_cell && j <= i) continue;
+        const double dx = xi - p.x[j], dy = yi - p.y[j], dz = zi - p.z[j];
+        if (dx * dx + dy * dy + dz * dz < rc2) neighbors_.push_back(j);
+      }
+    };
+    // Half stencil: the own cell (pairs j > i) and the 13 neighbour cells "after" it, so
+    // every pair of adjacent cells is visited from one side only.
+    scan(c, true);
+    for (int dz = 0; dz <= 1; ++dz)
+      for (int dy = (dz == 0 ? 0 : -1); dy <= 1; ++dy)
+        for (int dx = (dz == 0 && dy == 0 ? 1 : -1); dx <= 1; ++dx) {
+          const int x = cx + dx, y = cy + dy, z = cz + dz;
+          if (x < 0 || x >= nx || y < 0 || y >= ny || z >= nz) continue;
+          scan((z * ny + y) * nx + x, false);
         }
   }
   start_[n] = static_cast<std::uint32_t>(neighbors_.size());

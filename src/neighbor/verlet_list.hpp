@@ -2,6 +2,7 @@
 // Cell list + Verlet (half) neighbour list with a skin. The list holds every pair closer than
 // cutoff + skin at build time; it stays valid until some particle has moved more than skin/2,
 // so no contact can be missed in between.
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -23,11 +24,15 @@ class VerletList {
   double skin() const { return skin_; }
   std::uint64_t builds() const { return builds_; }
 
-  // True when some particle has moved more than skin/2 since the last build.
+  // True when some particle has moved more than skin/2 since the last build. The engine
+  // does the same test inside its drift loop, against reference_positions().
   bool needs_rebuild(const ParticleStore& p) const;
   void build(const ParticleStore& p);
+  // Positions at the last build (x, y, z arrays).
+  const std::array<std::vector<double>, 3>& reference_positions() const { return ref_; }
 
-  // CSR half list: the neighbours j > i of particle i are neighbors[start[i] .. start[i+1]).
+  // CSR half list: each close pair appears once, as j in neighbors[start[i] .. start[i+1]) of
+  // one of its two particles i.
   const std::vector<std::uint32_t>& start() const { return start_; }
   const std::vector<std::uint32_t>& neighbors() const { return neighbors_; }
 
@@ -40,7 +45,7 @@ class VerletList {
   double inv_cell_[3];
   std::vector<std::uint32_t> cell_start_, cell_fill_, cell_items_, particle_cell_;
   std::vector<std::uint32_t> start_, neighbors_;
-  std::vector<double> x0_, y0_, z0_;
+  std::array<std::vector<double>, 3> ref_;
   std::uint64_t builds_ = 0;
 };
 
