@@ -45,11 +45,17 @@ add_library(granseg_lib STATIC
   src/measure/virtual_window_counter.cpp
   src/measure/containment_guard.cpp
   src/measure/progress_reporter.cpp
+  src/measure/compartment_counter.cpp
+  src/measure/snapshot_writer.cpp
   src/analysis/block_average.cpp
+  src/analysis/segregation.cpp
   src/scenario/initial_state.cpp
   src/scenario/resolve.cpp
+  src/scenario/scenario_parts.cpp
   src/scenario/single_cell.cpp
+  src/scenario/double_cell.cpp
   src/io/particle_csv.cpp
+  src/io/vtk_writer.cpp
   src/run/run.cpp
 )
 target_include_directories(granseg_lib PUBLIC src)

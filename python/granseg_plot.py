@@ -6,6 +6,11 @@
 Writes into DIR:
   profile.png   density profile along the vibration axis (paper Fig. 4), with block errors
   energy.png    energy series: kinetic, rotational, elastic; work by walls, dissipation, balance
+and for a double (two-compartment) cell:
+  eps1.png      segregation eps_1(t) = (N_1 - N/2)/N (paper Fig. 5), steady eps and tau
+  fluxes.png    flux through the window per direction, 1->2 and 2->1 (paper Fig. 8)
+  topview.png   top view (x-y) of snapshots at four times of the run (paper Fig. 7)
+A plot whose inputs are missing is skipped with a message.
 """
 import csv
 import json
@@ -16,6 +21,14 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.collections import PatchCollection  # noqa: E402
+from matplotlib.patches import Circle, Rectangle  # noqa: E402
+
+FLUX_MEAN_WINDOW = 1.0  # [s] running mean of the fluxes, long against the drive period
+
+
+def skip(name, why):
+    print(f"granseg plot: skipping {name}: {why}", file=sys.stderr)
 
 
 def read_csv(path):
@@ -55,8 +68,13 @@ def plot_profile(run_dir, summary):
     return out
 
 
-def plot_energy(run_dir):
-    ts = read_csv(os.path.join(run_dir, "timeseries.csv"))
+def plot_energy(run_dir, ts):
+    need = ["kinetic_translational", "kinetic_rotational", "elastic", "work_by_walls", "dissipated",
+            "energy_balance_drift"]
+    missing = [c for c in need if c not in ts]
+    if missing:
+        skip("energy.png", f"timeseries.csv has no column {', '.join(missing)}")
+        return None
     t = ts["t"]
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
     a1.plot(t, ts["kinetic_translational"], label="kinetic (translation)")
@@ -78,6 +96,192 @@ def plot_energy(run_dir):
     return out
 
 
+def drive_label(summary):
+    drive = summary.get("drive")
+    if not drive:
+        return ""
+    text = f", A = {1e3 * drive['amplitude']:g} mm, f = {drive['frequency']:g} Hz"
+    if "Gamma" in drive:
+        text += f" ($\\Gamma$ = {drive['Gamma']:.3g})"
+    return text
+
+
+def plot_eps1(run_dir, summary, ts):
+    if "eps_1" not in ts:
+        skip("eps1.png", "timeseries.csv has no column eps_1")
+        return None
+    t, eps1 = ts["t"], ts["eps_1"]
+    seg = summary.get("segregation")
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    if seg and seg.get("steady_start") is not None:
+        ax.axvspan(seg["steady_start"], t[-1], color="0.92", label="steady part")
+    ax.axhline(0.0, color="gray", lw=0.8)
+    ax.plot(t, [abs(e) for e in eps1], color="#4477aa", alpha=0.3, lw=1, label="$|\\varepsilon_1|$")
+    ax.plot(t, eps1, color="#223355", lw=1.2, label="$\\varepsilon_1 = (N_1 - N/2)/N$")
+    verdict = ""
+    if seg:
+        eps = seg.get("eps", 0.0)
+        verdict = "segregated" if seg.get("segregated") else "no segregation"
+        for sign in (1.0, -1.0):
+            ax.axhline(sign * eps, color="#cc3311", ls="--", lw=1,
+                       label=f"steady $\\varepsilon$ = {eps:.3g}" if sign > 0 else None)
+        if seg.get("tau") is not None:
+            ax.axvline(seg["tau"], color="#228833", ls=":", lw=1.5, label=f"$\\tau$ = {seg['tau']:.3g} s")
+    ax.set_ylim(-0.52, 0.52)
+    ax.set_xlim(t[0], t[-1])
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("$\\varepsilon_1$")
+    title = f"N = {summary.get('N', '?')}{drive_label(summary)}"
+    ax.set_title(title + (f": {verdict}" if verdict else ""))
+    ax.legend(loc="upper left", fontsize="small")
+    fig.tight_layout()
+    out = os.path.join(run_dir, "eps1.png")
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return out
+
+
+def running_mean(t, values, window):
+    """Centred mean over `window` seconds (in rows: the typical row spacing), shorter at the ends."""
+    if len(t) < 2:
+        return list(values)
+    steps = sorted(b - a for a, b in zip(t, t[1:]))
+    spacing = steps[len(steps) // 2]
+    half = max(0, int(round(0.5 * window / spacing))) if spacing > 0 else 0
+    prefix = [0.0]
+    for v in values:
+        prefix.append(prefix[-1] + v)
+    out = []
+    for i in range(len(values)):
+        lo, hi = max(0, i - half), min(len(values), i + half + 1)
+        out.append((prefix[hi] - prefix[lo]) / (hi - lo))
+    return out
+
+
+def plot_fluxes(run_dir, summary, ts):
+    missing = [c for c in ("flux_12", "flux_21") if c not in ts]
+    if missing:
+        skip("fluxes.png", f"timeseries.csv has no column {', '.join(missing)}")
+        return None
+    t = ts["t"]
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    for col, color, label in (("flux_12", "#cc3311", "1 $\\to$ 2"), ("flux_21", "#0044aa", "2 $\\to$ 1")):
+        ax.plot(t, ts[col], ".", color=color, ms=3, alpha=0.5, label=f"flux {label}")
+        ax.plot(t, running_mean(t, ts[col], FLUX_MEAN_WINDOW), "-", color=color, lw=1.8,
+                label=f"{label}, running mean over {FLUX_MEAN_WINDOW:g} s")
+    ax.set_xlim(t[0], t[-1])
+    ax.set_ylim(bottom=0)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("particles through the window per second [1/s]")
+    ax.set_title(f"N = {summary.get('N', '?')}{drive_label(summary)}")
+    ax.legend(loc="upper right", fontsize="small")
+    fig.tight_layout()
+    out = os.path.join(run_dir, "fluxes.png")
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return out
+
+
+def read_snapshot_index(path):
+    with open(path, newline="") as f:
+        return [(float(r["time"]), r["file"]) for r in csv.DictReader(f)]
+
+
+def read_vtk_particles(path):
+    """Centres and radii from granseg's legacy VTK file; values may wrap over lines."""
+    with open(path) as f:
+        lines = f.read().splitlines()
+
+    def values_after(k, count):
+        vals = []
+        while len(vals) < count:
+            k += 1
+            if k >= len(lines):
+                raise ValueError(f"{path}: file ends inside a data block")
+            vals.extend(float(v) for v in lines[k].split())
+        return vals
+
+    points, radius = None, None
+    for k, line in enumerate(lines):
+        words = line.split()
+        if not words:
+            continue
+        if words[0] == "POINTS":
+            n = int(words[1])
+            flat = values_after(k, 3 * n)
+            points = [flat[3 * i:3 * i + 3] for i in range(n)]
+        elif words[0] == "SCALARS" and len(words) > 1 and words[1] == "radius" and points is not None:
+            start = k + 1 if k + 1 < len(lines) and lines[k + 1].startswith("LOOKUP_TABLE") else k
+            radius = values_after(start, len(points))
+    if points is None:
+        raise ValueError(f"{path}: no POINTS block")
+    return points, radius
+
+
+def pick_snapshots(index, count=4):
+    """The snapshots nearest to evenly spaced times from the first to the last, each once."""
+    t0, t1 = index[0][0], index[-1][0]
+    chosen = []
+    for k in range(count):
+        target = t0 + (t1 - t0) * k / (count - 1)
+        best = min(index, key=lambda row: abs(row[0] - target))
+        if best not in chosen:
+            chosen.append(best)
+    return chosen
+
+
+def plot_topview(run_dir, summary):
+    geo = summary.get("geometry", {})
+    need = ["length", "width", "window_center", "window_width"]
+    if geo.get("kind") != "double" or any(k not in geo for k in need):
+        skip("topview.png", "summary.json has no double-cell geometry")
+        return None
+    index_path = os.path.join(run_dir, "snapshots", "snapshot_index.csv")
+    if not os.path.exists(index_path):
+        skip("topview.png", "no snapshots/snapshot_index.csv (snapshots were not written)")
+        return None
+    index = [row for row in read_snapshot_index(index_path) if os.path.exists(os.path.join(run_dir, row[1]))]
+    if not index:
+        skip("topview.png", "the snapshot files listed in snapshot_index.csv are missing")
+        return None
+    L, W = 1e3 * geo["length"], 1e3 * geo["width"]
+    x_lo = 1e3 * (geo["window_center"] - 0.5 * geo["window_width"])
+    x_hi = 1e3 * (geo["window_center"] + 0.5 * geo["window_width"])
+    chosen = pick_snapshots(index)
+    panel_w = 4.0
+    panel_h = min(8.0, max(1.5, panel_w * 2.0 * W / L)) + 0.9
+    fig, axes = plt.subplots(1, len(chosen), figsize=(panel_w * len(chosen), panel_h), squeeze=False)
+    for ax, (t, rel) in zip(axes[0], chosen):
+        points, radius = read_vtk_particles(os.path.join(run_dir, rel))
+        r_default = summary.get("radius", 0.5e-3)
+        radii = radius if radius is not None else [r_default] * len(points)
+        # Colour by compartment so that the imbalance is visible at a glance.
+        n1 = sum(1 for p in points if 1e3 * p[1] < W)
+        circles = [Circle((1e3 * p[0], 1e3 * p[1]), 1e3 * r) for p, r in zip(points, radii)]
+        colors = ["#cc3311" if 1e3 * p[1] < W else "#0044aa" for p in points]
+        ax.add_collection(PatchCollection(circles, facecolors=colors, edgecolors="none", alpha=0.8))
+        ax.add_patch(Rectangle((0, 0), L, 2 * W, fill=False, ec="k", lw=1.2))
+        # The divider: solid plate with the window as a gap.
+        ax.plot([0, x_lo], [W, W], color="k", lw=3, solid_capstyle="butt")
+        ax.plot([x_hi, L], [W, W], color="k", lw=3, solid_capstyle="butt")
+        ax.set_xlim(-0.03 * L, 1.03 * L)
+        ax.set_ylim(-0.03 * 2 * W, 1.03 * 2 * W)
+        ax.set_aspect("equal")
+        ax.set_title(f"t = {t:.3g} s\n$N_1$ = {n1}, $N_2$ = {len(points) - n1}", fontsize="medium")
+        ax.set_xlabel("x [mm] (driven pistons at x = L)")
+    axes[0][0].set_ylabel("y [mm] (1: y < W, 2: y > W)")
+    fig.suptitle(f"top view, N = {summary.get('N', '?')}{drive_label(summary)}", fontsize="medium")
+    fig.tight_layout()
+    out = os.path.join(run_dir, "topview.png")
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return out
+
+
+def is_double_cell(summary, ts):
+    return summary.get("geometry", {}).get("kind") == "double" or (ts is not None and "eps_1" in ts)
+
+
 def main(argv):
     if len(argv) != 2:
         print(__doc__, file=sys.stderr)
@@ -92,8 +296,20 @@ def main(argv):
     written = []
     if os.path.exists(os.path.join(run_dir, "profile.csv")):
         written.append(plot_profile(run_dir, summary))
-    written.append(plot_energy(run_dir))
-    for w in written:
+    ts_path = os.path.join(run_dir, "timeseries.csv")
+    ts = read_csv(ts_path) if os.path.exists(ts_path) else None
+    if ts is None:
+        skip("energy.png", "no timeseries.csv")
+    else:
+        written.append(plot_energy(run_dir, ts))
+    if is_double_cell(summary, ts):
+        if ts is None:
+            skip("eps1.png and fluxes.png", "no timeseries.csv")
+        else:
+            written.append(plot_eps1(run_dir, summary, ts))
+            written.append(plot_fluxes(run_dir, summary, ts))
+        written.append(plot_topview(run_dir, summary))
+    for w in filter(None, written):
         print(f"granseg plot: wrote {w}")
     return 0
 

@@ -10,6 +10,9 @@ add_executable(granseg_tests
   test_config.cpp
   test_particle_csv.cpp
   test_cli.cpp
+  test_double_cell.cpp
+  test_segregation.cpp
+  test_vtk.cpp
 )
 target_link_libraries(granseg_tests PRIVATE granseg_lib GTest::gtest_main)
 target_compile_definitions(granseg_tests PRIVATE GRANSEG_BINARY="$<TARGET_FILE:granseg>"

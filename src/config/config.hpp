@@ -41,6 +41,12 @@ struct VirtualWindowConfig {
   double width = 0.012; // extent in x [m]; the window spans the full cell height
 };
 
+// One piston of the double cell; absent values are resolved from drive.* (right pistons) or
+// to a static wall (left pistons).
+struct PistonConfig {
+  std::optional<double> amplitude, frequency, phase;
+};
+
 struct Config {
   struct Run {
     double duration = 60.0;
@@ -49,6 +55,7 @@ struct Config {
     std::optional<double> dt;  // takes precedence over dt_fraction when given
     double output_interval = 0.01;
     double progress_interval = 2.0;
+    double snapshot_interval = 0.0;  // 0: no VTK snapshots
   } run;
   struct Particles {
     std::int64_t count = 2000;
@@ -67,6 +74,15 @@ struct Config {
     double width = 0.025;
     double height = 0.025;
   } cell;
+  struct Window {  // double cell: the opening in the divider
+    double center = 0.020;  // x_l, from the left piston's mean position [m]
+    double width = 0.012;
+    double bottom = 0.0;
+    std::optional<double> height;  // resolved to the full cell height
+  } window;
+  struct Pistons {
+    PistonConfig left_1, left_2, right_1, right_2;
+  } pistons;
   struct Drive {
     double amplitude = 3.0e-3;
     double frequency = 10.0;

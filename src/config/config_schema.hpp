@@ -2,6 +2,7 @@
 // The one declaration of every config key: path, meaning, allowed values. Visitors (reader,
 // writer, reference generator in config.cpp) walk it; nothing else lists keys.
 #include <limits>
+#include <tuple>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,8 @@ void visit_config(V& v, Config& c) {
           Rule::positive());
   v.value("run.progress_interval", c.run.progress_interval,
           "wall-clock seconds between progress lines on stderr (0: none)", Rule::non_negative());
+  v.value("run.snapshot_interval", c.run.snapshot_interval,
+          "simulated time between VTK snapshots in DIR/snapshots [s] (0: none)", Rule::non_negative());
 
   v.value("particles.count", c.particles.count, "number of particles N", Rule::range(1, 1e8));
   v.value("particles.radius", c.particles.radius, "particle radius R [m]", Rule::positive());
@@ -63,11 +66,35 @@ void visit_config(V& v, Config& c) {
   visit_contact(v, "contact.particle", c.contact.particle, "particle-particle");
   visit_contact(v, "contact.wall", c.contact.wall, "particle-wall");
 
-  v.value("cell.kind", c.cell.kind, "cell geometry", Rule::one_of({"single"}));
+  v.value("cell.kind", c.cell.kind,
+          "single: one box with virtual windows; double: two compartments side by side in y sharing a divider "
+          "with a window",
+          Rule::one_of({"single", "double"}));
   v.value("cell.length", c.cell.length, "length L along the vibration axis x, cool end at x = 0 [m]",
           Rule::positive());
-  v.value("cell.width", c.cell.width, "width W along y [m]", Rule::positive());
+  v.value("cell.width", c.cell.width, "width W along y [m] (of each compartment in the double cell)",
+          Rule::positive());
   v.value("cell.height", c.cell.height, "height H along z [m]", Rule::positive());
+
+  v.value("window.center", c.window.center, "double cell: x_l, the window centre's distance from the left piston [m]",
+          Rule::non_negative());
+  v.value("window.width", c.window.width, "double cell: window extent in x [m]", Rule::positive());
+  v.value("window.bottom", c.window.bottom, "double cell: z of the window's lower edge [m]", Rule::non_negative());
+  v.value("window.height", c.window.height, "double cell: window extent in z [m]; default the full cell height",
+          Rule::positive());
+  for (auto [name, piston, rule] : {std::tuple{"left_1", &c.pistons.left_1, "static"},
+                                    std::tuple{"left_2", &c.pistons.left_2, "static"},
+                                    std::tuple{"right_1", &c.pistons.right_1, "drive.*"},
+                                    std::tuple{"right_2", &c.pistons.right_2, "drive.*"}}) {
+    const std::string key = std::string("pistons.") + name;
+    const std::string dflt = std::string("; default ") + rule;
+    v.value(key + ".amplitude", piston->amplitude, "double cell: amplitude of piston " + key.substr(8) + " [m]" + dflt,
+            Rule::non_negative());
+    v.value(key + ".frequency", piston->frequency, "double cell: frequency of piston " + key.substr(8) + " [Hz]" + dflt,
+            Rule::non_negative());
+    v.value(key + ".phase", piston->phase, "double cell: phase of piston " + key.substr(8) + " [rad]" + dflt,
+            Rule::any());
+  }
 
   v.value("drive.amplitude", c.drive.amplitude, "piston amplitude A: x_p = L + A sin(2 pi f t + phase) [m]",
           Rule::non_negative());

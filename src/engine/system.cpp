@@ -10,14 +10,15 @@ namespace granseg {
 System::System(SystemSetup s)
     : p_(std::move(s.particles)),
       walls_(std::move(s.walls)),
+      plates_(std::move(s.plates)),
       pair_law_(SpringDashpot::from(s.pair_material, 0.5 * p_.mass)),
       wall_law_(SpringDashpot::from(s.wall_material, p_.mass)),
       gravity_(s.gravity),
       dt_(s.dt),
       list_(2.0 * p_.radius, s.skin, s.domain) {
-  if (walls_.size() > kMaxWalls) throw std::invalid_argument("System: more than 32 walls");
+  if (walls_.size() + plates_.size() > kMaxWalls) throw std::invalid_argument("System: more than 32 walls");
   if (!(dt_ > 0.0)) throw std::invalid_argument("System: dt must be > 0");
-  wall_candidates_.resize(walls_.size());
+  wall_candidates_.resize(walls_.size() + plates_.size());
   refresh();
 }
 
@@ -48,6 +49,19 @@ void System::rebuild_lists() {
       if (pos[t1][i] < w.extent_lo[1] - reach || pos[t1][i] > w.extent_hi[1] + reach) continue;
       cand.push_back(static_cast<std::uint32_t>(i));
       wall_contact_bits_scratch_[i] |= wall_contact_bits_[i] & (1u << k);
+    }
+  }
+  for (std::size_t k = 0; k < plates_.size(); ++k) {
+    const DividerPlate& d = plates_[k];
+    const std::size_t w = walls_.size() + k;
+    auto& cand = wall_candidates_[w];
+    cand.clear();
+    for (std::size_t i = 0; i < n; ++i) {
+      if (std::abs(p_.y[i] - d.y0) >= reach) continue;
+      if (p_.x[i] < d.plate.x_lo - reach || p_.x[i] > d.plate.x_hi + reach) continue;
+      if (p_.z[i] < d.plate.z_lo - reach || p_.z[i] > d.plate.z_hi + reach) continue;
+      cand.push_back(static_cast<std::uint32_t>(i));
+      wall_contact_bits_scratch_[i] |= wall_contact_bits_[i] & (1u << w);
     }
   }
   std::swap(wall_contact_bits_, wall_contact_bits_scratch_);
@@ -173,6 +187,7 @@ void System::compute_forces() {
   std::uint64_t contacts = 0;
   pair_forces(elastic, max_overlap, dissipation, contacts);
   wall_forces(elastic, max_overlap, dissipation, wall_power, contacts);
+  if (!plates_.empty()) plate_forces(elastic, max_overlap, dissipation, contacts);
 
   // Trapezoidal integration of the power terms over the step that led here.
   if (step_ > 0) {
@@ -295,11 +310,54 @@ void System::wall_forces(double& elastic, double& max_overlap, double& dissipati
       dissipation += c.dissipation;
       ++contacts;
       if (!(wall_contact_bits_[i] & bit)) {
-        wall_contact_bits_[i] |= bit;
         double cp[3] = {pos[0][i], pos[1][i], pos[2][i]};
         cp[a] = plane;
-        onsets_.push_back({i, static_cast<std::uint32_t>(k), cp[0], cp[1], cp[2]});
+        note_wall_contact(i, static_cast<std::uint32_t>(k), cp[0], cp[1], cp[2]);
       }
+    }
+  }
+}
+
+void System::note_wall_contact(std::uint32_t i, std::uint32_t wall, double px, double py, double pz) {
+  wall_contact_bits_[i] |= 1u << wall;
+  onsets_.push_back({i, wall, px, py, pz});
+}
+
+void System::plate_forces(double& elastic, double& max_overlap, double& dissipation, std::uint64_t& contacts) {
+  const double R = p_.radius;
+  const SpringDashpot law = wall_law_;
+  const double hm = 0.5 * dt_ / p_.mass, hi = 0.5 * dt_ / p_.inertia;
+  for (std::size_t k = 0; k < plates_.size(); ++k) {
+    const DividerPlate& d = plates_[k];
+    const auto w = static_cast<std::uint32_t>(walls_.size() + k);
+    const std::uint32_t bit = 1u << w;
+    for (const std::uint32_t i : wall_candidates_[w]) {
+      double cx, cz;
+      const bool solid = d.closest_point(p_.x[i], p_.z[i], cx, cz);
+      const double dx = p_.x[i] - cx, dy = p_.y[i] - d.y0, dz = p_.z[i] - cz;
+      const double r2 = dx * dx + dy * dy + dz * dz;
+      if (!solid || r2 >= R * R || r2 == 0.0) {
+        wall_contact_bits_[i] &= ~bit;
+        continue;
+      }
+      // Face, edge or corner: one rule, the normal from the closest solid point to the centre.
+      const double dist = std::sqrt(r2);
+      const double nx = dx / dist, ny = dy / dist, nz = dz / dist;
+      const double delta = R - dist;
+      const RelativeMotion now{p_.vx[i], p_.vy[i], p_.vz[i], dist * p_.wx[i], dist * p_.wy[i], dist * p_.wz[i]};
+      const RelativeMotion full{now.vx + hm * p_.fx_prev[i], now.vy + hm * p_.fy_prev[i],
+                                now.vz + hm * p_.fz_prev[i], now.sx + dist * hi * p_.tx_prev[i],
+                                now.sy + dist * hi * p_.ty_prev[i], now.sz + dist * hi * p_.tz_prev[i]};
+      const ContactForce c = evaluate(law, nx, ny, nz, delta, now, full);
+      p_.fx[i] += c.fx; p_.fy[i] += c.fy; p_.fz[i] += c.fz;
+      p_.tx[i] += -dist * (ny * c.ftz - nz * c.fty);
+      p_.ty[i] += -dist * (nz * c.ftx - nx * c.ftz);
+      p_.tz[i] += -dist * (nx * c.fty - ny * c.ftx);
+      elastic += 0.5 * law.k * delta * delta;
+      max_overlap = std::max(max_overlap, delta);
+      dissipation += c.dissipation;
+      ++contacts;
+      if (!(wall_contact_bits_[i] & bit)) note_wall_contact(i, w, cx, d.y0, cz);
     }
   }
 }

@@ -12,6 +12,7 @@
 #include "core/particles.hpp"
 #include "core/vec3.hpp"
 #include "engine/observer.hpp"
+#include "geometry/divider_plate.hpp"
 #include "geometry/plane_wall.hpp"
 #include "neighbor/verlet_list.hpp"
 
@@ -36,6 +37,7 @@ struct EnergyLedger {
 struct SystemSetup {
   ParticleStore particles;
   std::vector<PlaneWall> walls;
+  std::vector<DividerPlate> plates;  // static; they count as walls walls.size() + k
   ContactMaterial pair_material;
   ContactMaterial wall_material;
   Vec3 gravity;
@@ -46,13 +48,20 @@ struct SystemSetup {
 
 class System {
  public:
-  static constexpr std::size_t kMaxWalls = 32;  // wall contact flags are bits of a uint32
+  static constexpr std::size_t kMaxWalls = 32;  // planes + plates; contact flags are bits of a uint32
 
   explicit System(SystemSetup setup);
 
   void step();
   // Advance by n steps, calling every observer after each.
   void advance(std::uint64_t n, std::span<Observer* const> observers);
+
+  // Positions at the current time, without completing the pending half kick: for observers
+  // that run every step and need no velocities.
+  struct Positions {
+    std::span<const double> x, y, z;
+  };
+  Positions positions() const { return {p_.x, p_.y, p_.z}; }
 
   // The state at the current time, velocities at full step.
   const ParticleStore& particles() const {
@@ -64,6 +73,7 @@ class System {
     return p_;
   }
   const std::vector<PlaneWall>& walls() const { return walls_; }
+  const std::vector<DividerPlate>& plates() const { return plates_; }
   const SpringDashpot& pair_law() const { return pair_law_; }
   const SpringDashpot& wall_law() const { return wall_law_; }
   const Vec3& gravity() const { return gravity_; }
@@ -91,17 +101,21 @@ class System {
   void pair_forces(double& elastic, double& max_overlap, double& dissipation, std::uint64_t& contacts);
   void wall_forces(double& elastic, double& max_overlap, double& dissipation, double& wall_power,
                    std::uint64_t& contacts);
+  void plate_forces(double& elastic, double& max_overlap, double& dissipation, std::uint64_t& contacts);
+  // A wall contact happened this step: record an onset if it is new. `bit` is the wall's flag.
+  void note_wall_contact(std::uint32_t i, std::uint32_t wall, double px, double py, double pz);
 
   // Mutable: the pending half kick is completed on first access (a cache, not a state change).
   mutable ParticleStore p_;
   mutable bool kick_pending_ = false;
   std::vector<PlaneWall> walls_;
+  std::vector<DividerPlate> plates_;
   SpringDashpot pair_law_, wall_law_;
   Vec3 gravity_;
   double dt_;
   std::uint64_t step_ = 0;
   VerletList list_;
-  std::vector<std::vector<std::uint32_t>> wall_candidates_;
+  std::vector<std::vector<std::uint32_t>> wall_candidates_;  // planes, then plates
   std::vector<std::uint32_t> wall_contact_bits_, wall_contact_bits_scratch_;
   std::vector<WallContactOnset> onsets_;
   EnergyLedger ledger_;

@@ -20,7 +20,7 @@ void DensityProfile::after_step(const System& s) {
   if (s.step_count() % every_ != 0 || !steady_.contains(s.time())) return;
   const std::size_t b = steady_.block_of(s.time());
   double* counts = &block_counts_[b * slabs_];
-  const auto& x = s.particles().x;
+  const auto x = s.positions().x;
   const double scale = static_cast<double>(slabs_) / length_;
   const auto last = static_cast<std::ptrdiff_t>(slabs_) - 1;
   for (double xi : x) {

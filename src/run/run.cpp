@@ -1,10 +1,12 @@
 #include "run/run.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <fstream>
 
 #include <fmt/format.h>
 
+#include "core/constants.hpp"
 #include "io/particle_csv.hpp"
 #include "scenario/scenario.hpp"
 
@@ -50,6 +52,21 @@ nlohmann::json run_to_directory(const Config& config, const std::filesystem::pat
   summary["particle_steps_per_second"] = wall > 0 ? particle_steps / wall : 0.0;
   summary["ns_per_particle_step"] = particle_steps > 0 ? 1e9 * wall / particle_steps : 0.0;
   summary["neighbor_list_builds"] = sys.neighbor_list().builds();
+  nlohmann::json geometry = {{"kind", resolved.cell.kind},
+                              {"length", resolved.cell.length},
+                              {"width", resolved.cell.width},
+                              {"height", resolved.cell.height}};
+  if (resolved.cell.kind == "double") {
+    geometry["window_center"] = resolved.window.center;
+    geometry["window_width"] = resolved.window.width;
+    geometry["window_bottom"] = resolved.window.bottom;
+    geometry["window_height"] = *resolved.window.height;
+  }
+  summary["geometry"] = geometry;
+  summary["drive"] = {{"amplitude", resolved.drive.amplitude},
+                      {"frequency", resolved.drive.frequency},
+                      {"Gamma", resolved.drive.amplitude * std::pow(2.0 * kPi * resolved.drive.frequency, 2) /
+                                    kStandardGravity}};
   summary["steady_interval"] = {{"start", sc.steady.start}, {"end", sc.steady.end}, {"blocks", sc.steady.blocks}};
   summary["energy"] = {{"work_by_walls", sys.ledger().work_by_walls},
                        {"dissipated", sys.ledger().dissipated},

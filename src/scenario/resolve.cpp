@@ -4,7 +4,7 @@
 
 #include "contact/spring_dashpot.hpp"
 #include "core/particles.hpp"
-#include "scenario/scenario.hpp"
+#include "scenario/scenario_parts.hpp"
 
 namespace granseg {
 
@@ -18,12 +18,6 @@ std::uint64_t steps_in(double interval, double dt) {
   const long long n = std::llround(interval / dt);
   return n < 1 ? 1 : static_cast<std::uint64_t>(n);
 }
-
-namespace {
-ContactMaterial material_of(const ContactMaterialConfig& c) {
-  return {c.stiffness, c.restitution, c.friction, c.tangential_damping};
-}
-}  // namespace
 
 Config resolve_config(const Config& in) {
   Config c = in;
@@ -57,13 +51,18 @@ Config resolve_config(const Config& in) {
     throw ConfigError("measure.steady_start", fmt::format("{:g} s is not before the end of the run (run.duration = {:g} s)",
                                                           *c.measure.steady_start, c.run.duration));
 
+  if (c.run.snapshot_interval > 0.0 && c.run.snapshot_interval < dt)
+    throw ConfigError("run.snapshot_interval",
+                      fmt::format("{:g} s is shorter than the time step dt = {:g} s", c.run.snapshot_interval, dt));
   if (c.cell.kind == "single") check_single_cell(c);
+  if (c.cell.kind == "double") resolve_double_cell(c);
   return c;
 }
 
 Scenario build_scenario(const Config& config, const std::filesystem::path& out_dir) {
   const Config resolved = resolve_config(config);
   if (resolved.cell.kind == "single") return build_single_cell(resolved, out_dir);
+  if (resolved.cell.kind == "double") return build_double_cell(resolved, out_dir);
   throw ConfigError("cell.kind", fmt::format("\"{}\" is not a known cell", resolved.cell.kind));
 }
 

@@ -35,6 +35,8 @@ Scenario build_scenario(const Config& config, const std::filesystem::path& out_d
 // Cell kinds, one file each.
 Scenario build_single_cell(const Config& resolved, const std::filesystem::path& out_dir);
 void check_single_cell(const Config& config);
+Scenario build_double_cell(const Config& resolved, const std::filesystem::path& out_dir);
+void resolve_double_cell(Config& config);  // fills the pistons and the window height, checks
 
 // Steps of length dt in an interval (at least 1).
 std::uint64_t steps_in(double interval, double dt);

@@ -6,13 +6,9 @@
 
 #include "contact/spring_dashpot.hpp"
 #include "core/constants.hpp"
-#include "measure/containment_guard.hpp"
 #include "measure/density_profile.hpp"
-#include "measure/energy_budget.hpp"
-#include "measure/progress_reporter.hpp"
 #include "measure/virtual_window_counter.hpp"
-#include "scenario/initial_state.hpp"
-#include "scenario/scenario.hpp"
+#include "scenario/scenario_parts.hpp"
 
 namespace granseg {
 namespace {
@@ -63,30 +59,7 @@ Scenario build_single_cell(const Config& c, const std::filesystem::path& out_dir
   const double A = c.drive.amplitude;
   const double dt = *c.run.dt;
 
-  SystemSetup setup;
-  setup.particles = ParticleStore::spheres(R, c.particles.density);
-  std::vector<ParticleState> state;
-  if (c.particles.initial_state.empty()) {
-    Rng rng(static_cast<std::uint64_t>(c.run.seed));
-    try {
-      state = random_gas(static_cast<std::size_t>(c.particles.count), R, centre_region(c), c.particles.initial_speed, rng);
-    } catch (const PlacementError& e) {
-      throw ConfigError("particles.count", fmt::format("{}: more particles than fit", e.what()));
-    }
-  } else {
-    try {
-      state = read_particle_csv(c.particles.initial_state);
-    } catch (const InputFileError& e) {
-      throw ConfigError("particles.initial_state", e.what());
-    }
-    if (state.size() != static_cast<std::size_t>(c.particles.count))
-      throw ConfigError("particles.count", fmt::format("{} but particles.initial_state '{}' holds {} particles",
-                                                       c.particles.count, c.particles.initial_state, state.size()));
-  }
-  for (const auto& s : state) setup.particles.add(s.position, s.velocity, s.angular_velocity);
-
-  SinusoidalMotion still;
-  SinusoidalMotion piston{L, A, c.drive.frequency, c.drive.phase};
+  SystemSetup setup = base_setup(c);
   auto plane = [](std::string name, int axis, int side, SinusoidalMotion m) {
     PlaneWall w;
     w.name = std::move(name);
@@ -95,30 +68,19 @@ Scenario build_single_cell(const Config& c, const std::filesystem::path& out_dir
     w.motion = m;
     return w;
   };
-  setup.walls.push_back(plane("cool_end", 0, +1, still));
-  setup.walls.push_back(plane("piston", 0, -1, piston));
-  setup.walls.push_back(plane("side_y0", 1, +1, still));
+  const SinusoidalMotion at_zero{};
+  setup.walls.push_back(plane("cool_end", 0, +1, at_zero));
+  setup.walls.push_back(plane("piston", 0, -1, SinusoidalMotion{L, A, c.drive.frequency, c.drive.phase}));
   const std::uint32_t window_wall = 2;
+  setup.walls.push_back(plane("side_y0", 1, +1, at_zero));
   setup.walls.push_back(plane("side_yW", 1, -1, SinusoidalMotion{W, 0, 0, 0}));
-  setup.walls.push_back(plane("bottom_z0", 2, +1, still));
+  setup.walls.push_back(plane("bottom_z0", 2, +1, at_zero));
   setup.walls.push_back(plane("top_zH", 2, -1, SinusoidalMotion{H, 0, 0, 0}));
-
-  // Particles that start outside the cell would be a silent disaster: refuse them here.
-  for (std::size_t i = 0; i < state.size(); ++i)
-    for (const PlaneWall& w : setup.walls)
-      if (!(w.signed_distance(state[i].position[w.axis], 0.0) > 0.0))
-        throw ConfigError("particles.initial_state",
-                          fmt::format("particle {} at ({:g}, {:g}, {:g}) m is outside the cell (beyond wall '{}')", i,
-                                      state[i].position.x, state[i].position.y, state[i].position.z, w.name));
-
-  setup.pair_material = {c.contact.particle.stiffness, c.contact.particle.restitution, c.contact.particle.friction,
-                         c.contact.particle.tangential_damping};
-  setup.wall_material = {c.contact.wall.stiffness, c.contact.wall.restitution, c.contact.wall.friction,
-                         c.contact.wall.tangential_damping};
-  setup.gravity = {c.gravity.vector[0], c.gravity.vector[1], c.gravity.vector[2]};
-  setup.dt = dt;
-  setup.skin = c.neighbor.skin;
   setup.domain = {{0.0, 0.0, 0.0}, {L + A + R, W, H}};
+
+  const auto state = initial_state(c, {centre_region(c)}, {static_cast<std::size_t>(c.particles.count)});
+  check_inside(state, setup.walls);
+  for (const auto& s : state) setup.particles.add(s.position, s.velocity, s.angular_velocity);
 
   Scenario sc;
   sc.config = c;
@@ -126,22 +88,15 @@ Scenario build_single_cell(const Config& c, const std::filesystem::path& out_dir
   sc.total_steps = steps_in(c.run.duration, dt);
   sc.steady = {*c.measure.steady_start, c.run.duration, static_cast<std::size_t>(c.measure.blocks)};
 
-  auto energy = std::make_unique<EnergyBudget>();
   std::vector<WindowRect> rects;
-  for (const auto& w : c.virtual_windows) rects.push_back({w.name, {w.center - 0.5 * w.width, 0.0}, {w.center + 0.5 * w.width, H}});
+  for (const auto& w : c.virtual_windows)
+    rects.push_back({w.name, {w.center - 0.5 * w.width, 0.0}, {w.center + 0.5 * w.width, H}});
   auto windows = std::make_unique<VirtualWindowCounter>(window_wall, std::move(rects), sc.steady);
-  auto profile = std::make_unique<DensityProfile>(L, static_cast<std::size_t>(c.measure.profile_slabs),
-                                                  steps_in(c.measure.sample_interval, dt), sc.steady);
-  auto timeseries = std::make_unique<TimeSeriesWriter>(
-      steps_in(c.run.output_interval, dt), out_dir.empty() ? std::filesystem::path{} : out_dir / "timeseries.csv",
-      std::vector<TimeSeriesColumns*>{energy.get(), windows.get()});
-  sc.timeseries = timeseries.get();
-  sc.observers.push_back(std::move(energy));
+  TimeSeriesColumns* window_columns = windows.get();
   sc.observers.push_back(std::move(windows));
-  sc.observers.push_back(std::move(profile));
-  sc.observers.push_back(std::make_unique<ContainmentGuard>(static_cast<std::uint64_t>(c.measure.containment_check_steps)));
-  sc.observers.push_back(std::move(timeseries));
-  sc.observers.push_back(std::make_unique<ProgressReporter>(c.run.progress_interval, sc.total_steps));
+  sc.observers.push_back(std::make_unique<DensityProfile>(L, static_cast<std::size_t>(c.measure.profile_slabs),
+                                                          steps_in(c.measure.sample_interval, dt), sc.steady));
+  add_standard_observers(sc, c, out_dir, {window_columns});
   return sc;
 }
 

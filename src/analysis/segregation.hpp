@@ -1,0 +1,35 @@
+#pragma once
+// The one definition of the segregation measures (physics-brief section 5), used by the
+// double-cell DEM, the flux model and the studies alike. Works on time series only.
+//
+//   eps_1(t) = (N_1 - N/2) / N                                  (paper Eq. 11)
+//   eps      = mean of |eps_1| over the last quarter of the run (the steady state)
+//   tau      = first time at which |eps_1|, averaged over a sliding window of 5 s,
+//              reaches 90 % of eps
+//   "no segregation" when eps is not clearly above the fluctuations; then eps is reported
+//   as 0 and tau is absent. See segregation.cpp for the criterion.
+#include <optional>
+#include <span>
+
+namespace granseg {
+
+struct SegregationSettings {
+  double steady_fraction = 0.25;  // last quarter of the run
+  double tau_window = 5.0;        // sliding-average window for tau [s]
+  double tau_level = 0.9;         // tau: the averaged |eps_1| reaches this fraction of eps
+};
+
+struct SegregationResult {
+  bool segregated = false;
+  double eps = 0.0;            // steady |eps_1|; 0 when not segregated
+  double eps_raw = 0.0;        // mean |eps_1| over the steady part, whatever the verdict
+  double eps_fluctuation = 0.0;  // standard deviation of eps_1 over the steady part
+  std::optional<double> tau;   // waiting time [s]; absent when not segregated
+  double steady_start = 0.0;   // start of the steady part [s]
+};
+
+// t: sample times (increasing, not necessarily uniform); eps1: eps_1 at those times.
+SegregationResult analyze_segregation(std::span<const double> t, std::span<const double> eps1,
+                                      const SegregationSettings& settings = {});
+
+}  // namespace granseg

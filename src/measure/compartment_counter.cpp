@@ -1,0 +1,99 @@
+#include "measure/compartment_counter.hpp"
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "engine/system.hpp"
+#include "measure/containment_guard.hpp"
+
+namespace granseg {
+
+CompartmentCounter::CompartmentCounter(double divider_y, Rect2 opening, double tolerance)
+    : y0_(divider_y), opening_(opening), tol_(tolerance) {}
+
+void CompartmentCounter::start(const System& s) {
+  const auto y = s.positions().y;
+  n_ = y.size();
+  in_second_.resize(n_);
+  n1_ = 0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    in_second_[i] = y[i] >= y0_ ? 1 : 0;
+    n1_ += in_second_[i] ? 0 : 1;
+  }
+  n1_initial_ = n1_;
+  t_row_ = s.time();
+}
+
+void CompartmentCounter::after_step(const System& s) {
+  const auto pos = s.positions();
+  const double* y = pos.y.data();
+  std::uint8_t* side = in_second_.data();
+  for (std::size_t i = 0; i < n_; ++i) {
+    const std::uint8_t now = y[i] >= y0_ ? 1 : 0;
+    if (now == side[i]) continue;
+    side[i] = now;
+    const double x = pos.x[i], z = pos.z[i];
+    if (x < opening_.x_lo - tol_ || x > opening_.x_hi + tol_ || z < opening_.z_lo - tol_ || z > opening_.z_hi + tol_)
+      throw ContainmentError(fmt::format(
+          "particle {} crossed the divider outside the window at t = {:.6g} s: centre ({:.6g}, {:.6g}, {:.6g}) m, "
+          "window x in [{:g}, {:g}], z in [{:g}, {:g}] m",
+          s.particles().id[i], s.time(), x, y[i], z, opening_.x_lo, opening_.x_hi, opening_.z_lo, opening_.z_hi));
+    if (now) {
+      ++c12_;
+      --n1_;
+    } else {
+      ++c21_;
+      ++n1_;
+    }
+  }
+}
+
+void CompartmentCounter::column_names(std::vector<std::string>& names) const {
+  for (const char* n : {"N_1", "N_2", "eps_1", "flux_12", "flux_21", "crossings_12", "crossings_21"}) names.emplace_back(n);
+}
+
+void CompartmentCounter::sample(const System& s, std::vector<double>& v) {
+  const double n = static_cast<double>(n_);
+  const double eps1 = (static_cast<double>(n1_) - 0.5 * n) / n;  // paper Eq. 11
+  const double span = s.time() - t_row_;
+  v.push_back(static_cast<double>(n1_));
+  v.push_back(n - static_cast<double>(n1_));
+  v.push_back(eps1);
+  // Crossings per second since the previous row (0 for the row at t = 0).
+  v.push_back(span > 0 ? static_cast<double>(c12_ - c12_row_) / span : 0.0);
+  v.push_back(span > 0 ? static_cast<double>(c21_ - c21_row_) / span : 0.0);
+  v.push_back(static_cast<double>(c12_));
+  v.push_back(static_cast<double>(c21_));
+  c12_row_ = c12_;
+  c21_row_ = c21_;
+  t_row_ = s.time();
+  t_.push_back(s.time());
+  eps1_.push_back(eps1);
+}
+
+SegregationResult CompartmentCounter::segregation() const { return analyze_segregation(t_, eps1_); }
+
+void CompartmentCounter::write_summary(nlohmann::json& summary) const {
+  nlohmann::json c;
+  c["N_1_initial"] = n1_initial_;
+  c["N_1_final"] = n1_;
+  c["crossings_12"] = c12_;
+  c["crossings_21"] = c21_;
+  summary["compartments"] = c;
+  if (t_.size() >= 2) {
+    const SegregationResult r = segregation();
+    nlohmann::json g;
+    g["segregated"] = r.segregated;
+    g["eps"] = r.eps;
+    g["eps_raw"] = r.eps_raw;
+    g["eps_fluctuation"] = r.eps_fluctuation;
+    g["tau"] = r.tau ? nlohmann::json(*r.tau) : nlohmann::json(nullptr);
+    g["steady_start"] = r.steady_start;
+    g["definition"] =
+        "eps = mean |eps_1| over the last quarter; tau = first time the 5 s sliding mean of |eps_1| reaches "
+        "0.9 eps; segregated when |mean eps_1| over the last quarter exceeds 3 standard deviations of eps_1 there";
+    summary["segregation"] = g;
+  }
+}
+
+}  // namespace granseg

@@ -1,0 +1,151 @@
+// The two-compartment cell of paper section 3.2.1 (the SJ-10 cell): compartments
+// [0, L] x [0, W] x [0, H] (1) and [0, L] x [W, 2W] x [0, H] (2), a zero-thickness divider at
+// y = W with a window centred x_l from the left pistons, and four pistons, each closing one
+// end of one compartment.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "measure/compartment_counter.hpp"
+#include "measure/density_profile.hpp"
+#include "scenario/scenario_parts.hpp"
+
+namespace granseg {
+namespace {
+
+constexpr double kMaxRandomPackingFraction = 0.30;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+SinusoidalMotion motion_of(const PistonConfig& p, double mean) {
+  return {mean, *p.amplitude, *p.frequency, *p.phase};
+}
+
+// Region where centres can start in compartment k (0 or 1): clear of both pistons' strokes.
+Box compartment_region(const Config& c, int k) {
+  const double R = c.particles.radius, W = c.cell.width;
+  const PistonConfig& left = k == 0 ? c.pistons.left_1 : c.pistons.left_2;
+  const PistonConfig& right = k == 0 ? c.pistons.right_1 : c.pistons.right_2;
+  const double y0 = k * W;
+  return {{*left.amplitude + R, y0 + R, R}, {c.cell.length - *right.amplitude - R, y0 + W - R, c.cell.height - R}};
+}
+
+}  // namespace
+
+void resolve_double_cell(Config& c) {
+  const double R = c.particles.radius, L = c.cell.length, W = c.cell.width, H = c.cell.height;
+  if (W <= 2.0 * R)
+    throw ConfigError("cell.width", fmt::format("{:g} m leaves no room for a particle of radius {:g} m", W, R));
+  if (H <= 2.0 * R)
+    throw ConfigError("cell.height", fmt::format("{:g} m leaves no room for a particle of radius {:g} m", H, R));
+  for (PistonConfig* left : {&c.pistons.left_1, &c.pistons.left_2}) {
+    if (!left->amplitude) left->amplitude = 0.0;
+    if (!left->frequency) left->frequency = 0.0;
+    if (!left->phase) left->phase = 0.0;
+  }
+  for (PistonConfig* right : {&c.pistons.right_1, &c.pistons.right_2}) {
+    if (!right->amplitude) right->amplitude = c.drive.amplitude;
+    if (!right->frequency) right->frequency = c.drive.frequency;
+    if (!right->phase) right->phase = c.drive.phase;
+  }
+  if (!c.window.height) c.window.height = H;
+
+  const auto& w = c.window;
+  if (w.center - 0.5 * w.width < 0.0 || w.center + 0.5 * w.width > L)
+    throw ConfigError("window.center", fmt::format("the window spans x = [{:g}, {:g}] m, outside the divider [0, {:g}] m",
+                                                   w.center - 0.5 * w.width, w.center + 0.5 * w.width, L));
+  if (w.bottom + *w.height > H * (1.0 + 1e-12))
+    throw ConfigError("window.height", fmt::format("the window spans z = [{:g}, {:g}] m, above the cell height {:g} m",
+                                                   w.bottom, w.bottom + *w.height, H));
+  for (int k = 0; k < 2; ++k) {
+    const char* name = k == 0 ? "pistons.right_1.amplitude" : "pistons.right_2.amplitude";
+    const Box b = compartment_region(c, k);
+    if (b.hi.x - b.lo.x <= 2.0 * R)
+      throw ConfigError(name, fmt::format("the strokes of the pistons of compartment {} leave no room between them "
+                                          "(cell.length = {:g} m)", k + 1, L));
+  }
+  if (c.particles.initial_state.empty()) {
+    for (int k = 0; k < 2; ++k) {
+      const Box b = compartment_region(c, k);
+      const double n = k == 0 ? std::floor(0.5 * c.particles.count) : std::ceil(0.5 * c.particles.count);
+      const double v_particles = n * 4.0 / 3.0 * kPi * R * R * R;
+      const double v_free = (b.hi.x - b.lo.x + 2 * R) * W * H;
+      if (v_particles > kMaxRandomPackingFraction * v_free)
+        throw ConfigError("particles.count",
+                          fmt::format("{} particles ({:g} in compartment {}) fill {:.0f}% of its volume clear of the "
+                                      "pistons; random placement is limited to {:.0f}%: more particles than fit",
+                                      c.particles.count, n, k + 1, 100.0 * v_particles / v_free,
+                                      100.0 * kMaxRandomPackingFraction));
+    }
+  }
+}
+
+Scenario build_double_cell(const Config& c, const std::filesystem::path& out_dir) {
+  const double R = c.particles.radius, L = c.cell.length, W = c.cell.width, H = c.cell.height;
+  const double dt = *c.run.dt;
+
+  SystemSetup setup = base_setup(c);
+  auto plane = [](std::string name, int axis, int side, SinusoidalMotion m) {
+    PlaneWall w;
+    w.name = std::move(name);
+    w.axis = axis;
+    w.side = side;
+    w.motion = m;
+    return w;
+  };
+  setup.walls.push_back(plane("side_y0", 1, +1, SinusoidalMotion{}));
+  setup.walls.push_back(plane("side_y2W", 1, -1, SinusoidalMotion{2.0 * W, 0, 0, 0}));
+  setup.walls.push_back(plane("bottom_z0", 2, +1, SinusoidalMotion{}));
+  setup.walls.push_back(plane("top_zH", 2, -1, SinusoidalMotion{H, 0, 0, 0}));
+  // Pistons act on the particles whose centre is in their compartment (y below or above W).
+  struct PistonSpec {
+    const char* name;
+    const PistonConfig* cfg;
+    int side;
+    double mean;
+    double y_lo, y_hi;
+  };
+  const PistonSpec pistons[] = {{"left_1", &c.pistons.left_1, +1, 0.0, -kInf, W},
+                                {"left_2", &c.pistons.left_2, +1, 0.0, W, kInf},
+                                {"right_1", &c.pistons.right_1, -1, L, -kInf, W},
+                                {"right_2", &c.pistons.right_2, -1, L, W, kInf}};
+  double x_lo = 0.0, x_hi = L;
+  for (const auto& p : pistons) {
+    PlaneWall w = plane(std::string("piston_") + p.name, 0, p.side, motion_of(*p.cfg, p.mean));
+    w.extent_lo[0] = p.y_lo;  // tangent axis 0 of an x-normal plane is y
+    w.extent_hi[0] = p.y_hi;
+    x_lo = std::min(x_lo, w.motion.lowest());
+    x_hi = std::max(x_hi, w.motion.highest());
+    setup.walls.push_back(w);
+  }
+  DividerPlate divider;
+  divider.y0 = W;
+  divider.plate = {x_lo - R, x_hi + R, 0.0, H};
+  const auto& win = c.window;
+  divider.opening = {win.center - 0.5 * win.width, win.center + 0.5 * win.width, win.bottom, win.bottom + *win.height};
+  setup.plates.push_back(divider);
+  setup.domain = {{x_lo - R, 0.0, 0.0}, {x_hi + R, 2.0 * W, H}};
+
+  const auto n = static_cast<std::size_t>(c.particles.count);
+  const auto state = initial_state(c, {compartment_region(c, 0), compartment_region(c, 1)}, {n / 2, n - n / 2});
+  check_inside(state, setup.walls);
+  for (const auto& s : state) setup.particles.add(s.position, s.velocity, s.angular_velocity);
+
+  Scenario sc;
+  sc.config = c;
+  sc.system = std::make_unique<System>(std::move(setup));
+  sc.total_steps = steps_in(c.run.duration, dt);
+  sc.steady = {*c.measure.steady_start, c.run.duration, static_cast<std::size_t>(c.measure.blocks)};
+
+  // A crossing centre may lie up to one step's motion outside the opening; R/10 is far more.
+  auto compartments = std::make_unique<CompartmentCounter>(W, divider.opening, 0.1 * R);
+  TimeSeriesColumns* columns = compartments.get();
+  sc.observers.push_back(std::move(compartments));
+  sc.observers.push_back(std::make_unique<DensityProfile>(L, static_cast<std::size_t>(c.measure.profile_slabs),
+                                                          steps_in(c.measure.sample_interval, dt), sc.steady));
+  add_standard_observers(sc, c, out_dir, {columns});
+  return sc;
+}
+
+}  // namespace granseg

@@ -1,0 +1,84 @@
+#include "scenario/scenario_parts.hpp"
+
+#include <fmt/format.h>
+
+#include "measure/containment_guard.hpp"
+#include "measure/energy_budget.hpp"
+#include "measure/progress_reporter.hpp"
+#include "measure/snapshot_writer.hpp"
+
+namespace granseg {
+
+ContactMaterial material_of(const ContactMaterialConfig& c) {
+  return {c.stiffness, c.restitution, c.friction, c.tangential_damping};
+}
+
+SystemSetup base_setup(const Config& c) {
+  SystemSetup setup;
+  setup.particles = ParticleStore::spheres(c.particles.radius, c.particles.density);
+  setup.pair_material = material_of(c.contact.particle);
+  setup.wall_material = material_of(c.contact.wall);
+  setup.gravity = {c.gravity.vector[0], c.gravity.vector[1], c.gravity.vector[2]};
+  setup.dt = *c.run.dt;
+  setup.skin = c.neighbor.skin;
+  return setup;
+}
+
+std::vector<ParticleState> initial_state(const Config& c, const std::vector<Box>& regions,
+                                         const std::vector<std::size_t>& counts) {
+  std::vector<ParticleState> state;
+  if (c.particles.initial_state.empty()) {
+    Rng rng(static_cast<std::uint64_t>(c.run.seed));
+    try {
+      for (std::size_t k = 0; k < regions.size(); ++k)
+        add_random_gas(state, counts[k], c.particles.radius, regions[k], c.particles.initial_speed, rng);
+    } catch (const PlacementError& e) {
+      throw ConfigError("particles.count", fmt::format("{}: more particles than fit", e.what()));
+    }
+    return state;
+  }
+  try {
+    state = read_particle_csv(c.particles.initial_state);
+  } catch (const InputFileError& e) {
+    throw ConfigError("particles.initial_state", e.what());
+  }
+  if (state.size() != static_cast<std::size_t>(c.particles.count))
+    throw ConfigError("particles.count", fmt::format("{} but particles.initial_state '{}' holds {} particles",
+                                                     c.particles.count, c.particles.initial_state, state.size()));
+  return state;
+}
+
+void check_inside(const std::vector<ParticleState>& state, const std::vector<PlaneWall>& walls) {
+  for (std::size_t i = 0; i < state.size(); ++i)
+    for (const PlaneWall& w : walls) {
+      const Vec3& r = state[i].position;
+      const int t0 = w.tangent_axis(0), t1 = w.tangent_axis(1);
+      if (r[t0] < w.extent_lo[0] || r[t0] > w.extent_hi[0] || r[t1] < w.extent_lo[1] || r[t1] > w.extent_hi[1])
+        continue;
+      if (!(w.signed_distance(r[w.axis], 0.0) > 0.0))
+        throw ConfigError("particles.initial_state",
+                          fmt::format("particle {} at ({:g}, {:g}, {:g}) m is outside the cell (beyond wall '{}')", i,
+                                      r.x, r.y, r.z, w.name));
+    }
+}
+
+void add_standard_observers(Scenario& sc, const Config& c, const std::filesystem::path& out_dir,
+                            std::vector<TimeSeriesColumns*> cell_columns) {
+  const double dt = *c.run.dt;
+  auto energy = std::make_unique<EnergyBudget>();
+  std::vector<TimeSeriesColumns*> columns{energy.get()};
+  columns.insert(columns.end(), cell_columns.begin(), cell_columns.end());
+  auto timeseries = std::make_unique<TimeSeriesWriter>(
+      steps_in(c.run.output_interval, dt), out_dir.empty() ? std::filesystem::path{} : out_dir / "timeseries.csv",
+      std::move(columns));
+  sc.timeseries = timeseries.get();
+  // The energy budget tracks every step's overlap, so it goes before the writer.
+  sc.observers.insert(sc.observers.begin(), std::move(energy));
+  sc.observers.push_back(std::make_unique<ContainmentGuard>(static_cast<std::uint64_t>(c.measure.containment_check_steps)));
+  if (c.run.snapshot_interval > 0.0 && !out_dir.empty())
+    sc.observers.push_back(std::make_unique<SnapshotWriter>(steps_in(c.run.snapshot_interval, dt), out_dir));
+  sc.observers.push_back(std::move(timeseries));
+  sc.observers.push_back(std::make_unique<ProgressReporter>(c.run.progress_interval, sc.total_steps));
+}
+
+}  // namespace granseg

@@ -1,0 +1,204 @@
+// The two-compartment cell: the window lets particles through untouched, its rim bounces
+// them with the normal from the closest solid point and restitution e, the populations and
+// crossings add up exactly, and each piston acts on its own compartment only.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "measure/compartment_counter.hpp"
+#include "scenario/scenario.hpp"
+#include "test_helpers.hpp"
+
+using namespace granseg;
+using namespace granseg::testing;
+
+namespace {
+void run(Scenario& sc) {
+  auto obs = sc.observer_list();
+  for (auto* o : obs) o->start(*sc.system);
+  sc.system->advance(sc.total_steps, obs);
+  for (auto* o : obs) o->finish(*sc.system);
+}
+
+template <class T>
+T* find_observer(Scenario& sc) {
+  for (auto& o : sc.observers)
+    if (auto* t = dynamic_cast<T*>(o.get())) return t;
+  return nullptr;
+}
+
+std::string state_file(const std::string& name, const std::vector<Body>& bodies) {
+  const auto path = std::filesystem::temp_directory_path() / ("granseg_double_" + name + ".csv");
+  std::ofstream f(path);
+  f.precision(17);
+  f << "x,y,z,vx,vy,vz,wx,wy,wz\n";
+  for (const auto& b : bodies)
+    f << b.r.x << ',' << b.r.y << ',' << b.r.z << ',' << b.v.x << ',' << b.v.y << ',' << b.v.z << ',' << b.w.x << ','
+      << b.w.y << ',' << b.w.z << '\n';
+  return path.string();
+}
+
+// A still double cell (no piston motion) holding the given bodies.
+Config still_cell(const std::string& name, const std::vector<Body>& bodies, double e, double mu) {
+  Config c;
+  c.cell.kind = "double";
+  c.particles.count = static_cast<std::int64_t>(bodies.size());
+  c.particles.initial_state = state_file(name, bodies);
+  c.drive.amplitude = 0.0;
+  c.contact.wall.restitution = e;
+  c.contact.wall.friction = mu;
+  c.run.progress_interval = 0;
+  c.run.duration = 0.1;
+  c.run.dt_fraction = 0.01;
+  c.measure.containment_check_steps = 1;
+  return c;
+}
+}  // namespace
+
+TEST(DoubleCell, ParticleThroughTheMiddleOfTheWindowTouchesNothing) {
+  const double W = 0.025, H = 0.025, xl = 0.020;
+  Config c = still_cell("through", {{{xl, W - 3 * kR, H / 2}, {0, 0.1, 0}, {}}}, 0.8, 0.3);
+  c.run.duration = 0.06;  // 6 mm of travel: from 1.5 mm before the divider to 4.5 mm past it
+  Scenario sc = build_scenario(c);
+  auto obs = sc.observer_list();
+  for (auto* o : obs) o->start(*sc.system);
+  for (std::uint64_t k = 0; k < sc.total_steps; ++k) {
+    sc.system->step();
+    for (auto* o : obs) o->after_step(*sc.system);
+    ASSERT_EQ(sc.system->ledger().contacts, 0u) << "contact at t = " << sc.system->time();
+  }
+  auto* cc = find_observer<CompartmentCounter>(sc);
+  EXPECT_EQ(cc->crossings_12(), 1u);
+  EXPECT_EQ(cc->crossings_21(), 0u);
+  EXPECT_EQ(cc->n1(), 0);
+  EXPECT_EQ(sc.system->particles().vy[0], 0.1);
+}
+
+namespace {
+// A frictionless particle moving along +y with its centre inside the opening but within R of
+// the rim: it must leave with the normal velocity component reversed and scaled by e, where
+// the normal points from the closest solid point to the centre (the rim edge).
+void rim_bounce(const Config& base_cell, Vec3 start, Vec3 rim_point_axis_dir, Vec3 rim_point, double e) {
+  const double v0 = 0.1;
+  Config c = base_cell;
+  c.contact.wall.restitution = e;
+  c.contact.wall.friction = 0.0;
+  c.particles.count = 1;
+  c.particles.initial_state = state_file("rim", {{start, {0, v0, 0}, {}}});
+  c.run.duration = 0.05;
+  Scenario sc = build_scenario(c);
+  auto obs = sc.observer_list();
+  for (auto* o : obs) o->start(*sc.system);
+  const auto& p = sc.system->particles();
+  Vec3 n_onset;
+  bool touched = false;
+  for (std::uint64_t k = 0; k < sc.total_steps; ++k) {
+    sc.system->step();
+    for (auto* o : obs) o->after_step(*sc.system);
+    if (sc.system->ledger().contacts > 0 && !touched) {
+      touched = true;
+      // Normal from the rim line (through rim_point along rim_point_axis_dir) to the centre.
+      const Vec3 r = p.position(0) - rim_point;
+      const Vec3 d = r - dot(r, rim_point_axis_dir) * rim_point_axis_dir;
+      n_onset = d / norm(d);
+    }
+    if (touched && sc.system->ledger().contacts == 0) break;
+  }
+  ASSERT_TRUE(touched);
+  const Vec3 v_in{0, v0, 0}, v_out = p.velocity(0);
+  const double vn_in = dot(v_in, n_onset), vn_out = dot(v_out, n_onset);
+  EXPECT_LT(vn_in, 0.0);
+  EXPECT_NEAR(-vn_out / vn_in, e, 5e-3);
+  // Frictionless: the velocity change lies along the normal (which turns by ~overlap/R
+  // during the contact).
+  const Vec3 dv = v_out - v_in;
+  EXPECT_NEAR(std::abs(dot(dv, n_onset)) / norm(dv), 1.0, 1e-3);
+  EXPECT_NEAR(dot(v_out, rim_point_axis_dir), 0.0, 1e-12);  // nothing along the edge
+}
+}  // namespace
+
+TEST(DoubleCell, RimEdgeBouncesWithTheNormalFromTheClosestPoint) {
+  const double W = 0.025, H = 0.025, xl = 0.020, ww = 0.012;
+  const double x_edge = xl - 0.5 * ww;
+  for (double e : {0.8, 1.0}) {
+    Config c = still_cell("edge", {{{0.03, 0.01, 0.01}, {}, {}}}, e, 0.0);
+    // Centre 0.3 R inside the opening from its left edge: the edge (a vertical line) is the
+    // closest solid point.
+    rim_bounce(c, {x_edge + 0.3 * kR, W - 2 * kR, H / 2}, {0, 0, 1}, {x_edge, W, H / 2}, e);
+  }
+}
+
+TEST(DoubleCell, NearAWindowCornerTheCloserEdgeGivesTheNormal) {
+  const double W = 0.025, xl = 0.020, ww = 0.012;
+  Config c = still_cell("corner", {{{0.03, 0.01, 0.01}, {}, {}}}, 0.8, 0.0);
+  c.window.bottom = 0.008;
+  c.window.height = 0.010;
+  const double x_edge = xl - 0.5 * ww, z_edge = 0.008;
+  // Inside the opening, 0.3 R from its left edge and 0.6 R above its bottom edge: both edges
+  // are within R; the closest solid point is on the left edge.
+  rim_bounce(c, {x_edge + 0.3 * kR, W - 2 * kR, z_edge + 0.6 * kR}, {0, 0, 1}, {x_edge, W, z_edge + 0.6 * kR}, 0.8);
+  // And 0.6 R from the left edge, 0.3 R above the bottom edge: the bottom edge is closest.
+  rim_bounce(c, {x_edge + 0.6 * kR, W - 2 * kR, z_edge + 0.3 * kR}, {1, 0, 0}, {x_edge + 0.6 * kR, W, z_edge}, 0.8);
+}
+
+TEST(DoubleCell, PopulationsAndCrossingsAddUpExactly) {
+  Config c;
+  c.cell.kind = "double";
+  c.particles.count = 400;
+  c.drive.frequency = 25.0;  // lively traffic through the window
+  c.run.duration = 0.4;
+  c.run.output_interval = 0.005;
+  c.run.progress_interval = 0;
+  Scenario sc = build_scenario(c);
+  run(sc);
+  auto* cc = find_observer<CompartmentCounter>(sc);
+  const auto& ts = *sc.timeseries;
+  const auto iN1 = ts.column("N_1"), iN2 = ts.column("N_2"), ic12 = ts.column("crossings_12"),
+             ic21 = ts.column("crossings_21"), ieps = ts.column("eps_1");
+  ASSERT_GT(ts.rows().size(), 50u);
+  const double n1_0 = ts.rows().front()[iN1];
+  EXPECT_EQ(n1_0, 200.0);
+  for (const auto& row : ts.rows()) {
+    EXPECT_EQ(row[iN1] + row[iN2], 400.0);
+    EXPECT_EQ(row[iN1] - n1_0, row[ic21] - row[ic12]);
+    EXPECT_DOUBLE_EQ(row[ieps], (row[iN1] - 200.0) / 400.0);
+  }
+  // Independent count of the final population from the positions.
+  std::int64_t n1 = 0;
+  for (double y : sc.system->particles().y) n1 += y < c.cell.width ? 1 : 0;
+  EXPECT_EQ(cc->n1(), n1);
+  EXPECT_GT(cc->crossings_12() + cc->crossings_21(), 10u) << "the test needs traffic through the window";
+}
+
+TEST(DoubleCell, ALeftPistonDrivenAloneNeverTouchesTheOtherCompartment) {
+  const double W = 0.025, H = 0.025;
+  // Two particles at rest 1.5 mm from the left end, one in each compartment; the stroke of
+  // piston left_1 (3 mm) reaches both x positions, but only compartment 1's particle is its own.
+  Config c = still_cell("left", {{{1.5e-3, 0.5 * W, 0.5 * H}, {}, {}}, {{1.5e-3, 1.5 * W, 0.5 * H}, {}, {}}}, 0.8, 0.3);
+  c.pistons.left_1.amplitude = 3e-3;
+  c.pistons.left_1.frequency = 20.0;
+  c.pistons.left_1.phase = 0.0;
+  c.run.duration = 0.05;
+  c.run.dt_fraction = 0.1;
+  Scenario sc = build_scenario(c);
+  run(sc);
+  const auto& p = sc.system->particles();
+  EXPECT_GT(p.vx[0], 0.05) << "piston left_1 must have hit its own particle";
+  EXPECT_EQ(p.vx[1], 0.0);
+  EXPECT_EQ(p.vy[1], 0.0);
+  EXPECT_EQ(p.x[1], 1.5e-3);
+}
+
+TEST(DoubleCell, WindowOutsideTheDividerIsAConfigError) {
+  Config c;
+  c.cell.kind = "double";
+  c.window.center = 0.078;
+  try {
+    resolve_config(c);
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), "window.center");
+  }
+}
