@@ -110,6 +110,9 @@ def plot_eps1(run_dir, summary, ts):
     if "eps_1" not in ts:
         skip("eps1.png", "timeseries.csv has no column eps_1")
         return None
+    if not ts["t"]:
+        skip("eps1.png", "timeseries.csv has no rows")
+        return None
     t, eps1 = ts["t"], ts["eps_1"]
     seg = summary.get("segregation")
     fig, ax = plt.subplots(figsize=(8, 4.5))
@@ -128,7 +131,8 @@ def plot_eps1(run_dir, summary, ts):
         if seg.get("tau") is not None:
             ax.axvline(seg["tau"], color="#228833", ls=":", lw=1.5, label=f"$\\tau$ = {seg['tau']:.3g} s")
     ax.set_ylim(-0.52, 0.52)
-    ax.set_xlim(t[0], t[-1])
+    if t[-1] > t[0]:
+        ax.set_xlim(t[0], t[-1])
     ax.set_xlabel("t [s]")
     ax.set_ylabel("$\\varepsilon_1$")
     title = f"N = {summary.get('N', '?')}{drive_label(summary)}"
@@ -163,13 +167,17 @@ def plot_fluxes(run_dir, summary, ts):
     if missing:
         skip("fluxes.png", f"timeseries.csv has no column {', '.join(missing)}")
         return None
+    if not ts["t"]:
+        skip("fluxes.png", "timeseries.csv has no rows")
+        return None
     t = ts["t"]
     fig, ax = plt.subplots(figsize=(8, 4.5))
     for col, color, label in (("flux_12", "#cc3311", "1 $\\to$ 2"), ("flux_21", "#0044aa", "2 $\\to$ 1")):
         ax.plot(t, ts[col], ".", color=color, ms=3, alpha=0.5, label=f"flux {label}")
         ax.plot(t, running_mean(t, ts[col], FLUX_MEAN_WINDOW), "-", color=color, lw=1.8,
                 label=f"{label}, running mean over {FLUX_MEAN_WINDOW:g} s")
-    ax.set_xlim(t[0], t[-1])
+    if t[-1] > t[0]:
+        ax.set_xlim(t[0], t[-1])
     ax.set_ylim(bottom=0)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("particles through the window per second [1/s]")

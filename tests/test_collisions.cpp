@@ -29,18 +29,8 @@ CollisionResult pair_collision(double e, double dt_fraction, double phase) {
   const double m = particle_mass();
   const auto& p = s.particles();
   const double p0 = m * (p.vx[0] + p.vx[1]);
-  std::uint64_t contact_steps = 0;
-  bool touched = false;
-  for (int k = 0; k < 1000000; ++k) {
-    s.step();
-    if (s.ledger().contacts > 0) {
-      ++contact_steps;
-      touched = true;
-    } else if (touched) {
-      break;
-    }
-  }
-  EXPECT_TRUE(touched);
+  const std::uint64_t contact_steps = run_through_one_contact(s);
+  EXPECT_GT(contact_steps, 0u);
   const double p1 = m * (p.vx[0] + p.vx[1]);
   return {-(p.vx[0] - p.vx[1]) / v0, static_cast<double>(contact_steps) * dt, std::abs(p1 - p0) / (m * v0)};
 }
@@ -51,18 +41,8 @@ CollisionResult wall_collision(double e, double dt_fraction, double phase) {
   const double v0 = 0.2;
   const double gap = (5.0 + phase) * v0 * dt;
   System s = make_system({{{kR + gap, 0, 0}, {-v0, 0, 0}, {}}}, {plane(0, +1, 0.0)}, mat, mat, dt);
-  std::uint64_t contact_steps = 0;
-  bool touched = false;
-  for (int k = 0; k < 1000000; ++k) {
-    s.step();
-    if (s.ledger().contacts > 0) {
-      ++contact_steps;
-      touched = true;
-    } else if (touched) {
-      break;
-    }
-  }
-  EXPECT_TRUE(touched);
+  const std::uint64_t contact_steps = run_through_one_contact(s);
+  EXPECT_GT(contact_steps, 0u);
   return {s.particles().vx[0] / v0, static_cast<double>(contact_steps) * dt, 0.0};
 }
 
@@ -184,15 +164,6 @@ TEST(Piston, ElasticHitGivesTwiceThePistonSpeed) {
   const double x_contact_start = motion.position(t_mid - 0.5 * tc) - kR;
   System s = make_system({{{x_contact_start, 0, 0}, {0, 0, 0}, {}}}, {plane(0, -1, L, motion)}, mat, mat, dt,
                          {{-0.05, -0.01, -0.01}, {0.05, 0.01, 0.01}});
-  bool touched = false;
-  for (int k = 0; k < 1000000; ++k) {
-    s.step();
-    if (s.ledger().contacts > 0) {
-      touched = true;
-    } else if (touched) {
-      break;
-    }
-  }
-  ASSERT_TRUE(touched);
+  ASSERT_GT(run_through_one_contact(s), 0u);
   EXPECT_NEAR(s.particles().vx[0], -2.0 * V, 1e-3 * 2.0 * V);
 }

@@ -15,19 +15,6 @@ using namespace granseg;
 using namespace granseg::testing;
 
 namespace {
-void run(Scenario& sc) {
-  auto obs = sc.observer_list();
-  for (auto* o : obs) o->start(*sc.system);
-  sc.system->advance(sc.total_steps, obs);
-  for (auto* o : obs) o->finish(*sc.system);
-}
-
-template <class T>
-T* find_observer(Scenario& sc) {
-  for (auto& o : sc.observers)
-    if (auto* t = dynamic_cast<T*>(o.get())) return t;
-  return nullptr;
-}
 
 std::string state_file(const std::string& name, const std::vector<Body>& bodies) {
   const auto path = std::filesystem::temp_directory_path() / ("granseg_double_" + name + ".csv");
@@ -152,7 +139,7 @@ TEST(DoubleCell, PopulationsAndCrossingsAddUpExactly) {
   c.run.output_interval = 0.005;
   c.run.progress_interval = 0;
   Scenario sc = build_scenario(c);
-  run(sc);
+  run_scenario(sc);
   auto* cc = find_observer<CompartmentCounter>(sc);
   const auto& ts = *sc.timeseries;
   const auto iN1 = ts.column("N_1"), iN2 = ts.column("N_2"), ic12 = ts.column("crossings_12"),
@@ -183,7 +170,7 @@ TEST(DoubleCell, ALeftPistonDrivenAloneNeverTouchesTheOtherCompartment) {
   c.run.duration = 0.05;
   c.run.dt_fraction = 0.1;
   Scenario sc = build_scenario(c);
-  run(sc);
+  run_scenario(sc);
   const auto& p = sc.system->particles();
   EXPECT_GT(p.vx[0], 0.05) << "piston left_1 must have hit its own particle";
   EXPECT_EQ(p.vx[1], 0.0);

@@ -5,6 +5,7 @@
 
 #include "contact/spring_dashpot.hpp"
 #include "engine/system.hpp"
+#include "scenario/scenario.hpp"
 
 namespace granseg::testing {
 
@@ -32,13 +33,38 @@ struct Body {
 };
 
 inline PlaneWall plane(int axis, int side, double at, SinusoidalMotion motion = {}) {
-  PlaneWall w;
-  w.name = "wall";
-  w.axis = axis;
-  w.side = side;
-  w.motion = motion;
-  if (motion.amplitude == 0.0) w.motion.mean = at;
-  return w;
+  if (motion.amplitude == 0.0) motion.mean = at;
+  return PlaneWall::make("wall", axis, side, motion);
+}
+
+// Step until a contact has begun and ended; returns the number of steps in contact (0 if
+// none began within max_steps).
+inline std::uint64_t run_through_one_contact(System& s, std::uint64_t max_steps = 1000000) {
+  std::uint64_t contact_steps = 0;
+  for (std::uint64_t k = 0; k < max_steps; ++k) {
+    s.step();
+    if (s.ledger().contacts > 0) {
+      ++contact_steps;
+    } else if (contact_steps > 0) {
+      break;
+    }
+  }
+  return contact_steps;
+}
+
+// A scenario run to its end with all its observers, as run_to_directory does.
+inline void run_scenario(Scenario& sc) {
+  auto obs = sc.observer_list();
+  for (auto* o : obs) o->start(*sc.system);
+  sc.system->advance(sc.total_steps, obs);
+  for (auto* o : obs) o->finish(*sc.system);
+}
+
+template <class T>
+T* find_observer(Scenario& sc) {
+  for (auto& o : sc.observers)
+    if (auto* t = dynamic_cast<T*>(o.get())) return t;
+  return nullptr;
 }
 
 inline System make_system(const std::vector<Body>& bodies, std::vector<PlaneWall> walls, const ContactMaterial& pair,

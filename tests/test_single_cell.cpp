@@ -15,22 +15,6 @@
 using namespace granseg;
 using namespace granseg::testing;
 
-namespace {
-void run(Scenario& sc) {
-  auto obs = sc.observer_list();
-  for (auto* o : obs) o->start(*sc.system);
-  sc.system->advance(sc.total_steps, obs);
-  for (auto* o : obs) o->finish(*sc.system);
-}
-
-template <class T>
-T* find_observer(Scenario& sc) {
-  for (auto& o : sc.observers)
-    if (auto* t = dynamic_cast<T*>(o.get())) return t;
-  return nullptr;
-}
-}  // namespace
-
 TEST(SingleCell, NoParticleLeavesTheCellInADrivenRun) {
   Config c;
   c.particles.count = 400;
@@ -39,7 +23,7 @@ TEST(SingleCell, NoParticleLeavesTheCellInADrivenRun) {
   c.drive.frequency = 30.0;  // strong drive: Gamma = 10.9, piston speed 0.57 m/s
   c.measure.containment_check_steps = 1;
   Scenario sc = build_scenario(c);
-  run(sc);  // the guard throws ContainmentError on the first escape
+  run_scenario(sc);  // the guard throws ContainmentError on the first escape
   auto* guard = find_observer<ContainmentGuard>(sc);
   ASSERT_NE(guard, nullptr);
   EXPECT_EQ(guard->checks(), sc.total_steps + 2);  // every step, plus start and finish
@@ -77,7 +61,7 @@ TEST(SingleCell, VirtualWindowRateOfABouncingParticle) {
   c.measure.steady_start = 0.0;
   c.virtual_windows = {{"hit", 0.010, 0.012}, {"miss", 0.040, 0.012}};
   Scenario sc = build_scenario(c);
-  run(sc);
+  run_scenario(sc);
   auto* win = find_observer<VirtualWindowCounter>(sc);
   ASSERT_NE(win, nullptr);
   const double tc = wall_tc(material(1.0));
@@ -98,7 +82,7 @@ TEST(SingleCell, ProfileFractionsSumToOneAndFavourTheCoolEnd) {
   c.run.progress_interval = 0;
   c.measure.steady_start = 0.5;
   Scenario sc = build_scenario(c);
-  run(sc);
+  run_scenario(sc);
   auto* prof = find_observer<DensityProfile>(sc);
   ASSERT_NE(prof, nullptr);
   const auto f = prof->fractions();
@@ -118,8 +102,8 @@ TEST(SingleCell, SameSeedSameResult) {
   c.run.duration = 0.05;
   c.run.progress_interval = 0;
   Scenario a = build_scenario(c), b = build_scenario(c);
-  run(a);
-  run(b);
+  run_scenario(a);
+  run_scenario(b);
   EXPECT_EQ(a.system->particles().x, b.system->particles().x);
   EXPECT_EQ(a.system->particles().wz, b.system->particles().wz);
   c.run.seed = 2;
@@ -140,8 +124,8 @@ TEST(SingleCell, TrajectoryDoesNotDependOnHowOftenItIsObserved) {
   every_step.run.output_interval = resolve_config(c).run.dt.value();
   every_step.measure.sample_interval = every_step.run.output_interval;
   Scenario a = build_scenario(c), b = build_scenario(every_step);
-  run(a);
-  run(b);
+  run_scenario(a);
+  run_scenario(b);
   EXPECT_GT(b.timeseries->rows().size(), 10 * a.timeseries->rows().size());
   EXPECT_EQ(a.system->particles().x, b.system->particles().x);
   EXPECT_EQ(a.system->particles().vy, b.system->particles().vy);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
 
 #include "core/constants.hpp"
 
@@ -38,6 +39,15 @@ struct PlaneWall {
   SinusoidalMotion motion;
   double extent_lo[2] = {-std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
   double extent_hi[2] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+
+  static PlaneWall make(std::string name, int axis, int side, SinusoidalMotion motion) {
+    PlaneWall w;
+    w.name = std::move(name);
+    w.axis = axis;
+    w.side = side;
+    w.motion = motion;
+    return w;
+  }
 
   // The two axes spanning the plane, in increasing order.
   int tangent_axis(int k) const {

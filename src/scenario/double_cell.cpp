@@ -86,14 +86,7 @@ Scenario build_double_cell(const Config& c, const std::filesystem::path& out_dir
   const double dt = *c.run.dt;
 
   SystemSetup setup = base_setup(c);
-  auto plane = [](std::string name, int axis, int side, SinusoidalMotion m) {
-    PlaneWall w;
-    w.name = std::move(name);
-    w.axis = axis;
-    w.side = side;
-    w.motion = m;
-    return w;
-  };
+  const auto plane = PlaneWall::make;
   setup.walls.push_back(plane("side_y0", 1, +1, SinusoidalMotion{}));
   setup.walls.push_back(plane("side_y2W", 1, -1, SinusoidalMotion{2.0 * W, 0, 0, 0}));
   setup.walls.push_back(plane("bottom_z0", 2, +1, SinusoidalMotion{}));

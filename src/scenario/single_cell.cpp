@@ -60,14 +60,7 @@ Scenario build_single_cell(const Config& c, const std::filesystem::path& out_dir
   const double dt = *c.run.dt;
 
   SystemSetup setup = base_setup(c);
-  auto plane = [](std::string name, int axis, int side, SinusoidalMotion m) {
-    PlaneWall w;
-    w.name = std::move(name);
-    w.axis = axis;
-    w.side = side;
-    w.motion = m;
-    return w;
-  };
+  const auto plane = PlaneWall::make;
   const SinusoidalMotion at_zero{};
   setup.walls.push_back(plane("cool_end", 0, +1, at_zero));
   setup.walls.push_back(plane("piston", 0, -1, SinusoidalMotion{L, A, c.drive.frequency, c.drive.phase}));
