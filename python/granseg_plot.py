@@ -130,7 +130,10 @@ def plot_eps1(run_dir, summary, ts):
                        label=f"steady $\\varepsilon$ = {eps:.3g}" if sign > 0 else None)
         if seg.get("tau") is not None:
             ax.axvline(seg["tau"], color="#228833", ls=":", lw=1.5, label=f"$\\tau$ = {seg['tau']:.3g} s")
-    ax.set_ylim(-0.52, 0.52)
+    # |eps_1| <= 1/2; zoom in on small imbalances so that the steady level is readable.
+    top = max([abs(e) for e in eps1] + [seg.get("eps", 0.0) if seg else 0.0])
+    lim = min(0.52, max(0.05, 1.25 * top))
+    ax.set_ylim(-lim, lim)
     if t[-1] > t[0]:
         ax.set_xlim(t[0], t[-1])
     ax.set_xlabel("t [s]")
