@@ -23,12 +23,11 @@ TEST(VerletList, MatchesBruteForceAndHasNoDuplicates) {
   VerletList list(cutoff, skin, box);
   list.build(p);
   std::set<std::pair<std::uint32_t, std::uint32_t>> listed;
-  for (std::uint32_t i = 0; i + 1 < list.start().size(); ++i)
-    for (std::uint32_t k = list.start()[i]; k < list.start()[i + 1]; ++k) {
-      const std::uint32_t j = list.neighbors()[k];
-      EXPECT_NE(j, i);
-      EXPECT_TRUE(listed.insert({std::min(i, j), std::max(i, j)}).second) << "duplicate pair";
-    }
+  for (std::size_t k = 0; k < list.pairs(); ++k) {
+    const std::uint32_t i = list.first()[k], j = list.second()[k];
+    EXPECT_NE(j, i);
+    EXPECT_TRUE(listed.insert({std::min(i, j), std::max(i, j)}).second) << "duplicate pair";
+  }
   std::size_t expected = 0;
   const double rc2 = (cutoff + skin) * (cutoff + skin);
   for (std::uint32_t i = 0; i < p.size(); ++i)

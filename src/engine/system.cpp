@@ -202,10 +202,10 @@ void System::compute_forces() {
 }
 
 void System::pair_forces(double& elastic, double& max_overlap, double& dissipation, std::uint64_t& contacts) {
-  const std::size_t n = p_.size();
   const double d0 = 2.0 * p_.radius, d02 = d0 * d0;
-  const auto& start = list_.start();
-  const auto& nbr = list_.neighbors();
+  const std::size_t npairs = list_.pairs();
+  const std::uint32_t* __restrict first = list_.first().data();
+  const std::uint32_t* __restrict second = list_.second().data();
   const double* __restrict x = p_.x.data();
   const double* __restrict y = p_.y.data();
   const double* __restrict z = p_.z.data();
@@ -229,41 +229,38 @@ void System::pair_forces(double& elastic, double& max_overlap, double& dissipati
   const double* __restrict tzp = p_.tz_prev.data();
   const double hm = 0.5 * dt_ / p_.mass, hi = 0.5 * dt_ / p_.inertia;
   const SpringDashpot law = pair_law_;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double xi = x[i], yi = y[i], zi = z[i];
-    for (std::uint32_t k = start[i]; k < start[i + 1]; ++k) {
-      const std::uint32_t j = nbr[k];
-      const double dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
-      const double r2 = dx * dx + dy * dy + dz * dz;
-      if (r2 >= d02) continue;
-      const double r = std::sqrt(r2);
-      const double inv_r = 1.0 / r;
-      const double nx = dx * inv_r, ny = dy * inv_r, nz = dz * inv_r;
-      const double delta = d0 - r;
-      // Equal spheres: the contact point is the middle of the overlap, r/2 from each centre.
-      // Using this lever arm (not R) for both torques makes them sum with the orbital torque
-      // to zero, so a pair collision conserves angular momentum exactly.
-      const double arm = 0.5 * r;
-      const RelativeMotion now{vx[i] - vx[j], vy[i] - vy[j], vz[i] - vz[j],
-                               arm * (wx[i] + wx[j]), arm * (wy[i] + wy[j]), arm * (wz[i] + wz[j])};
-      // Full-step estimate v(t+dt) ~ v(t+dt/2) + F(t) dt / 2m, for the dissipated power only.
-      const RelativeMotion full{now.vx + hm * (fxp[i] - fxp[j]), now.vy + hm * (fyp[i] - fyp[j]),
-                                now.vz + hm * (fzp[i] - fzp[j]), now.sx + arm * hi * (txp[i] + txp[j]),
-                                now.sy + arm * hi * (typ[i] + typ[j]), now.sz + arm * hi * (tzp[i] + tzp[j])};
-      const ContactForce c = evaluate(law, nx, ny, nz, delta, now, full);
-      fx[i] += c.fx; fy[i] += c.fy; fz[i] += c.fz;
-      fx[j] -= c.fx; fy[j] -= c.fy; fz[j] -= c.fz;
-      // T = -a n x F_t, the same for i and j.
-      const double ttx = -arm * (ny * c.ftz - nz * c.fty);
-      const double tty = -arm * (nz * c.ftx - nx * c.ftz);
-      const double ttz = -arm * (nx * c.fty - ny * c.ftx);
-      tx[i] += ttx; ty[i] += tty; tz[i] += ttz;
-      tx[j] += ttx; ty[j] += tty; tz[j] += ttz;
-      elastic += 0.5 * law.k * delta * delta;
-      max_overlap = std::max(max_overlap, delta);
-      dissipation += c.dissipation;
-      ++contacts;
-    }
+  for (std::size_t k = 0; k < npairs; ++k) {
+    const std::uint32_t i = first[k], j = second[k];
+    const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
+    const double r2 = dx * dx + dy * dy + dz * dz;
+    if (r2 >= d02) continue;
+    const double r = std::sqrt(r2);
+    const double inv_r = 1.0 / r;
+    const double nx = dx * inv_r, ny = dy * inv_r, nz = dz * inv_r;
+    const double delta = d0 - r;
+    // Equal spheres: the contact point is the middle of the overlap, r/2 from each centre.
+    // Using this lever arm (not R) for both torques makes them sum with the orbital torque
+    // to zero, so a pair collision conserves angular momentum exactly.
+    const double arm = 0.5 * r;
+    const RelativeMotion now{vx[i] - vx[j], vy[i] - vy[j], vz[i] - vz[j],
+                             arm * (wx[i] + wx[j]), arm * (wy[i] + wy[j]), arm * (wz[i] + wz[j])};
+    // Full-step estimate v(t+dt) ~ v(t+dt/2) + F(t) dt / 2m, for the dissipated power only.
+    const RelativeMotion full{now.vx + hm * (fxp[i] - fxp[j]), now.vy + hm * (fyp[i] - fyp[j]),
+                              now.vz + hm * (fzp[i] - fzp[j]), now.sx + arm * hi * (txp[i] + txp[j]),
+                              now.sy + arm * hi * (typ[i] + typ[j]), now.sz + arm * hi * (tzp[i] + tzp[j])};
+    const ContactForce c = evaluate(law, nx, ny, nz, delta, now, full);
+    fx[i] += c.fx; fy[i] += c.fy; fz[i] += c.fz;
+    fx[j] -= c.fx; fy[j] -= c.fy; fz[j] -= c.fz;
+    // T = -a n x F_t, the same for i and j.
+    const double ttx = -arm * (ny * c.ftz - nz * c.fty);
+    const double tty = -arm * (nz * c.ftx - nx * c.ftz);
+    const double ttz = -arm * (nx * c.fty - ny * c.ftx);
+    tx[i] += ttx; ty[i] += tty; tz[i] += ttz;
+    tx[j] += ttx; ty[j] += tty; tz[j] += ttz;
+    elastic += 0.5 * law.k * delta * delta;
+    max_overlap = std::max(max_overlap, delta);
+    dissipation += c.dissipation;
+    ++contacts;
   }
 }
 

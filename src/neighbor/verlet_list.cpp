@@ -62,11 +62,10 @@ void VerletList::build(const ParticleStore& p) {
 
   const double rc = cutoff_ + skin_;
   const double rc2 = rc * rc;
-  start_.resize(n + 1);
-  neighbors_.clear();
+  first_.clear();
+  second_.clear();
   const int nx = nc_[0], ny = nc_[1], nz = nc_[2];
   for (std::size_t i = 0; i < n; ++i) {
-    start_[i] = static_cast<std::uint32_t>(neighbors_.size());
     const int c = static_cast<int>(particle_cell_[i]);
     const int cx = c % nx, cy = (c / nx) % ny, cz = c / (nx * ny);
     const double xi = p.x[i], yi = p.y[i], zi = p.z[i];
@@ -75,7 +74,10 @@ void VerletList::build(const ParticleStore& p) {
         const std::uint32_t j = cell_items_[k];
         if (same_cell && j <= i) continue;
         const double dx = xi - p.x[j], dy = yi - p.y[j], dz = zi - p.z[j];
-        if (dx * dx + dy * dy + dz * dz < rc2) neighbors_.push_back(j);
+        if (dx * dx + dy * dy + dz * dz < rc2) {
+          first_.push_back(static_cast<std::uint32_t>(i));
+          second_.push_back(j);
+        }
       }
     };
     // Half stencil: the own cell (pairs j > i) and the 13 neighbour cells "after" it, so
@@ -89,7 +91,6 @@ void VerletList::build(const ParticleStore& p) {
           scan((z * ny + y) * nx + x, false);
         }
   }
-  start_[n] = static_cast<std::uint32_t>(neighbors_.size());
 }
 
 }  // namespace granseg

@@ -31,10 +31,11 @@ class VerletList {
   // Positions at the last build (x, y, z arrays).
   const std::array<std::vector<double>, 3>& reference_positions() const { return ref_; }
 
-  // CSR half list: each close pair appears once, as j in neighbors[start[i] .. start[i+1]) of
-  // one of its two particles i.
-  const std::vector<std::uint32_t>& start() const { return start_; }
-  const std::vector<std::uint32_t>& neighbors() const { return neighbors_; }
+  // The close pairs, each once: (first[k], second[k]). A flat list rather than per-particle
+  // rows, so the force loop costs nothing for the many particles with no neighbour.
+  const std::vector<std::uint32_t>& first() const { return first_; }
+  const std::vector<std::uint32_t>& second() const { return second_; }
+  std::size_t pairs() const { return first_.size(); }
 
  private:
   int cell_of(double x, double y, double z) const;
@@ -44,7 +45,7 @@ class VerletList {
   int nc_[3];
   double inv_cell_[3];
   std::vector<std::uint32_t> cell_start_, cell_fill_, cell_items_, particle_cell_;
-  std::vector<std::uint32_t> start_, neighbors_;
+  std::vector<std::uint32_t> first_, second_;
   std::array<std::vector<double>, 3> ref_;
   std::uint64_t builds_ = 0;
 };

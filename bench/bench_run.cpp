@@ -1,0 +1,103 @@
+// Whole-run benchmark: a shipped scenario stepped for a fixed number of steps with all its
+// observers, as `granseg run` does, but without writing files.
+//
+//   granseg_bench_run CASE [STEPS] [WARMUP_SECONDS]
+//   CASE: single1000 | single2000 | double2400 | floor2000
+//
+// Prints one line: case, N, steps, wall s, ns per particle-step, steps/s, peak RSS and its
+// increase per particle. WARMUP_SECONDS of simulated time run first (untimed) so the timing
+// can be taken in a steady state instead of the initial dilute gas.
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "core/rng.hpp"
+#include "scenario/scenario.hpp"
+
+using namespace granseg;
+
+namespace {
+
+long peak_rss_kib() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss;
+}
+
+Config case_config(const std::string& name) {
+  Config c = load_config(std::string(GRANSEG_SOURCE_DIR) + (name.rfind("double", 0) == 0 ? "/scenarios/sj10.toml"
+                                                                                          : "/scenarios/single_cell.toml"));
+  c.run.progress_interval = 0;
+  c.run.snapshot_interval = 0;
+  if (name == "single1000") c.particles.count = 1000;
+  else if (name == "single2000" || name == "floor2000") c.particles.count = 2000;
+  else if (name == "double2400") c.particles.count = 2400;
+  else {
+    std::fprintf(stderr, "unknown case '%s' (single1000, single2000, double2400, floor2000)\n", name.c_str());
+    std::exit(2);
+  }
+  return c;
+}
+
+// The practical limit of a step: the same particles, no walls, far apart and nearly at rest,
+// so a step is integration plus the (empty) force pass, and the list is never rebuilt.
+System free_flight(std::size_t n) {
+  SystemSetup s;
+  s.particles = ParticleStore::spheres(0.5e-3, 4500.0);
+  Rng rng(1);
+  const double spacing = 2e-3;
+  const auto side = static_cast<std::size_t>(std::ceil(std::cbrt(static_cast<double>(n))));
+  for (std::size_t i = 0; i < n; ++i)
+    s.particles.add({spacing * static_cast<double>(i % side), spacing * static_cast<double>((i / side) % side),
+                     spacing * static_cast<double>(i / (side * side))},
+                    rng.unit_vector() * 1e-6, {});
+  s.dt = 3.4e-6;
+  s.skin = 0.2e-3;
+  const double extent = spacing * static_cast<double>(side);
+  s.domain = {{-1e-3, -1e-3, -1e-3}, {extent, extent, extent}};
+  return System(std::move(s));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: %s CASE [STEPS] [WARMUP_SECONDS]\n", argv[0]);
+    return 2;
+  }
+  const std::string name = argv[1];
+  const std::uint64_t steps = argc > 2 ? std::strtoull(argv[2], nullptr, 10) : 100000;
+  const double warmup = argc > 3 ? std::atof(argv[3]) : 0.0;
+  const long rss0 = peak_rss_kib();
+
+  double wall = 0.0;
+  std::size_t n = 0;
+  if (name == "floor2000") {
+    System s = free_flight(2000);
+    n = s.particles().size();
+    const auto t0 = std::chrono::steady_clock::now();
+    for (std::uint64_t k = 0; k < steps; ++k) s.step();
+    wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  } else {
+    Config c = case_config(name);
+    c.run.duration = 1e9;  // stepped by hand below
+    Scenario sc = build_scenario(c);
+    n = sc.system->particles().size();
+    auto obs = sc.observer_list();
+    for (auto* o : obs) o->start(*sc.system);
+    sc.system->advance(steps_in(warmup, sc.system->dt()) * (warmup > 0.0), obs);
+    const auto t0 = std::chrono::steady_clock::now();
+    sc.system->advance(steps, obs);
+    wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  const double ps = static_cast<double>(n) * static_cast<double>(steps);
+  const long rss = peak_rss_kib();
+  std::printf("%-11s N=%-5zu steps=%-8llu wall=%8.3f s  %6.2f ns/particle-step  %9.0f steps/s  peak RSS %ld KiB "
+              "(+%.0f B/particle)\n",
+              name.c_str(), n, static_cast<unsigned long long>(steps), wall, 1e9 * wall / ps,
+              static_cast<double>(steps) / wall, rss, 1024.0 * static_cast<double>(rss - rss0) / static_cast<double>(n));
+  return 0;
+}
