@@ -16,8 +16,6 @@ option(GRANSEG_BUILD_TESTS "Build the test suite" ON)
 option(GRANSEG_BUILD_BENCH "Build the benchmarks" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow)
-# `#pragma omp simd` in the hot loops, without the OpenMP runtime.
-add_compile_options(-fopenmp-simd)
 if(GRANSEG_WERROR)
   add_compile_options(-Werror)
 endif()
@@ -33,6 +31,7 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(OpenMP REQUIRED)
 
 add_library(granseg_lib STATIC
   src/config/config.cpp
@@ -59,7 +58,8 @@ add_library(granseg_lib STATIC
   src/run/run.cpp
 )
 target_include_directories(granseg_lib PUBLIC src)
-target_link_libraries(granseg_lib PUBLIC tomlplusplus::tomlplusplus fmt::fmt nlohmann_json::nlohmann_json)
+target_link_libraries(granseg_lib PUBLIC tomlplusplus::tomlplusplus fmt::fmt nlohmann_json::nlohmann_json
+                                         OpenMP::OpenMP_CXX)
 target_compile_definitions(granseg_lib PUBLIC GRANSEG_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                               GRANSEG_VERSION="${PROJECT_VERSION}")
 

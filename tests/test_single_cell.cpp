@@ -131,3 +131,26 @@ TEST(SingleCell, TrajectoryDoesNotDependOnHowOftenItIsObserved) {
   EXPECT_EQ(a.system->particles().vy, b.system->particles().vy);
   EXPECT_EQ(a.system->particles().wx, b.system->particles().wx);
 }
+
+// The force pass runs its scan on several threads and applies the results in a fixed order:
+// the trajectory must be bitwise the same for any thread count.
+TEST(SingleCell, ThreadCountDoesNotChangeTheTrajectory) {
+  for (const char* kind : {"single", "double"}) {
+    Config c;
+    c.cell.kind = kind;
+    c.particles.count = 600;
+    c.drive.frequency = 25.0;
+    c.run.duration = 0.05;
+    c.run.progress_interval = 0;
+    Config threaded = c;
+    threaded.run.threads = 3;  // more threads than this machine's cores is fine, and uneven blocks
+    Scenario a = build_scenario(c), b = build_scenario(threaded);
+    run_scenario(a);
+    run_scenario(b);
+    EXPECT_GT(a.system->ledger().work_by_walls, 0.0);
+    EXPECT_EQ(a.system->particles().x, b.system->particles().x) << kind;
+    EXPECT_EQ(a.system->particles().vz, b.system->particles().vz) << kind;
+    EXPECT_EQ(a.system->particles().wy, b.system->particles().wy) << kind;
+    EXPECT_EQ(a.system->ledger().dissipated, b.system->ledger().dissipated) << kind;
+  }
+}

@@ -56,6 +56,7 @@ struct Config {
     double output_interval = 0.01;
     double progress_interval = 2.0;
     double snapshot_interval = 0.0;  // 0: no VTK snapshots
+    std::int64_t threads = 1;
   } run;
   struct Particles {
     std::int64_t count = 2000;

@@ -51,6 +51,8 @@ void visit_config(V& v, Config& c) {
           Rule::positive());
   v.value("run.progress_interval", c.run.progress_interval,
           "wall-clock seconds between progress lines on stderr (0: none)", Rule::non_negative());
+  v.value("run.threads", c.run.threads,
+          "OpenMP threads for one run; the results are bitwise the same for any count", Rule::range(1, 256));
   v.value("run.snapshot_interval", c.run.snapshot_interval,
           "simulated time between VTK snapshots in DIR/snapshots [s] (0: none)", Rule::non_negative());
 

@@ -5,6 +5,10 @@
 #include <stdexcept>
 #include <utility>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 namespace granseg {
 
 System::System(SystemSetup s)
@@ -19,6 +23,8 @@ System::System(SystemSetup s)
   if (walls_.size() + plates_.size() > kMaxWalls) throw std::invalid_argument("System: more than 32 walls");
   if (!(dt_ > 0.0)) throw std::invalid_argument("System: dt must be > 0");
   wall_candidates_.resize(walls_.size() + plates_.size());
+  threads_ = std::max(1, s.threads);
+  scan_.resize(static_cast<std::size_t>(threads_));
   refresh();
 }
 
@@ -65,6 +71,14 @@ void System::rebuild_lists() {
     }
   }
   std::swap(wall_contact_bits_, wall_contact_bits_scratch_);
+  // One flat list of (wall, particle) entries, wall by wall, for the force scan.
+  wall_entry_wall_.clear();
+  wall_entry_particle_.clear();
+  for (std::size_t k = 0; k < wall_candidates_.size(); ++k)
+    for (const std::uint32_t i : wall_candidates_[k]) {
+      wall_entry_wall_.push_back(static_cast<std::uint32_t>(k));
+      wall_entry_particle_.push_back(i);
+    }
 }
 
 namespace {
@@ -77,16 +91,16 @@ namespace {
 // v += hm F, x += dt v, w += hi T; returns the largest squared displacement from the
 // reference positions (x0, y0, z0). Both half kicks are done as two separate additions, so
 // the result is bitwise the same as running kick_kernel first. GCC vectorizes a max
-// reduction of doubles only when told it may (omp simd, -fopenmp-simd; no OpenMP runtime).
+// reduction of doubles only when told it may (the omp simd reduction clause).
 template <bool kPendingKick>
-double kick_drift_kernel(std::size_t n, double dt, double hm, double hi, double* __restrict x,
+double kick_drift_kernel(int threads, std::size_t n, double dt, double hm, double hi, double* __restrict x,
                          double* __restrict y, double* __restrict z, double* __restrict vx, double* __restrict vy,
                          double* __restrict vz, double* __restrict wx, double* __restrict wy, double* __restrict wz,
                          const double* __restrict fx, const double* __restrict fy, const double* __restrict fz,
                          const double* __restrict tx, const double* __restrict ty, const double* __restrict tz,
                          const double* __restrict x0, const double* __restrict y0, const double* __restrict z0) {
   double max2 = 0.0;
-#pragma omp simd reduction(max : max2)
+#pragma omp parallel for simd num_threads(threads) if (threads > 1) schedule(static) reduction(max : max2)
   for (std::size_t i = 0; i < n; ++i) {
     if constexpr (kPendingKick) {
       vx[i] += hm * fx[i];
@@ -113,10 +127,11 @@ double kick_drift_kernel(std::size_t n, double dt, double hm, double hi, double*
 }
 
 // v += hm F, w += hi T.
-void kick_kernel(std::size_t n, double hm, double hi, double* __restrict vx, double* __restrict vy,
+void kick_kernel(int threads, std::size_t n, double hm, double hi, double* __restrict vx, double* __restrict vy,
                  double* __restrict vz, double* __restrict wx, double* __restrict wy, double* __restrict wz,
                  const double* __restrict fx, const double* __restrict fy, const double* __restrict fz,
                  const double* __restrict tx, const double* __restrict ty, const double* __restrict tz) {
+#pragma omp parallel for simd num_threads(threads) if (threads > 1) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     vx[i] += hm * fx[i];
     vy[i] += hm * fy[i];
@@ -152,7 +167,7 @@ double System::kick_drift() {
   const auto& ref = list_.reference_positions();
   auto* kernel = kick_pending_ ? &kick_drift_kernel<true> : &kick_drift_kernel<false>;
   kick_pending_ = false;
-  return kernel(p_.size(), dt_, hm, hi, p_.x.data(), p_.y.data(), p_.z.data(), p_.vx.data(),
+  return kernel(threads_, p_.size(), dt_, hm, hi, p_.x.data(), p_.y.data(), p_.z.data(), p_.vx.data(),
                            p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(), p_.wz.data(), p_.fx.data(),
                            p_.fy.data(), p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data(), ref[0].data(),
                            ref[1].data(), ref[2].data());
@@ -160,7 +175,7 @@ double System::kick_drift() {
 
 void System::kick() const {
   const double hm = 0.5 * dt_ / p_.mass, hi = 0.5 * dt_ / p_.inertia;
-  kick_kernel(p_.size(), hm, hi, p_.vx.data(), p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(), p_.wz.data(),
+  kick_kernel(threads_, p_.size(), hm, hi, p_.vx.data(), p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(), p_.wz.data(),
               p_.fx.data(), p_.fy.data(), p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data());
 }
 
@@ -176,19 +191,65 @@ void System::compute_forces() {
   std::swap(p_.fx, p_.fx_prev); std::swap(p_.fy, p_.fy_prev); std::swap(p_.fz, p_.fz_prev);
   std::swap(p_.tx, p_.tx_prev); std::swap(p_.ty, p_.ty_prev); std::swap(p_.tz, p_.tz_prev);
   const double gx = p_.mass * gravity_.x, gy = p_.mass * gravity_.y, gz = p_.mass * gravity_.z;
-  std::fill(p_.fx.begin(), p_.fx.end(), gx);
-  std::fill(p_.fy.begin(), p_.fy.end(), gy);
-  std::fill(p_.fz.begin(), p_.fz.end(), gz);
-  std::fill(p_.tx.begin(), p_.tx.end(), 0.0);
-  std::fill(p_.ty.begin(), p_.ty.end(), 0.0);
-  std::fill(p_.tz.begin(), p_.tz.end(), 0.0);
+  const std::size_t n = p_.size(), npairs = list_.pairs(), nwall = wall_entry_particle_.size();
+  const int threads = threads_;
+  // Scan in parallel (read-only on the shared state: each thread records what it finds in
+  // its own block), then apply the records in block order: the same additions in the same
+  // order as a serial pass, so the result does not depend on the thread count.
+#pragma omp parallel num_threads(threads) if (threads > 1)
+  {
+#ifdef _OPENMP
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+#else
+    const int t = 0, nt = 1;
+#endif
+    auto block = [&](std::size_t count, std::size_t& lo, std::size_t& hi) {
+      lo = count * static_cast<std::size_t>(t) / static_cast<std::size_t>(nt);
+      hi = count * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(nt);
+    };
+    std::size_t lo, hi;
+    block(n, lo, hi);
+    std::fill(p_.fx.begin() + lo, p_.fx.begin() + hi, gx);
+    std::fill(p_.fy.begin() + lo, p_.fy.begin() + hi, gy);
+    std::fill(p_.fz.begin() + lo, p_.fz.begin() + hi, gz);
+    std::fill(p_.tx.begin() + lo, p_.tx.begin() + hi, 0.0);
+    std::fill(p_.ty.begin() + lo, p_.ty.begin() + hi, 0.0);
+    std::fill(p_.tz.begin() + lo, p_.tz.begin() + hi, 0.0);
+    ScanBuffer& out = scan_[static_cast<std::size_t>(t)];
+    out.contacts.clear();
+    out.releases.clear();
+    block(npairs, lo, hi);
+    scan_pairs(lo, hi, out);
+    block(nwall, lo, hi);
+    scan_walls(lo, hi, out);
+  }
+  apply_contacts();
+}
+
+void System::apply_contacts() {
   onsets_.clear();
   double elastic = 0.0, max_overlap = 0.0, dissipation = 0.0, wall_power = 0.0;
   std::uint64_t contacts = 0;
-  pair_forces(elastic, max_overlap, dissipation, contacts);
-  wall_forces(elastic, max_overlap, dissipation, wall_power, contacts);
-  if (!plates_.empty()) plate_forces(elastic, max_overlap, dissipation, contacts);
-
+  for (ScanBuffer& buf : scan_) {
+    for (const ContactRecord& c : buf.contacts) {
+      const std::uint32_t i = c.i;
+      p_.fx[i] += c.fx; p_.fy[i] += c.fy; p_.fz[i] += c.fz;
+      p_.tx[i] += c.tx; p_.ty[i] += c.ty; p_.tz[i] += c.tz;
+      if (c.j != kWall) {
+        const std::uint32_t j = c.j;
+        p_.fx[j] -= c.fx; p_.fy[j] -= c.fy; p_.fz[j] -= c.fz;
+        p_.tx[j] += c.tx; p_.ty[j] += c.ty; p_.tz[j] += c.tz;  // T = -a n x F_t for both
+      } else if (c.onset) {
+        note_wall_contact(i, c.wall, c.px, c.py, c.pz);
+      }
+      elastic += c.elastic;
+      max_overlap = std::max(max_overlap, c.delta);
+      dissipation += c.dissipation;
+      wall_power += c.wall_power;
+      ++contacts;
+    }
+    for (const ContactRelease& r : buf.releases) wall_contact_bits_[r.i] &= ~(1u << r.wall);
+  }
   // Trapezoidal integration of the power terms over the step that led here.
   if (step_ > 0) {
     ledger_.dissipated += 0.5 * dt_ * (last_dissipation_rate_ + dissipation);
@@ -201,35 +262,16 @@ void System::compute_forces() {
   ledger_.contacts = contacts;
 }
 
-void System::pair_forces(double& elastic, double& max_overlap, double& dissipation, std::uint64_t& contacts) {
+void System::scan_pairs(std::size_t begin, std::size_t end, ScanBuffer& out) const {
   const double d0 = 2.0 * p_.radius, d02 = d0 * d0;
-  const std::size_t npairs = list_.pairs();
   const std::uint32_t* __restrict first = list_.first().data();
   const std::uint32_t* __restrict second = list_.second().data();
   const double* __restrict x = p_.x.data();
   const double* __restrict y = p_.y.data();
   const double* __restrict z = p_.z.data();
-  const double* __restrict vx = p_.vx.data();
-  const double* __restrict vy = p_.vy.data();
-  const double* __restrict vz = p_.vz.data();
-  const double* __restrict wx = p_.wx.data();
-  const double* __restrict wy = p_.wy.data();
-  const double* __restrict wz = p_.wz.data();
-  double* __restrict fx = p_.fx.data();
-  double* __restrict fy = p_.fy.data();
-  double* __restrict fz = p_.fz.data();
-  double* __restrict tx = p_.tx.data();
-  double* __restrict ty = p_.ty.data();
-  double* __restrict tz = p_.tz.data();
-  const double* __restrict fxp = p_.fx_prev.data();
-  const double* __restrict fyp = p_.fy_prev.data();
-  const double* __restrict fzp = p_.fz_prev.data();
-  const double* __restrict txp = p_.tx_prev.data();
-  const double* __restrict typ = p_.ty_prev.data();
-  const double* __restrict tzp = p_.tz_prev.data();
   const double hm = 0.5 * dt_ / p_.mass, hi = 0.5 * dt_ / p_.inertia;
   const SpringDashpot law = pair_law_;
-  for (std::size_t k = 0; k < npairs; ++k) {
+  for (std::size_t k = begin; k < end; ++k) {
     const std::uint32_t i = first[k], j = second[k];
     const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
     const double r2 = dx * dx + dy * dy + dz * dz;
@@ -242,121 +284,113 @@ void System::pair_forces(double& elastic, double& max_overlap, double& dissipati
     // Using this lever arm (not R) for both torques makes them sum with the orbital torque
     // to zero, so a pair collision conserves angular momentum exactly.
     const double arm = 0.5 * r;
-    const RelativeMotion now{vx[i] - vx[j], vy[i] - vy[j], vz[i] - vz[j],
-                             arm * (wx[i] + wx[j]), arm * (wy[i] + wy[j]), arm * (wz[i] + wz[j])};
+    const RelativeMotion now{p_.vx[i] - p_.vx[j], p_.vy[i] - p_.vy[j], p_.vz[i] - p_.vz[j],
+                             arm * (p_.wx[i] + p_.wx[j]), arm * (p_.wy[i] + p_.wy[j]), arm * (p_.wz[i] + p_.wz[j])};
     // Full-step estimate v(t+dt) ~ v(t+dt/2) + F(t) dt / 2m, for the dissipated power only.
-    const RelativeMotion full{now.vx + hm * (fxp[i] - fxp[j]), now.vy + hm * (fyp[i] - fyp[j]),
-                              now.vz + hm * (fzp[i] - fzp[j]), now.sx + arm * hi * (txp[i] + txp[j]),
-                              now.sy + arm * hi * (typ[i] + typ[j]), now.sz + arm * hi * (tzp[i] + tzp[j])};
+    const RelativeMotion full{now.vx + hm * (p_.fx_prev[i] - p_.fx_prev[j]),
+                              now.vy + hm * (p_.fy_prev[i] - p_.fy_prev[j]),
+                              now.vz + hm * (p_.fz_prev[i] - p_.fz_prev[j]),
+                              now.sx + arm * hi * (p_.tx_prev[i] + p_.tx_prev[j]),
+                              now.sy + arm * hi * (p_.ty_prev[i] + p_.ty_prev[j]),
+                              now.sz + arm * hi * (p_.tz_prev[i] + p_.tz_prev[j])};
     const ContactForce c = evaluate(law, nx, ny, nz, delta, now, full);
-    fx[i] += c.fx; fy[i] += c.fy; fz[i] += c.fz;
-    fx[j] -= c.fx; fy[j] -= c.fy; fz[j] -= c.fz;
-    // T = -a n x F_t, the same for i and j.
-    const double ttx = -arm * (ny * c.ftz - nz * c.fty);
-    const double tty = -arm * (nz * c.ftx - nx * c.ftz);
-    const double ttz = -arm * (nx * c.fty - ny * c.ftx);
-    tx[i] += ttx; ty[i] += tty; tz[i] += ttz;
-    tx[j] += ttx; ty[j] += tty; tz[j] += ttz;
-    elastic += 0.5 * law.k * delta * delta;
-    max_overlap = std::max(max_overlap, delta);
-    dissipation += c.dissipation;
-    ++contacts;
+    ContactRecord& rec = out.contacts.emplace_back();
+    rec.i = i;
+    rec.j = j;
+    rec.fx = c.fx; rec.fy = c.fy; rec.fz = c.fz;
+    rec.tx = -arm * (ny * c.ftz - nz * c.fty);
+    rec.ty = -arm * (nz * c.ftx - nx * c.ftz);
+    rec.tz = -arm * (nx * c.fty - ny * c.ftx);
+    rec.elastic = 0.5 * law.k * delta * delta;
+    rec.delta = delta;
+    rec.dissipation = c.dissipation;
   }
 }
 
-void System::wall_forces(double& elastic, double& max_overlap, double& dissipation, double& wall_power,
-                         std::uint64_t& contacts) {
+void System::scan_walls(std::size_t begin, std::size_t end, ScanBuffer& out) const {
   const double R = p_.radius;
   const double t = time();
   const double* pos[3] = {p_.x.data(), p_.y.data(), p_.z.data()};
   const SpringDashpot law = wall_law_;
   const double hm = 0.5 * dt_ / p_.mass, hi = 0.5 * dt_ / p_.inertia;
-  for (std::size_t k = 0; k < walls_.size(); ++k) {
-    const PlaneWall& w = walls_[k];
-    const int a = w.axis, t0 = w.tangent_axis(0), t1 = w.tangent_axis(1);
-    const double plane = w.motion.position(t);
-    const double wall_v = w.motion.velocity(t);
+  const std::uint32_t nplanes = static_cast<std::uint32_t>(walls_.size());
+  std::uint32_t cached = kWall;  // planes: position and velocity at t, computed once per run of entries
+  double plane = 0.0, wall_v = 0.0;
+  for (std::size_t e = begin; e < end; ++e) {
+    const std::uint32_t k = wall_entry_wall_[e], i = wall_entry_particle_[e];
     const std::uint32_t bit = 1u << k;
-    double n[3] = {0.0, 0.0, 0.0};
-    n[a] = static_cast<double>(w.side);
-    for (const std::uint32_t i : wall_candidates_[k]) {
-      const double dist = w.side * (pos[a][i] - plane);
-      const double delta = R - dist;
-      const bool inside = pos[t0][i] >= w.extent_lo[0] && pos[t0][i] <= w.extent_hi[0] &&
-                          pos[t1][i] >= w.extent_lo[1] && pos[t1][i] <= w.extent_hi[1];
-      if (delta <= 0.0 || !inside) {
-        wall_contact_bits_[i] &= ~bit;
-        continue;
+    const bool was_touching = (wall_contact_bits_[i] & bit) != 0;
+    double nx = 0.0, ny = 0.0, nz = 0.0, dist = 0.0, px = 0.0, py = 0.0, pz = 0.0;
+    double vw[3] = {0.0, 0.0, 0.0};
+    int normal_axis = -1;
+    bool touching = false;
+    if (k < nplanes) {
+      const PlaneWall& w = walls_[k];
+      if (k != cached) {
+        plane = w.motion.position(t);
+        wall_v = w.motion.velocity(t);
+        cached = k;
       }
-      double v[3] = {p_.vx[i], p_.vy[i], p_.vz[i]};
-      v[a] -= wall_v;
-      // The contact point is the centre's projection on the wall, `dist` away.
-      const RelativeMotion now{v[0], v[1], v[2], dist * p_.wx[i], dist * p_.wy[i], dist * p_.wz[i]};
-      const RelativeMotion full{now.vx + hm * p_.fx_prev[i], now.vy + hm * p_.fy_prev[i],
-                                now.vz + hm * p_.fz_prev[i], now.sx + dist * hi * p_.tx_prev[i],
-                                now.sy + dist * hi * p_.ty_prev[i], now.sz + dist * hi * p_.tz_prev[i]};
-      const ContactForce c = evaluate(law, n[0], n[1], n[2], delta, now, full);
-      p_.fx[i] += c.fx; p_.fy[i] += c.fy; p_.fz[i] += c.fz;
-      p_.tx[i] += -dist * (n[1] * c.ftz - n[2] * c.fty);
-      p_.ty[i] += -dist * (n[2] * c.ftx - n[0] * c.ftz);
-      p_.tz[i] += -dist * (n[0] * c.fty - n[1] * c.ftx);
-      const double fa = (a == 0 ? c.fx : (a == 1 ? c.fy : c.fz));
-      wall_power += fa * wall_v;
-      elastic += 0.5 * law.k * delta * delta;
-      max_overlap = std::max(max_overlap, delta);
-      dissipation += c.dissipation;
-      ++contacts;
-      if (!(wall_contact_bits_[i] & bit)) {
+      const int a = w.axis, t0 = w.tangent_axis(0), t1 = w.tangent_axis(1);
+      dist = w.side * (pos[a][i] - plane);
+      touching = dist < R && pos[t0][i] >= w.extent_lo[0] && pos[t0][i] <= w.extent_hi[0] &&
+                 pos[t1][i] >= w.extent_lo[1] && pos[t1][i] <= w.extent_hi[1];
+      if (touching) {
+        (a == 0 ? nx : (a == 1 ? ny : nz)) = static_cast<double>(w.side);
+        vw[a] = wall_v;
+        normal_axis = a;
         double cp[3] = {pos[0][i], pos[1][i], pos[2][i]};
-        cp[a] = plane;
-        note_wall_contact(i, static_cast<std::uint32_t>(k), cp[0], cp[1], cp[2]);
+        cp[a] = plane;  // the contact point: the centre's projection on the wall
+        px = cp[0]; py = cp[1]; pz = cp[2];
+      }
+    } else {
+      // Divider plate: face, edge or corner by one rule, the normal from the closest solid
+      // point to the centre.
+      const DividerPlate& d = plates_[k - nplanes];
+      double cx, cz;
+      const bool solid = d.closest_point(pos[0][i], pos[2][i], cx, cz);
+      const double dx = pos[0][i] - cx, dy = pos[1][i] - d.y0, dz = pos[2][i] - cz;
+      const double r2 = dx * dx + dy * dy + dz * dz;
+      touching = solid && r2 < R * R && r2 > 0.0;
+      if (touching) {
+        dist = std::sqrt(r2);
+        nx = dx / dist; ny = dy / dist; nz = dz / dist;
+        px = cx; py = d.y0; pz = cz;
       }
     }
+    if (!touching) {
+      if (was_touching) out.releases.push_back({i, k});
+      continue;
+    }
+    const double delta = R - dist;
+    // Lever arm: the contact point lies on the wall, `dist` from the centre.
+    const RelativeMotion now{p_.vx[i] - vw[0], p_.vy[i] - vw[1], p_.vz[i] - vw[2],
+                             dist * p_.wx[i], dist * p_.wy[i], dist * p_.wz[i]};
+    const RelativeMotion full{now.vx + hm * p_.fx_prev[i], now.vy + hm * p_.fy_prev[i],
+                              now.vz + hm * p_.fz_prev[i], now.sx + dist * hi * p_.tx_prev[i],
+                              now.sy + dist * hi * p_.ty_prev[i], now.sz + dist * hi * p_.tz_prev[i]};
+    const ContactForce c = evaluate(law, nx, ny, nz, delta, now, full);
+    ContactRecord& rec = out.contacts.emplace_back();
+    rec.i = i;
+    rec.j = kWall;
+    rec.wall = k;
+    rec.onset = !was_touching;
+    rec.fx = c.fx; rec.fy = c.fy; rec.fz = c.fz;
+    rec.tx = -dist * (ny * c.ftz - nz * c.fty);
+    rec.ty = -dist * (nz * c.ftx - nx * c.ftz);
+    rec.tz = -dist * (nx * c.fty - ny * c.ftx);
+    rec.elastic = 0.5 * law.k * delta * delta;
+    rec.delta = delta;
+    rec.dissipation = c.dissipation;
+    // Work done by a moving wall: the force on the particle against the wall's velocity.
+    rec.wall_power = normal_axis >= 0 ? (normal_axis == 0 ? c.fx : (normal_axis == 1 ? c.fy : c.fz)) * vw[normal_axis] : 0.0;
+    rec.px = px; rec.py = py; rec.pz = pz;
   }
 }
 
 void System::note_wall_contact(std::uint32_t i, std::uint32_t wall, double px, double py, double pz) {
   wall_contact_bits_[i] |= 1u << wall;
   onsets_.push_back({i, wall, px, py, pz});
-}
-
-void System::plate_forces(double& elastic, double& max_overlap, double& dissipation, std::uint64_t& contacts) {
-  const double R = p_.radius;
-  const SpringDashpot law = wall_law_;
-  const double hm = 0.5 * dt_ / p_.mass, hi = 0.5 * dt_ / p_.inertia;
-  for (std::size_t k = 0; k < plates_.size(); ++k) {
-    const DividerPlate& d = plates_[k];
-    const auto w = static_cast<std::uint32_t>(walls_.size() + k);
-    const std::uint32_t bit = 1u << w;
-    for (const std::uint32_t i : wall_candidates_[w]) {
-      double cx, cz;
-      const bool solid = d.closest_point(p_.x[i], p_.z[i], cx, cz);
-      const double dx = p_.x[i] - cx, dy = p_.y[i] - d.y0, dz = p_.z[i] - cz;
-      const double r2 = dx * dx + dy * dy + dz * dz;
-      if (!solid || r2 >= R * R || r2 == 0.0) {
-        wall_contact_bits_[i] &= ~bit;
-        continue;
-      }
-      // Face, edge or corner: one rule, the normal from the closest solid point to the centre.
-      const double dist = std::sqrt(r2);
-      const double nx = dx / dist, ny = dy / dist, nz = dz / dist;
-      const double delta = R - dist;
-      const RelativeMotion now{p_.vx[i], p_.vy[i], p_.vz[i], dist * p_.wx[i], dist * p_.wy[i], dist * p_.wz[i]};
-      const RelativeMotion full{now.vx + hm * p_.fx_prev[i], now.vy + hm * p_.fy_prev[i],
-                                now.vz + hm * p_.fz_prev[i], now.sx + dist * hi * p_.tx_prev[i],
-                                now.sy + dist * hi * p_.ty_prev[i], now.sz + dist * hi * p_.tz_prev[i]};
-      const ContactForce c = evaluate(law, nx, ny, nz, delta, now, full);
-      p_.fx[i] += c.fx; p_.fy[i] += c.fy; p_.fz[i] += c.fz;
-      p_.tx[i] += -dist * (ny * c.ftz - nz * c.fty);
-      p_.ty[i] += -dist * (nz * c.ftx - nx * c.ftz);
-      p_.tz[i] += -dist * (nx * c.fty - ny * c.ftx);
-      elastic += 0.5 * law.k * delta * delta;
-      max_overlap = std::max(max_overlap, delta);
-      dissipation += c.dissipation;
-      ++contacts;
-      if (!(wall_contact_bits_[i] & bit)) note_wall_contact(i, w, cx, d.y0, cz);
-    }
-  }
 }
 
 double System::kinetic_translational() const {

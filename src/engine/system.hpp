@@ -44,6 +44,7 @@ struct SystemSetup {
   double dt = 0.0;
   double skin = 0.0;
   Box domain;  // where particles can be (for the cell grid)
+  int threads = 1;  // OpenMP threads for the step; results do not depend on it
 };
 
 class System {
@@ -98,11 +99,27 @@ class System {
   void complete_pending_kick() const;
   void rebuild_lists();
   void compute_forces();
-  void pair_forces(double& elastic, double& max_overlap, double& dissipation, std::uint64_t& contacts);
-  void wall_forces(double& elastic, double& max_overlap, double& dissipation, double& wall_power,
-                   std::uint64_t& contacts);
-  void plate_forces(double& elastic, double& max_overlap, double& dissipation, std::uint64_t& contacts);
-  // A wall contact happened this step: record an onset if it is new. `bit` is the wall's flag.
+  // A contact found by the force scan; applied to the particles afterwards, in scan order.
+  static constexpr std::uint32_t kWall = 0xffffffffu;
+  struct ContactRecord {
+    std::uint32_t i, j;  // j = kWall for a wall or plate contact
+    std::uint32_t wall;  // wall index (wall contacts)
+    bool onset;          // a wall contact that did not exist the step before
+    double fx, fy, fz;   // force on i; j gets the opposite
+    double tx, ty, tz;   // torque on i, and on j
+    double elastic, delta, dissipation, wall_power;
+    double px, py, pz;   // contact point (wall contacts)
+  };
+  struct ContactRelease {
+    std::uint32_t i, wall;
+  };
+  struct ScanBuffer {  // one per thread, reused every step
+    std::vector<ContactRecord> contacts;
+    std::vector<ContactRelease> releases;
+  };
+  void scan_pairs(std::size_t begin, std::size_t end, ScanBuffer& out) const;
+  void scan_walls(std::size_t begin, std::size_t end, ScanBuffer& out) const;
+  void apply_contacts();
   void note_wall_contact(std::uint32_t i, std::uint32_t wall, double px, double py, double pz);
 
   // Mutable: the pending half kick is completed on first access (a cache, not a state change).
@@ -116,6 +133,9 @@ class System {
   std::uint64_t step_ = 0;
   VerletList list_;
   std::vector<std::vector<std::uint32_t>> wall_candidates_;  // planes, then plates
+  std::vector<std::uint32_t> wall_entry_wall_, wall_entry_particle_;  // the same, flattened
+  int threads_ = 1;
+  std::vector<ScanBuffer> scan_;
   std::vector<std::uint32_t> wall_contact_bits_, wall_contact_bits_scratch_;
   std::vector<WallContactOnset> onsets_;
   EnergyLedger ledger_;

@@ -21,6 +21,7 @@ SystemSetup base_setup(const Config& c) {
   setup.gravity = {c.gravity.vector[0], c.gravity.vector[1], c.gravity.vector[2]};
   setup.dt = *c.run.dt;
   setup.skin = c.neighbor.skin;
+  setup.threads = static_cast<int>(c.run.threads);
   return setup;
 }
 
