@@ -1,7 +1,7 @@
 // Whole-run benchmark: a shipped scenario stepped for a fixed number of steps with all its
 // observers, as `granseg run` does, but without writing files.
 //
-//   granseg_bench_run CASE [STEPS] [WARMUP_SECONDS]
+//   granseg_bench_run CASE [STEPS] [WARMUP_SECONDS] [THREADS]
 //   CASE: single1000 | single2000 | double2400 | floor2000
 //
 // Prints one line: case, N, steps, wall s, ns per particle-step, steps/s, peak RSS and its
@@ -44,7 +44,7 @@ Config case_config(const std::string& name) {
 
 // The practical limit of a step: the same particles, no walls, far apart and nearly at rest,
 // so a step is integration plus the (empty) force pass, and the list is never rebuilt.
-System free_flight(std::size_t n) {
+System free_flight(std::size_t n, int threads) {
   SystemSetup s;
   s.particles = ParticleStore::spheres(0.5e-3, 4500.0);
   Rng rng(1);
@@ -56,6 +56,7 @@ System free_flight(std::size_t n) {
                     rng.unit_vector() * 1e-6, {});
   s.dt = 3.4e-6;
   s.skin = 0.2e-3;
+  s.threads = threads;
   const double extent = spacing * static_cast<double>(side);
   s.domain = {{-1e-3, -1e-3, -1e-3}, {extent, extent, extent}};
   return System(std::move(s));
@@ -65,18 +66,19 @@ System free_flight(std::size_t n) {
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: %s CASE [STEPS] [WARMUP_SECONDS]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s CASE [STEPS] [WARMUP_SECONDS] [THREADS]\n", argv[0]);
     return 2;
   }
   const std::string name = argv[1];
   const std::uint64_t steps = argc > 2 ? std::strtoull(argv[2], nullptr, 10) : 100000;
   const double warmup = argc > 3 ? std::atof(argv[3]) : 0.0;
+  const int threads = argc > 4 ? std::atoi(argv[4]) : 1;
   const long rss0 = peak_rss_kib();
 
   double wall = 0.0;
   std::size_t n = 0;
   if (name == "floor2000") {
-    System s = free_flight(2000);
+    System s = free_flight(2000, threads);
     n = s.particles().size();
     const auto t0 = std::chrono::steady_clock::now();
     for (std::uint64_t k = 0; k < steps; ++k) s.step();
@@ -84,6 +86,7 @@ int main(int argc, char** argv) {
   } else {
     Config c = case_config(name);
     c.run.duration = 1e9;  // stepped by hand below
+    c.run.threads = threads;
     Scenario sc = build_scenario(c);
     n = sc.system->particles().size();
     auto obs = sc.observer_list();
@@ -95,9 +98,9 @@ int main(int argc, char** argv) {
   }
   const double ps = static_cast<double>(n) * static_cast<double>(steps);
   const long rss = peak_rss_kib();
-  std::printf("%-11s N=%-5zu steps=%-8llu wall=%8.3f s  %6.2f ns/particle-step  %9.0f steps/s  peak RSS %ld KiB "
+  std::printf("%-11s threads=%d N=%-5zu steps=%-8llu wall=%8.3f s  %6.2f ns/particle-step  %9.0f steps/s  peak RSS %ld KiB "
               "(+%.0f B/particle)\n",
-              name.c_str(), n, static_cast<unsigned long long>(steps), wall, 1e9 * wall / ps,
+              name.c_str(), threads, n, static_cast<unsigned long long>(steps), wall, 1e9 * wall / ps,
               static_cast<double>(steps) / wall, rss, 1024.0 * static_cast<double>(rss - rss0) / static_cast<double>(n));
   return 0;
 }

@@ -25,6 +25,7 @@ System::System(SystemSetup s)
   wall_candidates_.resize(walls_.size() + plates_.size());
   threads_ = std::max(1, s.threads);
   scan_.resize(static_cast<std::size_t>(threads_));
+  thread_max_.resize(static_cast<std::size_t>(threads_));
   refresh();
 }
 
@@ -93,15 +94,15 @@ namespace {
 // the result is bitwise the same as running kick_kernel first. GCC vectorizes a max
 // reduction of doubles only when told it may (the omp simd reduction clause).
 template <bool kPendingKick>
-double kick_drift_kernel(int threads, std::size_t n, double dt, double hm, double hi, double* __restrict x,
+double kick_drift_kernel(std::size_t lo, std::size_t hi_end, double dt, double hm, double hi, double* __restrict x,
                          double* __restrict y, double* __restrict z, double* __restrict vx, double* __restrict vy,
                          double* __restrict vz, double* __restrict wx, double* __restrict wy, double* __restrict wz,
                          const double* __restrict fx, const double* __restrict fy, const double* __restrict fz,
                          const double* __restrict tx, const double* __restrict ty, const double* __restrict tz,
                          const double* __restrict x0, const double* __restrict y0, const double* __restrict z0) {
   double max2 = 0.0;
-#pragma omp parallel for simd num_threads(threads) if (threads > 1) schedule(static) reduction(max : max2)
-  for (std::size_t i = 0; i < n; ++i) {
+#pragma omp simd reduction(max : max2)
+  for (std::size_t i = lo; i < hi_end; ++i) {
     if constexpr (kPendingKick) {
       vx[i] += hm * fx[i];
       vy[i] += hm * fy[i];
@@ -127,12 +128,11 @@ double kick_drift_kernel(int threads, std::size_t n, double dt, double hm, doubl
 }
 
 // v += hm F, w += hi T.
-void kick_kernel(int threads, std::size_t n, double hm, double hi, double* __restrict vx, double* __restrict vy,
+void kick_kernel(std::size_t lo, std::size_t hi_end, double hm, double hi, double* __restrict vx, double* __restrict vy,
                  double* __restrict vz, double* __restrict wx, double* __restrict wy, double* __restrict wz,
                  const double* __restrict fx, const double* __restrict fy, const double* __restrict fz,
                  const double* __restrict tx, const double* __restrict ty, const double* __restrict tz) {
-#pragma omp parallel for simd num_threads(threads) if (threads > 1) schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = lo; i < hi_end; ++i) {
     vx[i] += hm * fx[i];
     vy[i] += hm * fy[i];
     vz[i] += hm * fz[i];
@@ -140,6 +140,31 @@ void kick_kernel(int threads, std::size_t n, double hm, double hi, double* __res
     wy[i] += hi * ty[i];
     wz[i] += hi * tz[i];
   }
+}
+
+// Run body(t, nt) on `threads` OpenMP threads, or directly when there is one. Calling the
+// kernels from inside the region, rather than putting `omp for` on their loops, keeps their
+// restrict-qualified parameters (an outlined omp-for body loses them, and its vectorization).
+template <class Body>
+void on_threads(int threads, Body&& body) {
+  if (threads <= 1) {
+    body(0, 1);
+    return;
+  }
+#pragma omp parallel num_threads(threads)
+  {
+#ifdef _OPENMP
+    body(omp_get_thread_num(), omp_get_num_threads());
+#else
+    body(0, 1);
+#endif
+  }
+}
+
+// The block [lo, hi) of `count` items that thread t of nt takes: contiguous, in order.
+void block_of(std::size_t count, int t, int nt, std::size_t& lo, std::size_t& hi) {
+  lo = count * static_cast<std::size_t>(t) / static_cast<std::size_t>(nt);
+  hi = count * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(nt);
 }
 
 }  // namespace
@@ -167,16 +192,26 @@ double System::kick_drift() {
   const auto& ref = list_.reference_positions();
   auto* kernel = kick_pending_ ? &kick_drift_kernel<true> : &kick_drift_kernel<false>;
   kick_pending_ = false;
-  return kernel(threads_, p_.size(), dt_, hm, hi, p_.x.data(), p_.y.data(), p_.z.data(), p_.vx.data(),
-                           p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(), p_.wz.data(), p_.fx.data(),
-                           p_.fy.data(), p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data(), ref[0].data(),
-                           ref[1].data(), ref[2].data());
+  std::vector<double>& partial = thread_max_;
+  on_threads(threads_, [&](int t, int nt) {
+    std::size_t lo, hi_end;
+    block_of(p_.size(), t, nt, lo, hi_end);
+    partial[static_cast<std::size_t>(t)] =
+        kernel(lo, hi_end, dt_, hm, hi, p_.x.data(), p_.y.data(), p_.z.data(), p_.vx.data(), p_.vy.data(),
+               p_.vz.data(), p_.wx.data(), p_.wy.data(), p_.wz.data(), p_.fx.data(), p_.fy.data(), p_.fz.data(),
+               p_.tx.data(), p_.ty.data(), p_.tz.data(), ref[0].data(), ref[1].data(), ref[2].data());
+  });
+  return *std::max_element(partial.begin(), partial.begin() + threads_);
 }
 
 void System::kick() const {
   const double hm = 0.5 * dt_ / p_.mass, hi = 0.5 * dt_ / p_.inertia;
-  kick_kernel(threads_, p_.size(), hm, hi, p_.vx.data(), p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(), p_.wz.data(),
-              p_.fx.data(), p_.fy.data(), p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data());
+  on_threads(threads_, [&](int t, int nt) {
+    std::size_t lo, hi_end;
+    block_of(p_.size(), t, nt, lo, hi_end);
+    kick_kernel(lo, hi_end, hm, hi, p_.vx.data(), p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(),
+                p_.wz.data(), p_.fx.data(), p_.fy.data(), p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data());
+  });
 }
 
 void System::advance(std::uint64_t nsteps, std::span<Observer* const> observers) {
@@ -192,23 +227,12 @@ void System::compute_forces() {
   std::swap(p_.tx, p_.tx_prev); std::swap(p_.ty, p_.ty_prev); std::swap(p_.tz, p_.tz_prev);
   const double gx = p_.mass * gravity_.x, gy = p_.mass * gravity_.y, gz = p_.mass * gravity_.z;
   const std::size_t n = p_.size(), npairs = list_.pairs(), nwall = wall_entry_particle_.size();
-  const int threads = threads_;
   // Scan in parallel (read-only on the shared state: each thread records what it finds in
   // its own block), then apply the records in block order: the same additions in the same
   // order as a serial pass, so the result does not depend on the thread count.
-#pragma omp parallel num_threads(threads) if (threads > 1)
-  {
-#ifdef _OPENMP
-    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-#else
-    const int t = 0, nt = 1;
-#endif
-    auto block = [&](std::size_t count, std::size_t& lo, std::size_t& hi) {
-      lo = count * static_cast<std::size_t>(t) / static_cast<std::size_t>(nt);
-      hi = count * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(nt);
-    };
+  on_threads(threads_, [&](int t, int nt) {
     std::size_t lo, hi;
-    block(n, lo, hi);
+    block_of(n, t, nt, lo, hi);
     std::fill(p_.fx.begin() + lo, p_.fx.begin() + hi, gx);
     std::fill(p_.fy.begin() + lo, p_.fy.begin() + hi, gy);
     std::fill(p_.fz.begin() + lo, p_.fz.begin() + hi, gz);
@@ -218,11 +242,11 @@ void System::compute_forces() {
     ScanBuffer& out = scan_[static_cast<std::size_t>(t)];
     out.contacts.clear();
     out.releases.clear();
-    block(npairs, lo, hi);
+    block_of(npairs, t, nt, lo, hi);
     scan_pairs(lo, hi, out);
-    block(nwall, lo, hi);
+    block_of(nwall, t, nt, lo, hi);
     scan_walls(lo, hi, out);
-  }
+  });
   apply_contacts();
 }
 
