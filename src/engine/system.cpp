@@ -286,6 +286,24 @@ void System::apply_contacts() {
   ledger_.contacts = contacts;
 }
 
+System::ContactRecord& System::record_contact(ScanBuffer& out, std::uint32_t i, std::uint32_t j, double arm,
+                                              double nx, double ny, double nz, double delta, const ContactForce& c,
+                                              double k) {
+  ContactRecord& rec = out.contacts.emplace_back();
+  rec.i = i;
+  rec.j = j;
+  rec.fx = c.fx; rec.fy = c.fy; rec.fz = c.fz;
+  // T = -a n x F_t (Eq. 2 with the lever arm a to the contact point).
+  rec.tx = -arm * (ny * c.ftz - nz * c.fty);
+  rec.ty = -arm * (nz * c.ftx - nx * c.ftz);
+  rec.tz = -arm * (nx * c.fty - ny * c.ftx);
+  rec.elastic = 0.5 * k * delta * delta;
+  rec.delta = delta;
+  rec.dissipation = c.dissipation;
+  rec.wall_power = 0.0;
+  return rec;
+}
+
 void System::scan_pairs(std::size_t begin, std::size_t end, ScanBuffer& out) const {
   const double d0 = 2.0 * p_.radius, d02 = d0 * d0;
   const std::uint32_t* __restrict first = list_.first().data();
@@ -318,16 +336,7 @@ void System::scan_pairs(std::size_t begin, std::size_t end, ScanBuffer& out) con
                               now.sy + arm * hi * (p_.ty_prev[i] + p_.ty_prev[j]),
                               now.sz + arm * hi * (p_.tz_prev[i] + p_.tz_prev[j])};
     const ContactForce c = evaluate(law, nx, ny, nz, delta, now, full);
-    ContactRecord& rec = out.contacts.emplace_back();
-    rec.i = i;
-    rec.j = j;
-    rec.fx = c.fx; rec.fy = c.fy; rec.fz = c.fz;
-    rec.tx = -arm * (ny * c.ftz - nz * c.fty);
-    rec.ty = -arm * (nz * c.ftx - nx * c.ftz);
-    rec.tz = -arm * (nx * c.fty - ny * c.ftx);
-    rec.elastic = 0.5 * law.k * delta * delta;
-    rec.delta = delta;
-    rec.dissipation = c.dissipation;
+    record_contact(out, i, j, arm, nx, ny, nz, delta, c, law.k);
   }
 }
 
@@ -394,18 +403,9 @@ void System::scan_walls(std::size_t begin, std::size_t end, ScanBuffer& out) con
                               now.vz + hm * p_.fz_prev[i], now.sx + dist * hi * p_.tx_prev[i],
                               now.sy + dist * hi * p_.ty_prev[i], now.sz + dist * hi * p_.tz_prev[i]};
     const ContactForce c = evaluate(law, nx, ny, nz, delta, now, full);
-    ContactRecord& rec = out.contacts.emplace_back();
-    rec.i = i;
-    rec.j = kWall;
+    ContactRecord& rec = record_contact(out, i, kWall, dist, nx, ny, nz, delta, c, law.k);
     rec.wall = k;
     rec.onset = !was_touching;
-    rec.fx = c.fx; rec.fy = c.fy; rec.fz = c.fz;
-    rec.tx = -dist * (ny * c.ftz - nz * c.fty);
-    rec.ty = -dist * (nz * c.ftx - nx * c.ftz);
-    rec.tz = -dist * (nx * c.fty - ny * c.ftx);
-    rec.elastic = 0.5 * law.k * delta * delta;
-    rec.delta = delta;
-    rec.dissipation = c.dissipation;
     // Work done by a moving wall: the force on the particle against the wall's velocity.
     rec.wall_power = normal_axis >= 0 ? (normal_axis == 0 ? c.fx : (normal_axis == 1 ? c.fy : c.fz)) * vw[normal_axis] : 0.0;
     rec.px = px; rec.py = py; rec.pz = pz;

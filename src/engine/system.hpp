@@ -117,6 +117,8 @@ class System {
     std::vector<ContactRecord> contacts;
     std::vector<ContactRelease> releases;
   };
+  static ContactRecord& record_contact(ScanBuffer& out, std::uint32_t i, std::uint32_t j, double arm, double nx,
+                                       double ny, double nz, double delta, const ContactForce& c, double k);
   void scan_pairs(std::size_t begin, std::size_t end, ScanBuffer& out) const;
   void scan_walls(std::size_t begin, std::size_t end, ScanBuffer& out) const;
   void apply_contacts();

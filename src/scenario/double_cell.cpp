@@ -9,7 +9,6 @@
 #include <fmt/format.h>
 
 #include "measure/compartment_counter.hpp"
-#include "measure/density_profile.hpp"
 #include "scenario/scenario_parts.hpp"
 
 namespace granseg {
@@ -135,8 +134,6 @@ Scenario build_double_cell(const Config& c, const std::filesystem::path& out_dir
   auto compartments = std::make_unique<CompartmentCounter>(W, divider.opening, 0.1 * R);
   TimeSeriesColumns* columns = compartments.get();
   sc.observers.push_back(std::move(compartments));
-  sc.observers.push_back(std::make_unique<DensityProfile>(L, static_cast<std::size_t>(c.measure.profile_slabs),
-                                                          steps_in(c.measure.sample_interval, dt), sc.steady));
   add_standard_observers(sc, c, out_dir, {columns});
   return sc;
 }

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "measure/containment_guard.hpp"
+#include "measure/density_profile.hpp"
 #include "measure/energy_budget.hpp"
 #include "measure/progress_reporter.hpp"
 #include "measure/snapshot_writer.hpp"
@@ -75,6 +76,8 @@ void add_standard_observers(Scenario& sc, const Config& c, const std::filesystem
   sc.timeseries = timeseries.get();
   // The energy budget tracks every step's overlap, so it goes before the writer.
   sc.observers.insert(sc.observers.begin(), std::move(energy));
+  sc.observers.push_back(std::make_unique<DensityProfile>(c.cell.length, static_cast<std::size_t>(c.measure.profile_slabs),
+                                                          steps_in(c.measure.sample_interval, dt), sc.steady));
   sc.observers.push_back(std::make_unique<ContainmentGuard>(static_cast<std::uint64_t>(c.measure.containment_check_steps)));
   if (c.run.snapshot_interval > 0.0 && !out_dir.empty())
     sc.observers.push_back(std::make_unique<SnapshotWriter>(steps_in(c.run.snapshot_interval, dt), out_dir));

@@ -22,9 +22,9 @@ std::vector<ParticleState> initial_state(const Config& c, const std::vector<Box>
 // Refuse a particle centre on the far side of any wall plane (within its extent).
 void check_inside(const std::vector<ParticleState>& state, const std::vector<PlaneWall>& walls);
 
-// Energy budget, containment guard, snapshots, time series (with the cell's extra columns,
-// which must be observers already in sc.observers) and progress, in that order after the
-// cell's own observers.
+// Energy budget (first), then after the cell's own observers: density profile, containment
+// guard, snapshots, time series (with the cell's extra columns, which must be observers
+// already in sc.observers) and progress. sc.steady must be set.
 void add_standard_observers(Scenario& sc, const Config& c, const std::filesystem::path& out_dir,
                             std::vector<TimeSeriesColumns*> cell_columns);
 

@@ -6,7 +6,6 @@
 
 #include "contact/spring_dashpot.hpp"
 #include "core/constants.hpp"
-#include "measure/density_profile.hpp"
 #include "measure/virtual_window_counter.hpp"
 #include "scenario/scenario_parts.hpp"
 
@@ -87,8 +86,6 @@ Scenario build_single_cell(const Config& c, const std::filesystem::path& out_dir
   auto windows = std::make_unique<VirtualWindowCounter>(window_wall, std::move(rects), sc.steady);
   TimeSeriesColumns* window_columns = windows.get();
   sc.observers.push_back(std::move(windows));
-  sc.observers.push_back(std::make_unique<DensityProfile>(L, static_cast<std::size_t>(c.measure.profile_slabs),
-                                                          steps_in(c.measure.sample_interval, dt), sc.steady));
   add_standard_observers(sc, c, out_dir, {window_columns});
   return sc;
 }
