@@ -113,7 +113,7 @@ class System {
   struct ContactRelease {
     std::uint32_t i, wall;
   };
-  struct ScanBuffer {  // one per thread, reused every step
+  struct alignas(64) ScanBuffer {  // one per thread, reused every step; own cache lines (no false sharing)
     std::vector<ContactRecord> contacts;
     std::vector<ContactRelease> releases;
   };
