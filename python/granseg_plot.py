@@ -125,6 +125,8 @@ def plot_eps1(run_dir, summary, ts):
     if seg:
         eps = seg.get("eps", 0.0)
         verdict = "segregated" if seg.get("segregated") else "no segregation"
+        if seg.get("still_changing"):
+            verdict += " (still changing at the end: eps is a lower bound)"
         for sign in (1.0, -1.0):
             ax.axhline(sign * eps, color="#cc3311", ls="--", lw=1,
                        label=f"steady $\\varepsilon$ = {eps:.3g}" if sign > 0 else None)

@@ -143,6 +143,22 @@ TEST(Segregation, NoisyTanhRiseGivesPlateauAndAnalyticTau) {
   EXPECT_NEAR(r.steady_start, 225.0, 0.01);
   ASSERT_TRUE(r.tau.has_value());
   EXPECT_NEAR(*r.tau, expected_tau, 1.0);
+  EXPECT_FALSE(r.still_changing);  // a plateau: the fitted drift is noise, far below 0.04
+  EXPECT_LT(std::abs(r.steady_drift), 0.005);
+}
+
+// A run that ends while eps_1 still climbs: a linear ramp 0 -> 0.3 over [0, 300] s. Over the
+// last quarter [225, 300] the fitted line rises by exactly 0.001 * 75 = 0.075, 29 % of eps
+// (the quarter's mean, 0.2625): still changing.
+TEST(Segregation, RampWithoutPlateauIsFlaggedStillChanging) {
+  Series s;
+  s.t = uniform_times(300.0, 0.1);
+  for (double t : s.t) s.eps1.push_back(0.001 * t);
+  const auto r = analyze_segregation(s.t, s.eps1);
+  ASSERT_TRUE(r.segregated);
+  EXPECT_NEAR(r.eps, 0.2625, 1e-9);  // mean of 0.001 t over [225, 300]
+  EXPECT_NEAR(r.steady_drift, 0.075, 1e-9);
+  EXPECT_TRUE(r.still_changing);
 }
 
 TEST(Segregation, MirroredRiseGivesSameEpsAndTau) {

@@ -34,6 +34,11 @@
 //   sample times and the crossing is placed by linear interpolation between the last sample
 //   below and the first at or above the level. If the level is never reached, tau is the
 //   last sample time.
+//
+// * Still changing: a least-squares line through |eps_1| over the steady part, weighted like
+//   the means; its rise across the part is steady_drift. A segregated run whose drift exceeds
+//   change_tolerance (10 %) of eps has not reached its plateau: the "steady" eps is then a
+//   lower bound, and tau is where the averaged curve crossed 90 % of it, not the waiting time.
 
 namespace granseg {
 
@@ -149,7 +154,25 @@ SegregationResult analyze_segregation(std::span<const double> t, std::span<const
   r.segregated = std::abs(mean_signed) > 3.0 * r.eps_fluctuation && r.eps_raw > 0.0;
   if (!r.segregated) return r;
 
+  // Weighted least squares of |eps_1| against t over the steady part (trapezoid weights).
+  double sw = 0.0, st = 0.0, sa = 0.0;
+  for (std::size_t i = first; i < n; ++i) {
+    const double w = 0.5 * ((i > first ? t[i] - t[i - 1] : 0.0) + (i + 1 < n ? t[i + 1] - t[i] : 0.0));
+    sw += w;
+    st += w * t[i];
+    sa += w * abs_eps[i];
+  }
+  const double tm = st / sw, am = sa / sw;
+  double stt = 0.0, sta = 0.0;
+  for (std::size_t i = first; i < n; ++i) {
+    const double w = 0.5 * ((i > first ? t[i] - t[i - 1] : 0.0) + (i + 1 < n ? t[i + 1] - t[i] : 0.0));
+    stt += w * (t[i] - tm) * (t[i] - tm);
+    sta += w * (t[i] - tm) * (abs_eps[i] - am);
+  }
+  r.steady_drift = stt > 0.0 ? sta / stt * duration : 0.0;
+
   r.eps = r.eps_raw;
+  r.still_changing = std::abs(r.steady_drift) > settings.change_tolerance * r.eps;
   r.tau = find_tau(t, abs_eps, settings.tau_level * r.eps, settings.tau_window);
   return r;
 }

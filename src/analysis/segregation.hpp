@@ -17,6 +17,7 @@ struct SegregationSettings {
   double steady_fraction = 0.25;  // last quarter of the run
   double tau_window = 5.0;        // sliding-average window for tau [s]
   double tau_level = 0.9;         // tau: the averaged |eps_1| reaches this fraction of eps
+  double change_tolerance = 0.1;  // "still changing": the steady part drifts by more than this fraction of eps
 };
 
 struct SegregationResult {
@@ -26,6 +27,11 @@ struct SegregationResult {
   double eps_fluctuation = 0.0;  // standard deviation of eps_1 over the steady part
   std::optional<double> tau;   // waiting time [s]; absent when not segregated
   double steady_start = 0.0;   // start of the steady part [s]
+  // Change of |eps_1| across the steady part, from a least-squares line through it; and
+  // whether that change exceeds change_tolerance x eps (segregated runs only): then the run
+  // ended before a plateau, eps is a lower bound and tau is not yet the waiting time.
+  double steady_drift = 0.0;
+  bool still_changing = false;
 };
 
 // t: sample times (increasing, not necessarily uniform); eps1: eps_1 at those times.

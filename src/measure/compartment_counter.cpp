@@ -89,9 +89,13 @@ void CompartmentCounter::write_summary(nlohmann::json& summary) const {
     g["eps_fluctuation"] = r.eps_fluctuation;
     g["tau"] = r.tau ? nlohmann::json(*r.tau) : nlohmann::json(nullptr);
     g["steady_start"] = r.steady_start;
+    g["steady_drift"] = r.steady_drift;
+    g["still_changing"] = r.still_changing;
     g["definition"] =
         "eps = mean |eps_1| over the last quarter; tau = first time the 5 s sliding mean of |eps_1| reaches "
-        "0.9 eps; segregated when |mean eps_1| over the last quarter exceeds 3 standard deviations of eps_1 there";
+        "0.9 eps; segregated when |mean eps_1| over the last quarter exceeds 3 standard deviations of eps_1 there; "
+        "still_changing when a line fitted to |eps_1| over the last quarter rises or falls by more than 0.1 eps "
+        "across it (no plateau yet: eps is a lower bound, tau not yet the waiting time)";
     summary["segregation"] = g;
   }
 }
