@@ -31,6 +31,13 @@ def skip(name, why):
     print(f"granseg plot: skipping {name}: {why}", file=sys.stderr)
 
 
+def save(fig, run_dir, name):
+    out = os.path.join(run_dir, name)
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return out
+
+
 def read_csv(path):
     with open(path, newline="") as f:
         rows = list(csv.reader(f))
@@ -62,10 +69,7 @@ def plot_profile(run_dir, summary):
             a.set_title(f"N = {n}, steady state {steady.get('start', 0):g}-{steady.get('end', 0):g} s")
         a.legend()
     fig.tight_layout()
-    out = os.path.join(run_dir, "profile.png")
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    return out
+    return save(fig, run_dir, "profile.png")
 
 
 def plot_energy(run_dir, ts):
@@ -90,10 +94,7 @@ def plot_energy(run_dir, ts):
     a2.set_ylabel("cumulative energy [J]")
     a2.legend()
     fig.tight_layout()
-    out = os.path.join(run_dir, "energy.png")
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    return out
+    return save(fig, run_dir, "energy.png")
 
 
 def drive_label(summary):
@@ -144,10 +145,7 @@ def plot_eps1(run_dir, summary, ts):
     ax.set_title(title + (f": {verdict}" if verdict else ""))
     ax.legend(loc="upper left", fontsize="small")
     fig.tight_layout()
-    out = os.path.join(run_dir, "eps1.png")
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    return out
+    return save(fig, run_dir, "eps1.png")
 
 
 def running_mean(t, values, window):
@@ -189,10 +187,7 @@ def plot_fluxes(run_dir, summary, ts):
     ax.set_title(f"N = {summary.get('N', '?')}{drive_label(summary)}")
     ax.legend(loc="upper right", fontsize="small")
     fig.tight_layout()
-    out = os.path.join(run_dir, "fluxes.png")
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    return out
+    return save(fig, run_dir, "fluxes.png")
 
 
 def read_snapshot_index(path):
@@ -285,10 +280,7 @@ def plot_topview(run_dir, summary):
     axes[0][0].set_ylabel("y [mm] (1: y < W, 2: y > W)")
     fig.suptitle(f"top view, N = {summary.get('N', '?')}{drive_label(summary)}", fontsize="medium")
     fig.tight_layout()
-    out = os.path.join(run_dir, "topview.png")
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    return out
+    return save(fig, run_dir, "topview.png")
 
 
 def is_double_cell(summary, ts):

@@ -82,7 +82,6 @@ void resolve_double_cell(Config& c) {
 
 Scenario build_double_cell(const Config& c, const std::filesystem::path& out_dir) {
   const double R = c.particles.radius, L = c.cell.length, W = c.cell.width, H = c.cell.height;
-  const double dt = *c.run.dt;
 
   SystemSetup setup = base_setup(c);
   const auto plane = PlaneWall::make;
@@ -121,14 +120,7 @@ Scenario build_double_cell(const Config& c, const std::filesystem::path& out_dir
 
   const auto n = static_cast<std::size_t>(c.particles.count);
   const auto state = initial_state(c, {compartment_region(c, 0), compartment_region(c, 1)}, {n / 2, n - n / 2});
-  check_inside(state, setup.walls);
-  for (const auto& s : state) setup.particles.add(s.position, s.velocity, s.angular_velocity);
-
-  Scenario sc;
-  sc.config = c;
-  sc.system = std::make_unique<System>(std::move(setup));
-  sc.total_steps = steps_in(c.run.duration, dt);
-  sc.steady = {*c.measure.steady_start, c.run.duration, static_cast<std::size_t>(c.measure.blocks)};
+  Scenario sc = make_scenario(c, std::move(setup), state);
 
   // A crossing centre may lie up to one step's motion outside the opening; R/10 is far more.
   auto compartments = std::make_unique<CompartmentCounter>(W, divider.opening, 0.1 * R);

@@ -64,6 +64,17 @@ void check_inside(const std::vector<ParticleState>& state, const std::vector<Pla
     }
 }
 
+Scenario make_scenario(const Config& c, SystemSetup setup, const std::vector<ParticleState>& state) {
+  check_inside(state, setup.walls);
+  for (const auto& s : state) setup.particles.add(s.position, s.velocity, s.angular_velocity);
+  Scenario sc;
+  sc.config = c;
+  sc.system = std::make_unique<System>(std::move(setup));
+  sc.total_steps = steps_in(c.run.duration, *c.run.dt);
+  sc.steady = {*c.measure.steady_start, c.run.duration, static_cast<std::size_t>(c.measure.blocks)};
+  return sc;
+}
+
 void add_standard_observers(Scenario& sc, const Config& c, const std::filesystem::path& out_dir,
                             std::vector<TimeSeriesColumns*> cell_columns) {
   const double dt = *c.run.dt;

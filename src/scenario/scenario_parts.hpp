@@ -19,6 +19,11 @@ SystemSetup base_setup(const Config& c);
 std::vector<ParticleState> initial_state(const Config& c, const std::vector<Box>& regions,
                                          const std::vector<std::size_t>& counts);
 
+// The scenario with its system: the state checked against the walls (check_inside) and put
+// into the setup's particles, run length and steady interval from the config. The cell then
+// adds its own observers and calls add_standard_observers.
+Scenario make_scenario(const Config& c, SystemSetup setup, const std::vector<ParticleState>& state);
+
 // Refuse a particle centre on the far side of any wall plane (within its extent).
 void check_inside(const std::vector<ParticleState>& state, const std::vector<PlaneWall>& walls);
 

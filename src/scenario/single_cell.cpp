@@ -56,7 +56,6 @@ void check_single_cell(const Config& c) {
 Scenario build_single_cell(const Config& c, const std::filesystem::path& out_dir) {
   const double R = c.particles.radius, L = c.cell.length, W = c.cell.width, H = c.cell.height;
   const double A = c.drive.amplitude;
-  const double dt = *c.run.dt;
 
   SystemSetup setup = base_setup(c);
   const auto plane = PlaneWall::make;
@@ -71,14 +70,7 @@ Scenario build_single_cell(const Config& c, const std::filesystem::path& out_dir
   setup.domain = {{0.0, 0.0, 0.0}, {L + A + R, W, H}};
 
   const auto state = initial_state(c, {centre_region(c)}, {static_cast<std::size_t>(c.particles.count)});
-  check_inside(state, setup.walls);
-  for (const auto& s : state) setup.particles.add(s.position, s.velocity, s.angular_velocity);
-
-  Scenario sc;
-  sc.config = c;
-  sc.system = std::make_unique<System>(std::move(setup));
-  sc.total_steps = steps_in(c.run.duration, dt);
-  sc.steady = {*c.measure.steady_start, c.run.duration, static_cast<std::size_t>(c.measure.blocks)};
+  Scenario sc = make_scenario(c, std::move(setup), state);
 
   std::vector<WindowRect> rects;
   for (const auto& w : c.virtual_windows)
