@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "core/rng.hpp"
+#include "engine/system.hpp"
 #include "neighbor/verlet_list.hpp"
 
 using namespace granseg;
@@ -43,14 +44,27 @@ TEST(VerletList, MatchesBruteForceAndHasNoDuplicates) {
 }
 
 TEST(VerletList, RebuildOnlyAfterHalfSkinDisplacement) {
-  ParticleStore p = ParticleStore::spheres(0.5e-3, 4500);
-  p.add({0.001, 0.001, 0.001}, {}, {});
-  p.add({0.003, 0.001, 0.001}, {}, {});
   VerletList list(1e-3, 2e-4, {{0, 0, 0}, {0.01, 0.01, 0.01}});
-  list.build(p);
-  EXPECT_FALSE(list.needs_rebuild(p));
-  p.x[1] += 0.99e-4;
-  EXPECT_FALSE(list.needs_rebuild(p));
-  p.x[1] += 0.02e-4;
-  EXPECT_TRUE(list.needs_rebuild(p));
+  const double half_skin = 1e-4;
+  EXPECT_FALSE(list.needs_rebuild(0.0));
+  EXPECT_FALSE(list.needs_rebuild(0.99 * half_skin * 0.99 * half_skin));
+  EXPECT_TRUE(list.needs_rebuild(1.01 * half_skin * 1.01 * half_skin));
+}
+
+// The engine's drift loop measures the displacement since the last build: a particle pushed
+// past half the skin (here by a wall-free ballistic flight) triggers one rebuild.
+TEST(VerletList, EngineRebuildsAfterHalfSkinOfTravel) {
+  SystemSetup s;
+  s.particles = ParticleStore::spheres(0.5e-3, 4500);
+  s.particles.add({0.002, 0.005, 0.005}, {0.1, 0, 0}, {});  // 0.1 m/s along x
+  s.dt = 1e-5;                                               // 1 um per step
+  s.skin = 2e-4;                                             // rebuild after 100 um = 100 steps
+  s.domain = {{0, 0, 0}, {0.01, 0.01, 0.01}};
+  System sys(std::move(s));
+  const auto builds0 = sys.neighbor_list().builds();
+  for (int k = 0; k < 99; ++k) sys.step();  // 99 um: less than skin/2
+  EXPECT_EQ(sys.neighbor_list().builds(), builds0);
+  sys.step();  // 100 um: on the boundary, either way is right
+  sys.step();  // 101 um: past it
+  EXPECT_EQ(sys.neighbor_list().builds(), builds0 + 1);
 }

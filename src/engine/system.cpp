@@ -22,7 +22,6 @@ System::System(SystemSetup s)
       list_(2.0 * p_.radius, s.skin, s.domain) {
   if (walls_.size() + plates_.size() > kMaxWalls) throw std::invalid_argument("System: more than 32 walls");
   if (!(dt_ > 0.0)) throw std::invalid_argument("System: dt must be > 0");
-  wall_candidates_.resize(walls_.size() + plates_.size());
   threads_ = std::max(1, s.threads);
   scan_.resize(static_cast<std::size_t>(threads_));
   thread_max_.resize(static_cast<std::size_t>(threads_));
@@ -42,44 +41,34 @@ void System::rebuild_lists() {
   const double reach = p_.radius + list_.skin();
   // A particle is a wall candidate if, anywhere in the wall's stroke, it could come within
   // R of it before the next rebuild (it moves less than skin/2 in between).
+  // Candidates go straight into the flat (wall, particle) list the force scan walks, wall by
+  // wall; a contact flag survives only for a particle that is still a candidate of its wall.
   wall_contact_bits_scratch_.assign(n, 0u);
+  wall_entry_wall_.clear();
+  wall_entry_particle_.clear();
+  auto add = [&](std::size_t wall, std::size_t i) {
+    wall_entry_wall_.push_back(static_cast<std::uint32_t>(wall));
+    wall_entry_particle_.push_back(static_cast<std::uint32_t>(i));
+    wall_contact_bits_scratch_[i] |= wall_contact_bits_[i] & (1u << wall);
+  };
   const double* pos[3] = {p_.x.data(), p_.y.data(), p_.z.data()};
   for (std::size_t k = 0; k < walls_.size(); ++k) {
     const PlaneWall& w = walls_[k];
-    auto& cand = wall_candidates_[k];
-    cand.clear();
     const double plane = w.reach();
     const int t0 = w.tangent_axis(0), t1 = w.tangent_axis(1);
-    for (std::size_t i = 0; i < n; ++i) {
-      if (w.side * (pos[w.axis][i] - plane) >= reach) continue;
-      if (pos[t0][i] < w.extent_lo[0] - reach || pos[t0][i] > w.extent_hi[0] + reach) continue;
-      if (pos[t1][i] < w.extent_lo[1] - reach || pos[t1][i] > w.extent_hi[1] + reach) continue;
-      cand.push_back(static_cast<std::uint32_t>(i));
-      wall_contact_bits_scratch_[i] |= wall_contact_bits_[i] & (1u << k);
-    }
+    for (std::size_t i = 0; i < n; ++i)
+      if (w.side * (pos[w.axis][i] - plane) < reach && w.covers(pos[t0][i], pos[t1][i], reach)) add(k, i);
   }
   for (std::size_t k = 0; k < plates_.size(); ++k) {
     const DividerPlate& d = plates_[k];
-    const std::size_t w = walls_.size() + k;
-    auto& cand = wall_candidates_[w];
-    cand.clear();
     for (std::size_t i = 0; i < n; ++i) {
       if (std::abs(p_.y[i] - d.y0) >= reach) continue;
       if (p_.x[i] < d.plate.x_lo - reach || p_.x[i] > d.plate.x_hi + reach) continue;
       if (p_.z[i] < d.plate.z_lo - reach || p_.z[i] > d.plate.z_hi + reach) continue;
-      cand.push_back(static_cast<std::uint32_t>(i));
-      wall_contact_bits_scratch_[i] |= wall_contact_bits_[i] & (1u << w);
+      add(walls_.size() + k, i);
     }
   }
   std::swap(wall_contact_bits_, wall_contact_bits_scratch_);
-  // One flat list of (wall, particle) entries, wall by wall, for the force scan.
-  wall_entry_wall_.clear();
-  wall_entry_particle_.clear();
-  for (std::size_t k = 0; k < wall_candidates_.size(); ++k)
-    for (const std::uint32_t i : wall_candidates_[k]) {
-      wall_entry_wall_.push_back(static_cast<std::uint32_t>(k));
-      wall_entry_particle_.push_back(i);
-    }
 }
 
 namespace {
@@ -173,7 +162,7 @@ void System::step() {
   const double max_displacement2 = kick_drift();
   ++step_;
   // The list stays valid while no particle has moved more than skin/2 since it was built.
-  if (max_displacement2 > 0.25 * list_.skin() * list_.skin()) rebuild_lists();
+  if (list_.needs_rebuild(max_displacement2)) rebuild_lists();
   compute_forces();
   // The closing half kick v(t+dt) = v(t+dt/2) + dt/2 F(t+dt)/m is left pending: the next
   // step's drift loop does it (one pass over memory instead of two), or particles() does it
@@ -366,8 +355,7 @@ void System::scan_walls(std::size_t begin, std::size_t end, ScanBuffer& out) con
       }
       const int a = w.axis, t0 = w.tangent_axis(0), t1 = w.tangent_axis(1);
       dist = w.side * (pos[a][i] - plane);
-      touching = dist < R && pos[t0][i] >= w.extent_lo[0] && pos[t0][i] <= w.extent_hi[0] &&
-                 pos[t1][i] >= w.extent_lo[1] && pos[t1][i] <= w.extent_hi[1];
+      touching = dist < R && w.covers(pos[t0][i], pos[t1][i]);
       if (touching) {
         (a == 0 ? nx : (a == 1 ? ny : nz)) = static_cast<double>(w.side);
         vw[a] = wall_v;

@@ -134,8 +134,8 @@ class System {
   double dt_;
   std::uint64_t step_ = 0;
   VerletList list_;
-  std::vector<std::vector<std::uint32_t>> wall_candidates_;  // planes, then plates
-  std::vector<std::uint32_t> wall_entry_wall_, wall_entry_particle_;  // the same, flattened
+  // Wall candidates: (wall, particle) entries, planes then plates, rebuilt with the list.
+  std::vector<std::uint32_t> wall_entry_wall_, wall_entry_particle_;
   int threads_ = 1;
   std::vector<ScanBuffer> scan_;
   std::vector<double> thread_max_;  // per-thread largest displacement of the drift

@@ -55,6 +55,13 @@ struct PlaneWall {
     return kTangents[axis][k];
   }
 
+  // Whether the wall acts on a centre whose in-plane coordinates (along tangent_axis(0) and
+  // tangent_axis(1)) are u, v: inside the extent, widened by margin on every side.
+  bool covers(double u, double v, double margin = 0.0) const {
+    return u >= extent_lo[0] - margin && u <= extent_hi[0] + margin && v >= extent_lo[1] - margin &&
+           v <= extent_hi[1] + margin;
+  }
+
   // Signed distance of a point from the plane at time t, positive on the particle side.
   double signed_distance(double coord, double t) const { return side * (coord - motion.position(t)); }
 

@@ -30,9 +30,7 @@ void ContainmentGuard::check_now(const System& s) {
     const double plane = w.motion.position(t);
     const int t0 = w.tangent_axis(0), t1 = w.tangent_axis(1);
     for (std::size_t i = 0; i < p.size(); ++i) {
-      if (pos[t0][i] < w.extent_lo[0] || pos[t0][i] > w.extent_hi[0] || pos[t1][i] < w.extent_lo[1] ||
-          pos[t1][i] > w.extent_hi[1])
-        continue;
+      if (!w.covers(pos[t0][i], pos[t1][i])) continue;
       const double d = w.side * (pos[w.axis][i] - plane);
       if (!(d > 0.0))
         throw ContainmentError(fmt::format(

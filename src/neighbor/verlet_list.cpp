@@ -29,18 +29,6 @@ int VerletList::cell_of(double x, double y, double z) const {
   return (idx[2] * nc_[1] + idx[1]) * nc_[0] + idx[0];
 }
 
-bool VerletList::needs_rebuild(const ParticleStore& p) const {
-  const std::size_t n = p.size();
-  if (ref_[0].size() != n) return true;
-  const double limit2 = 0.25 * skin_ * skin_;
-  double max2 = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double dx = p.x[i] - ref_[0][i], dy = p.y[i] - ref_[1][i], dz = p.z[i] - ref_[2][i];
-    max2 = std::max(max2, dx * dx + dy * dy + dz * dz);
-  }
-  return max2 > limit2;
-}
-
 void VerletList::build(const ParticleStore& p) {
   const std::size_t n = p.size();
   ref_[0] = p.x;

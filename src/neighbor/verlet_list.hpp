@@ -24,9 +24,10 @@ class VerletList {
   double skin() const { return skin_; }
   std::uint64_t builds() const { return builds_; }
 
-  // True when some particle has moved more than skin/2 since the last build. The engine
-  // does the same test inside its drift loop, against reference_positions().
-  bool needs_rebuild(const ParticleStore& p) const;
+  // The rebuild criterion: true when the largest squared displacement of any particle since
+  // the last build (the engine measures it in its drift loop, against reference_positions())
+  // exceeds (skin/2)^2.
+  bool needs_rebuild(double max_displacement2) const { return max_displacement2 > 0.25 * skin_ * skin_; }
   void build(const ParticleStore& p);
   // Positions at the last build (x, y, z arrays).
   const std::array<std::vector<double>, 3>& reference_positions() const { return ref_; }

@@ -55,8 +55,7 @@ void check_inside(const std::vector<ParticleState>& state, const std::vector<Pla
     for (const PlaneWall& w : walls) {
       const Vec3& r = state[i].position;
       const int t0 = w.tangent_axis(0), t1 = w.tangent_axis(1);
-      if (r[t0] < w.extent_lo[0] || r[t0] > w.extent_hi[0] || r[t1] < w.extent_lo[1] || r[t1] > w.extent_hi[1])
-        continue;
+      if (!w.covers(r[t0], r[t1])) continue;
       if (!(w.signed_distance(r[w.axis], 0.0) > 0.0))
         throw ConfigError("particles.initial_state",
                           fmt::format("particle {} at ({:g}, {:g}, {:g}) m is outside the cell (beyond wall '{}')", i,
