@@ -32,6 +32,8 @@ find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(OpenMP REQUIRED)
+find_package(Boost 1.74 REQUIRED)  # header-only: Math (PCHIP, roots, minima) and Odeint
+find_package(Threads REQUIRED)
 
 add_library(granseg_lib STATIC
   src/config/config.cpp
@@ -55,15 +57,20 @@ add_library(granseg_lib STATIC
   src/scenario/double_cell.cpp
   src/io/particle_csv.cpp
   src/io/vtk_writer.cpp
+  src/io/atomic_file.cpp
   src/run/run.cpp
+  src/ensemble/ensemble.cpp
+  src/flux/flux_table.cpp
+  src/flux/flux_function.cpp
+  src/flux/flux_model.cpp
 )
 target_include_directories(granseg_lib PUBLIC src)
 target_link_libraries(granseg_lib PUBLIC tomlplusplus::tomlplusplus fmt::fmt nlohmann_json::nlohmann_json
-                                         OpenMP::OpenMP_CXX)
+                                         OpenMP::OpenMP_CXX Boost::headers Threads::Threads)
 target_compile_definitions(granseg_lib PUBLIC GRANSEG_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                               GRANSEG_VERSION="${PROJECT_VERSION}")
 
-add_executable(granseg src/cli/main.cpp)
+add_executable(granseg src/cli/main.cpp src/cli/flux_command.cpp src/cli/model_command.cpp)
 target_link_libraries(granseg PRIVATE granseg_lib CLI11::CLI11)
 
 if(GRANSEG_BUILD_TESTS)

@@ -10,6 +10,12 @@ and for a double (two-compartment) cell:
   eps1.png      segregation eps_1(t) = (N_1 - N/2)/N (paper Fig. 5), steady eps and tau
   fluxes.png    flux through the window per direction, 1->2 and 2->1 (paper Fig. 8)
   topview.png   top view (x-y) of snapshots at four times of the run (paper Fig. 7)
+For a flux scan directory (granseg flux):
+  flux.png      F(N): steady collision rate per window with block errors (paper Fig. 6a)
+For a flux-model directory (granseg model):
+  model_flux.png      the measured F(N) of the window and the interpolant the model uses
+  model_eps.png       |eps_1(t)| of the model, with the DEM run's when compared (paper Fig. 6b)
+  bifurcation.png     steady eps versus total N, stable and unstable branches (model Fig. 9b)
 A plot whose inputs are missing is skipped with a message.
 """
 import csv
@@ -47,6 +53,127 @@ def read_csv(path):
         for name, v in zip(header, r):
             cols[name].append(float(v))
     return cols
+
+
+def read_rows(path):
+    """Rows of a CSV file as dicts of strings (for tables with text columns)."""
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+WINDOW_COLORS = ["#4477aa", "#ee6677", "#228833", "#ccbb44", "#66ccee", "#aa3377"]
+
+
+def plot_flux_scan(flux_dir):
+    rows = read_rows(os.path.join(flux_dir, "flux.csv"))
+    windows = list(dict.fromkeys(r["window"] for r in rows))
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for k, w in enumerate(windows):
+        pts = sorted((int(r["N"]), float(r["rate"]), float(r["rate_stderr"])) for r in rows if r["window"] == w)
+        ax.errorbar([p[0] for p in pts], [p[1] for p in pts], yerr=[p[2] for p in pts], marker="o", ms=4,
+                    capsize=2, lw=1, color=WINDOW_COLORS[k % len(WINDOW_COLORS)], label=f"window {w}")
+    ax.set_xlabel("N (particles in the single cell)")
+    ax.set_ylabel("F(N): window collisions per second")
+    title = "Flux function"
+    base = os.path.join(flux_dir, "base_config.toml")
+    if os.path.exists(base):
+        title += " (" + drive_from_toml(base) + ")"
+    ax.set_title(title)
+    ax.set_xlim(left=0)
+    ax.set_ylim(bottom=0)
+    ax.legend(fontsize="small")
+    fig.tight_layout()
+    return save(fig, flux_dir, "flux.png")
+
+
+def drive_from_toml(path):
+    """'A = .. mm, f = .. Hz' from a resolved config, without a TOML parser (Python 3.11 has tomllib,
+    Debian 12's python3 does; fall back to a line scan elsewhere)."""
+    try:
+        import tomllib
+        with open(path, "rb") as f:
+            d = tomllib.load(f)["drive"]
+        return f"A = {1e3 * d['amplitude']:g} mm, f = {d['frequency']:g} Hz"
+    except Exception:  # noqa: BLE001 - a title is not worth failing the plot for
+        return "see base_config.toml"
+
+
+def plot_model(model_dir):
+    with open(os.path.join(model_dir, "summary.json")) as f:
+        summary = json.load(f)
+    written = []
+    window = summary.get("window", "?")
+    # The measured points and the interpolant.
+    curve = read_csv(os.path.join(model_dir, "flux_function.csv"))
+    data = read_csv(os.path.join(model_dir, "flux_input.csv"))
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    ax.errorbar(data["N"], data["rate"], yerr=data["rate_stderr"], fmt="o", ms=4, capsize=2, color="#4477aa",
+                label=f"measured, window {window}")
+    ax.plot(curve["N"], curve["F"], color="#223355", lw=1.2, label="PCHIP interpolant used by the model")
+    peak = summary["flux_peak"]
+    ax.axvline(peak["N"], color="#cc3311", ls=":", lw=1.2,
+               label=f"peak N = {peak['N']:.0f}: $N_c$ = 2 N = {summary['critical_total_N']:.0f}")
+    ax.set_xlabel("N")
+    ax.set_ylabel("F(N) [1/s]")
+    ax.set_xlim(left=0)
+    ax.set_ylim(bottom=0)
+    ax.legend(fontsize="small")
+    ax.set_title("Flux function fed to the flux model")
+    fig.tight_layout()
+    written.append(save(fig, model_dir, "model_flux.png"))
+
+    ts_path = os.path.join(model_dir, "timeseries.csv")
+    if os.path.exists(ts_path):
+        ts = read_csv(ts_path)
+        fig, ax = plt.subplots(figsize=(8, 4.5))
+        cmp_path = os.path.join(model_dir, "comparison.json")
+        if os.path.exists(cmp_path):
+            with open(cmp_path) as f:
+                cmp = json.load(f)
+            dem_ts = os.path.join(cmp["dem_dir"], "timeseries.csv")
+            if os.path.exists(dem_ts):
+                dem = read_csv(dem_ts)
+                ax.plot(dem["t"], [abs(e) for e in dem["eps_1"]], color="#4477aa", lw=0.8, alpha=0.7,
+                        label="double-cell DEM $|\\varepsilon_1|$")
+                if cmp["dem"]["segregated"]:
+                    ax.axhline(cmp["dem"]["eps"], color="#4477aa", ls="--", lw=1,
+                               label=f"DEM steady $\\varepsilon$ = {cmp['dem']['eps']:.3f}")
+            else:
+                skip("DEM curve in model_eps.png", f"{dem_ts} not found")
+        ax.plot(ts["t"], [abs(e) for e in ts["eps_1"]], color="#cc3311", lw=1.8, label="flux model (Eq. 10)")
+        seg = summary.get("segregation", {})
+        if seg.get("segregated"):
+            ax.axhline(seg["eps"], color="#cc3311", ls=":", lw=1, label=f"model steady $\\varepsilon$ = {seg['eps']:.3f}")
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("$|\\varepsilon_1|$")
+        ax.set_ylim(0, 0.52)
+        ax.set_xlim(ts["t"][0], ts["t"][-1])
+        ax.set_title(f"N = {summary.get('N', '?'):.0f}, window {window}: flux model"
+                     + (" vs double-cell DEM" if os.path.exists(cmp_path) else ""))
+        ax.legend(loc="lower right", fontsize="small")
+        fig.tight_layout()
+        written.append(save(fig, model_dir, "model_eps.png"))
+
+    bif_path = os.path.join(model_dir, "bifurcation.csv")
+    if os.path.exists(bif_path):
+        rows = read_rows(bif_path)
+        fig, ax = plt.subplots(figsize=(7, 4.5))
+        for kind, style in (("stable", dict(color="#223355", ms=3, marker="o", ls="none")),
+                            ("unstable", dict(color="#cc3311", ms=2, marker="x", ls="none")),
+                            ("marginal", dict(color="0.5", ms=3, marker="s", ls="none"))):
+            pts = [(float(r["total_N"]), float(r["eps"])) for r in rows if r["stability"] == kind]
+            if pts:
+                ax.plot([p[0] for p in pts], [p[1] for p in pts], label=kind, **style)
+        ax.axvline(summary["critical_total_N"], color="0.4", ls=":", lw=1,
+                   label=f"$N_c$ = {summary['critical_total_N']:.0f}")
+        ax.set_xlabel("total N")
+        ax.set_ylabel("steady $\\varepsilon$ (fixed points of Eq. 10)")
+        ax.set_ylim(-0.01, 0.52)
+        ax.set_title(f"Flux-model bifurcation, window {window}")
+        ax.legend(fontsize="small")
+        fig.tight_layout()
+        written.append(save(fig, model_dir, "bifurcation.png"))
+    return written
 
 
 def plot_profile(run_dir, summary):
@@ -292,6 +419,13 @@ def main(argv):
         print(__doc__, file=sys.stderr)
         return 2
     run_dir = argv[1]
+    if os.path.exists(os.path.join(run_dir, "model_config.json")):
+        for w in plot_model(run_dir):
+            print(f"granseg plot: wrote {w}")
+        return 0
+    if os.path.exists(os.path.join(run_dir, "flux.csv")) and not os.path.exists(os.path.join(run_dir, "summary.json")):
+        print(f"granseg plot: wrote {plot_flux_scan(run_dir)}")
+        return 0
     summary_path = os.path.join(run_dir, "summary.json")
     if not os.path.exists(summary_path):
         print(f"granseg plot: {run_dir} has no summary.json (not a finished run directory)", file=sys.stderr)

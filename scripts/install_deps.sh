@@ -4,7 +4,7 @@ set -euo pipefail
 packages=(
   build-essential cmake
   libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev
-  libgtest-dev libbenchmark-dev
+  libboost-dev libgtest-dev libbenchmark-dev
   python3 python3-matplotlib python3-numpy
 )
 missing=()

@@ -13,6 +13,8 @@ add_executable(granseg_tests
   test_double_cell.cpp
   test_segregation.cpp
   test_vtk.cpp
+  test_flux_model.cpp
+  test_ensemble.cpp
 )
 target_link_libraries(granseg_tests PRIVATE granseg_lib GTest::gtest_main)
 target_compile_definitions(granseg_tests PRIVATE GRANSEG_BINARY="$<TARGET_FILE:granseg>"

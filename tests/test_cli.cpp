@@ -9,6 +9,8 @@
 #include <memory>
 #include <sys/wait.h>
 
+#include <nlohmann/json.hpp>
+
 using namespace std::string_literals;
 
 namespace {
@@ -59,4 +61,54 @@ TEST(Cli, ShortRunWritesEveryOutput) {
                            " --set particles.initial_state=" + (dir / "final_state.csv").string());
   EXPECT_EQ(again.exit_code, 0) << again.output;
   std::filesystem::remove_all(dir);
+}
+
+TEST(Cli, FluxScanWritesOneRowPerCountAndWindow) {
+  const auto dir = std::filesystem::temp_directory_path() / "granseg_cli_flux";
+  std::filesystem::remove_all(dir);
+  const Result r = run("flux " + kScenario + " --counts 30,60 --jobs 2 --set run.duration=0.02 --out " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream in(dir / "flux.csv");
+  std::string line;
+  int rows = -1;  // header
+  while (std::getline(in, line)) ++rows;
+  EXPECT_EQ(rows, 2 * 4);  // 2 counts x the scenario's 4 windows
+  EXPECT_TRUE(std::filesystem::exists(dir / "runs" / "N00030" / "summary.json"));
+  const Result bad = run("flux " + kScenario + " --counts 30,abc --out " + dir.string());
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output.find("--counts"), std::string::npos) << bad.output;
+}
+
+TEST(Cli, ModelReportsCriticalNAndRejectsABadTableNamingTheLine) {
+  const auto dir = std::filesystem::temp_directory_path() / "granseg_cli_model";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  {
+    // F(N) = N (1000 - N): peak at 500, so N_c = 1000; tabulated at 50, 100, ..., 950.
+    std::ofstream f(dir / "flux.csv");
+    f << "N,window,rate,rate_stderr\n";
+    for (int n = 50; n < 1000; n += 50) f << n << ",w," << n * (1000 - n) << ",1\n";
+  }
+  const Result r = run("model --flux " + (dir / "flux.csv").string() + " --total 900 --duration 1 --bifurcation --out " +
+                       (dir / "out").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream s(dir / "out" / "summary.json");
+  const auto summary = nlohmann::json::parse(s);
+  EXPECT_NEAR(summary["critical_total_N"].get<double>(), 1000.0, 1e-3);  // argmax of a flat maximum: ~sqrt(eps)
+  EXPECT_EQ(summary["segregation"]["segregated"], false);                // 900 < N_c
+  EXPECT_EQ(summary["fixed_points"].size(), 1u);
+  EXPECT_TRUE(std::filesystem::exists(dir / "out" / "bifurcation.csv"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "out" / "timeseries.csv"));
+  {
+    std::ofstream f(dir / "bad.csv");
+    f << "N,window,rate,rate_stderr\n100,w,1,0.1\n200,w,oops,0.1\n";
+  }
+  const Result bad = run("model --flux " + (dir / "bad.csv").string() + " --total 100 --duration 1 --out " +
+                         (dir / "out2").string());
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output.find("line 3"), std::string::npos) << bad.output;
+  const Result beyond = run("model --flux " + (dir / "flux.csv").string() + " --total 5000 --duration 1 --out " +
+                            (dir / "out3").string());
+  EXPECT_NE(beyond.exit_code, 0);
+  EXPECT_NE(beyond.output.find("exceeds the flux table"), std::string::npos) << beyond.output;
 }

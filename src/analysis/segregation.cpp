@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 // granseg's segregation measures (physics-brief section 5). The paper defines none, so the
 // choices are all here:
 //
@@ -26,7 +28,8 @@
 //   signed series stays inside its standard deviation, even though the mean of |eps_1| (the
 //   eps_raw reported) is positive, of order the fluctuation. Using the signed mean rather
 //   than eps_raw is what separates the two. A noise-free segregated run (fluctuation 0) counts
-//   as segregated as long as it is not identically 0.
+//   as segregated as long as eps_raw exceeds min_eps (half a particle, 0.5/N, in granseg's
+//   runs: segregation_settings_for).
 //
 // * tau: the first time t at which the time average of |eps_1| over [max(t_0, t - tau_window),
 //   t] reaches tau_level * eps. |eps_1| is taken as piecewise linear between samples (the same
@@ -151,7 +154,7 @@ SegregationResult analyze_segregation(std::span<const double> t, std::span<const
   r.steady_start = t[first];
   r.eps_raw = mean_abs;
   r.eps_fluctuation = std::sqrt(int_sq / duration);
-  r.segregated = std::abs(mean_signed) > 3.0 * r.eps_fluctuation && r.eps_raw > 0.0;
+  r.segregated = std::abs(mean_signed) > 3.0 * r.eps_fluctuation && r.eps_raw > settings.min_eps;
   if (!r.segregated) return r;
 
   // Weighted least squares of |eps_1| against t over the steady part (trapezoid weights).
@@ -175,6 +178,24 @@ SegregationResult analyze_segregation(std::span<const double> t, std::span<const
   r.still_changing = std::abs(r.steady_drift) > settings.change_tolerance * r.eps;
   r.tau = find_tau(t, abs_eps, settings.tau_level * r.eps, settings.tau_window);
   return r;
+}
+
+nlohmann::json segregation_json(const SegregationResult& r) {
+  nlohmann::json g;
+  g["segregated"] = r.segregated;
+  g["eps"] = r.eps;
+  g["eps_raw"] = r.eps_raw;
+  g["eps_fluctuation"] = r.eps_fluctuation;
+  g["tau"] = r.tau ? nlohmann::json(*r.tau) : nlohmann::json(nullptr);
+  g["steady_start"] = r.steady_start;
+  g["steady_drift"] = r.steady_drift;
+  g["still_changing"] = r.still_changing;
+  g["definition"] =
+      "eps = mean |eps_1| over the last quarter; tau = first time the 5 s sliding mean of |eps_1| reaches "
+      "0.9 eps; segregated when |mean eps_1| over the last quarter exceeds 3 standard deviations of eps_1 there "
+      "and half a particle (0.5/N); still_changing when a line fitted to |eps_1| over the last quarter rises or "
+      "falls by more than 0.1 eps across it (no plateau yet: eps is a lower bound, tau not yet the waiting time)";
+  return g;
 }
 
 }  // namespace granseg

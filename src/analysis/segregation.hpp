@@ -11,14 +11,30 @@
 #include <optional>
 #include <span>
 
+#include <nlohmann/json_fwd.hpp>
+
 namespace granseg {
+
+// Paper Eq. 11, the one definition of eps_1 for the DEM and the flux model alike.
+inline double eps1_of(double n1, double n_total) { return (n1 - 0.5 * n_total) / n_total; }
 
 struct SegregationSettings {
   double steady_fraction = 0.25;  // last quarter of the run
   double tau_window = 5.0;        // sliding-average window for tau [s]
   double tau_level = 0.9;         // tau: the averaged |eps_1| reaches this fraction of eps
   double change_tolerance = 0.1;  // "still changing": the steady part drifts by more than this fraction of eps
+  double min_eps = 0.0;           // eps_raw at or below this is no segregation (see for_particles)
 };
+
+// The settings granseg uses for N particles: an eps below half a particle (0.5/N) is not
+// segregation. A DEM eps_1 moves in steps of 1/N; the flux model's N_1 is continuous and
+// relaxes toward N/2 without ever reaching it, so without this floor an even state whose
+// last particle-fraction is still decaying would count as segregated.
+inline SegregationSettings segregation_settings_for(double n_total) {
+  SegregationSettings s;
+  s.min_eps = 0.5 / n_total;
+  return s;
+}
 
 struct SegregationResult {
   bool segregated = false;
@@ -37,5 +53,8 @@ struct SegregationResult {
 // t: sample times (increasing, not necessarily uniform); eps1: eps_1 at those times.
 SegregationResult analyze_segregation(std::span<const double> t, std::span<const double> eps1,
                                       const SegregationSettings& settings = {});
+
+// The result as summary.json writes it, with the definition spelled out.
+nlohmann::json segregation_json(const SegregationResult& r);
 
 }  // namespace granseg

@@ -1,4 +1,5 @@
-// granseg command line: run a scenario, plot a run directory, print the config reference.
+// granseg command line: run a scenario, measure the flux function, solve the flux model, plot a
+// run directory, print the config reference.
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -8,7 +9,9 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "cli/commands.hpp"
 #include "config/config.hpp"
+#include "flux/flux_table.hpp"
 #include "measure/containment_guard.hpp"
 #include "run/run.hpp"
 
@@ -57,9 +60,15 @@ int main(int argc, char** argv) {
 
   CLI::App* reference = app.add_subcommand("config-reference", "print every config key as a Markdown table");
 
-  CLI11_PARSE(app, argc, argv);
+  granseg::cli::add_flux_command(app);
+  granseg::cli::add_model_command(app);
 
   try {
+    try {
+      app.parse(argc, argv);  // flux and model run inside parse(), from their callbacks
+    } catch (const CLI::ParseError& e) {
+      return app.exit(e);
+    }
     if (*run) {
       const granseg::Config config = granseg::load_config(config_file, overrides);
       const auto summary = granseg::run_to_directory(config, out_dir);
@@ -80,6 +89,9 @@ int main(int argc, char** argv) {
     }
   } catch (const granseg::ConfigError& e) {
     fmt::print(stderr, "granseg: config error: {}\n", e.what());
+    return 2;
+  } catch (const granseg::FluxTableError& e) {
+    fmt::print(stderr, "granseg: flux table error: {}\n", e.what());
     return 2;
   } catch (const granseg::ContainmentError& e) {
     fmt::print(stderr, "granseg: run stopped: {}\n", e.what());

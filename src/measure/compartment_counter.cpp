@@ -54,7 +54,7 @@ void CompartmentCounter::column_names(std::vector<std::string>& names) const {
 
 void CompartmentCounter::sample(const System& s, std::vector<double>& v) {
   const double n = static_cast<double>(n_);
-  const double eps1 = (static_cast<double>(n1_) - 0.5 * n) / n;  // paper Eq. 11
+  const double eps1 = eps1_of(static_cast<double>(n1_), n);
   const double span = s.time() - t_row_;
   v.push_back(static_cast<double>(n1_));
   v.push_back(n - static_cast<double>(n1_));
@@ -71,7 +71,9 @@ void CompartmentCounter::sample(const System& s, std::vector<double>& v) {
   eps1_.push_back(eps1);
 }
 
-SegregationResult CompartmentCounter::segregation() const { return analyze_segregation(t_, eps1_); }
+SegregationResult CompartmentCounter::segregation() const {
+  return analyze_segregation(t_, eps1_, segregation_settings_for(static_cast<double>(n_)));
+}
 
 void CompartmentCounter::write_summary(nlohmann::json& summary) const {
   nlohmann::json c;
@@ -81,22 +83,7 @@ void CompartmentCounter::write_summary(nlohmann::json& summary) const {
   c["crossings_21"] = c21_;
   summary["compartments"] = c;
   if (t_.size() >= 2) {
-    const SegregationResult r = segregation();
-    nlohmann::json g;
-    g["segregated"] = r.segregated;
-    g["eps"] = r.eps;
-    g["eps_raw"] = r.eps_raw;
-    g["eps_fluctuation"] = r.eps_fluctuation;
-    g["tau"] = r.tau ? nlohmann::json(*r.tau) : nlohmann::json(nullptr);
-    g["steady_start"] = r.steady_start;
-    g["steady_drift"] = r.steady_drift;
-    g["still_changing"] = r.still_changing;
-    g["definition"] =
-        "eps = mean |eps_1| over the last quarter; tau = first time the 5 s sliding mean of |eps_1| reaches "
-        "0.9 eps; segregated when |mean eps_1| over the last quarter exceeds 3 standard deviations of eps_1 there; "
-        "still_changing when a line fitted to |eps_1| over the last quarter rises or falls by more than 0.1 eps "
-        "across it (no plateau yet: eps is a lower bound, tau not yet the waiting time)";
-    summary["segregation"] = g;
+    summary["segregation"] = segregation_json(segregation());
   }
 }
 

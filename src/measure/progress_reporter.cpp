@@ -4,17 +4,10 @@
 
 #include <fmt/format.h>
 
+#include "core/clock_text.hpp"
 #include "engine/system.hpp"
 
 namespace granseg {
-namespace {
-std::string clock_text(double seconds) {
-  const auto s = static_cast<long long>(seconds + 0.5);
-  if (s >= 3600) return fmt::format("{}:{:02}:{:02}", s / 3600, (s / 60) % 60, s % 60);
-  return fmt::format("{}:{:02}", s / 60, s % 60);
-}
-}  // namespace
-
 ProgressReporter::ProgressReporter(double interval_seconds, std::uint64_t total_steps)
     : interval_(interval_seconds), total_(total_steps) {}
 

@@ -7,23 +7,20 @@
 #include <fmt/format.h>
 
 #include "core/constants.hpp"
+#include "io/atomic_file.hpp"
 #include "io/particle_csv.hpp"
 #include "scenario/scenario.hpp"
 
 namespace granseg {
-namespace {
-void write_text(const std::filesystem::path& file, const std::string& text) {
-  std::ofstream out(file);
-  if (!out) throw std::runtime_error("cannot write " + file.string());
-  out << text;
-}
-}  // namespace
 
 nlohmann::json run_to_directory(const Config& config, const std::filesystem::path& out_dir) {
   const Config resolved = resolve_config(config);
   std::filesystem::create_directories(out_dir);
-  // Written before the run starts, so even an interrupted run says what it was.
-  write_text(out_dir / "config.toml", config_to_string(resolved));
+  // A summary.json means "finished" (ensembles reuse such runs): a stale one must not outlive
+  // the config it belonged to. config.toml is written before the run starts, so even an
+  // interrupted run says what it was.
+  std::filesystem::remove(out_dir / "summary.json");
+  write_file_atomic(out_dir / "config.toml", config_to_string(resolved));
 
   Scenario sc = build_scenario(resolved, out_dir);
   System& sys = *sc.system;
@@ -77,7 +74,7 @@ nlohmann::json run_to_directory(const Config& config, const std::filesystem::pat
     o->write_files(out_dir);
   }
   write_particle_csv(out_dir / "final_state.csv", sys.particles());
-  write_text(out_dir / "summary.json", summary.dump(2) + "\n");
+  write_file_atomic(out_dir / "summary.json", summary.dump(2) + "\n");  // last: marks the run finished
   return summary;
 }
 

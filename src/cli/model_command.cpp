@@ -1,0 +1,243 @@
+// granseg model: the flux model (paper Eq. 10) fed by a measured F(N). Solves N_1(t) for one
+// total N, finds the fixed points and their stability, the critical N, the bifurcation diagram
+// eps(N), and compares with a double-cell DEM run.
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "analysis/segregation.hpp"
+#include "cli/commands.hpp"
+#include "config/config.hpp"
+#include "flux/flux_function.hpp"
+#include "flux/flux_model.hpp"
+#include "flux/flux_table.hpp"
+#include "io/atomic_file.hpp"
+
+namespace granseg::cli {
+namespace {
+
+struct ModelCommandOptions {
+  std::string flux_file, window, out_dir, dem_dir, totals;
+  std::optional<double> total, n1, duration;
+  double sample_interval = 0.05, abs_tol = 1e-8, rel_tol = 1e-10;
+  bool bifurcation = false;
+};
+
+nlohmann::json read_json(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in) throw std::runtime_error("cannot read " + file.string());
+  std::ostringstream s;
+  s << in.rdbuf();
+  return nlohmann::json::parse(s.str());
+}
+
+nlohmann::json fixed_points_json(const std::vector<FixedPoint>& points) {
+  nlohmann::json arr = nlohmann::json::array();
+  for (const auto& p : points) {
+    arr.push_back({{"N_1", p.n1}, {"eps", p.eps}, {"slope", p.slope}, {"stability", to_string(p.stability)}});
+  }
+  return arr;
+}
+
+// The stable fixed point a trajectory ending at n1_end sits at, if any is within one particle.
+std::optional<FixedPoint> reached(const std::vector<FixedPoint>& points, double n1_end) {
+  std::optional<FixedPoint> best;
+  for (const auto& p : points) {
+    if (p.stability != Stability::stable || std::abs(p.n1 - n1_end) > 1.0) continue;
+    if (!best || std::abs(p.n1 - n1_end) < std::abs(best->n1 - n1_end)) best = p;
+  }
+  return best;
+}
+
+void write_flux_curves(const std::filesystem::path& out, const FluxFunction& f, const std::vector<FluxPoint>& points) {
+  std::string curve = "N,F,dF_dN\n";
+  const int samples = 1000;
+  for (int i = 0; i <= samples; ++i) {
+    const double n = f.n_max() * i / samples;
+    curve += fmt::format("{:.9g},{:.9g},{:.9g}\n", n, f(n), f.derivative(n));
+  }
+  write_file_atomic(out / "flux_function.csv", curve);
+  std::string input = "N,rate,rate_stderr\n";
+  for (const auto& p : points) input += fmt::format("{},{:.9g},{:.9g}\n", p.n, p.rate, p.rate_stderr);
+  write_file_atomic(out / "flux_input.csv", input);
+}
+
+void write_bifurcation(const std::filesystem::path& out, const FluxFunction& f, const std::string& range,
+                       nlohmann::json& summary) {
+  double lo = 2.0, hi = std::floor(f.n_max()), step = std::max(1.0, std::round(f.n_max() / 400.0));
+  if (!range.empty()) {
+    double a = 0, b = 0, c = 0;
+    char x = 0, y = 0;
+    std::istringstream s(range);
+    if (!(s >> a >> x >> b >> y >> c) || x != ':' || y != ':' || !(s >> std::ws).eof() || !(a > 0) || !(b >= a) ||
+        !(c > 0)) {
+      throw ConfigError("--totals", fmt::format("'{}' must be first:last:step with 0 < first <= last, step > 0", range));
+    }
+    lo = a, hi = b, step = c;
+  }
+  if (hi > f.n_max()) {
+    throw ConfigError("--totals", fmt::format("last total {} exceeds the flux table's largest N ({})", hi, f.n_max()));
+  }
+  std::string csv = "total_N,N_1,eps,stability,slope\n";
+  std::size_t rows = 0;
+  for (double n = lo; n <= hi + 1e-9; n += step) {
+    for (const auto& p : fixed_points(f, n)) {
+      if (p.n1 > 0.5 * n) continue;  // mirror images carry the same eps
+      csv += fmt::format("{:.9g},{:.12g},{:.9g},{},{:.9g}\n", n, p.n1, p.eps, to_string(p.stability), p.slope);
+      ++rows;
+    }
+  }
+  write_file_atomic(out / "bifurcation.csv", csv);
+  summary["bifurcation"] = {{"file", "bifurcation.csv"}, {"total_first", lo}, {"total_last", hi}, {"total_step", step},
+                            {"rows", rows}};
+}
+
+void run_model(const ModelCommandOptions& o) {
+  const FluxTable table = read_flux_csv(o.flux_file);
+  std::string window = o.window;
+  if (window.empty()) {
+    if (table.windows.size() != 1) {
+      std::string known;
+      for (const auto& w : table.windows) known += (known.empty() ? "" : ", ") + w;
+      throw ConfigError("--window", fmt::format("{} holds several windows ({}): say which with --window", o.flux_file, known));
+    }
+    window = table.windows.front();
+  }
+  const auto& points = table.of(window);
+  const FluxFunction f(points);
+  const auto peak = f.peak();
+
+  std::optional<double> total = o.total, duration = o.duration;
+  nlohmann::json dem;
+  if (!o.dem_dir.empty()) {
+    dem = read_json(std::filesystem::path(o.dem_dir) / "summary.json");
+    if (dem.value("cell", "") != "double" || !dem.contains("segregation")) {
+      throw ConfigError("--dem", o.dem_dir + " is not a finished double-cell run (its summary.json has no segregation)");
+    }
+    const double n_dem = dem.at("N").get<double>();
+    if (total && *total != n_dem) {
+      throw ConfigError("--total", fmt::format("{} differs from the DEM run's N = {}", *total, n_dem));
+    }
+    total = n_dem;
+    if (!duration) duration = dem.at("simulated_time").get<double>();
+  }
+  if (!total && !o.bifurcation) {
+    throw ConfigError("--total", "give the total particle number (--total), a DEM run to compare with (--dem), or --bifurcation");
+  }
+
+  const std::filesystem::path out = o.out_dir;
+  std::filesystem::create_directories(out);
+  nlohmann::json summary;
+  summary["granseg_version"] = GRANSEG_VERSION;
+  summary["window"] = window;
+  summary["interpolation"] =
+      "PCHIP (monotone-preserving piecewise cubic Hermite, Boost.Math) through (0, 0) and the table; no extrapolation "
+      "beyond the largest N";
+  summary["flux_table_N_max"] = f.n_max();
+  summary["flux_peak"] = {{"N", peak.n}, {"rate", peak.rate}};
+  summary["critical_total_N"] = 2.0 * peak.n;
+
+  nlohmann::json config = {{"flux", std::filesystem::absolute(o.flux_file).string()},
+                           {"window", window},
+                           {"sample_interval", o.sample_interval},
+                           {"abs_tolerance", o.abs_tol},
+                           {"rel_tolerance", o.rel_tol},
+                           {"bifurcation", o.bifurcation}};
+  if (!o.totals.empty()) config["totals"] = o.totals;
+  if (!o.dem_dir.empty()) config["dem"] = std::filesystem::absolute(o.dem_dir).string();
+
+  if (total) {
+    if (!duration) throw ConfigError("--duration", "give the simulated time to solve for (seconds)");
+    ModelOptions mo;
+    mo.total = *total;
+    // The DEM starts at exactly N/2 and fluctuations break the symmetry; the model needs the
+    // asymmetry put in by hand, one particle by default.
+    mo.n1_initial = o.n1 ? *o.n1 : std::floor(0.5 * *total) + 1.0;
+    mo.duration = *duration;
+    mo.sample_interval = o.sample_interval;
+    mo.abs_tolerance = o.abs_tol;
+    mo.rel_tolerance = o.rel_tol;
+    config["total"] = mo.total;
+    config["n1_initial"] = mo.n1_initial;
+    config["duration"] = mo.duration;
+    const auto sol = solve_flux_model(f, mo);
+
+    std::vector<double> eps1(sol.t.size());
+    std::string csv = "t,N_1,N_2,eps_1\n";
+    for (std::size_t i = 0; i < sol.t.size(); ++i) {
+      eps1[i] = eps1_of(sol.n1[i], mo.total);
+      csv += fmt::format("{:.9g},{:.15g},{:.15g},{:.12g}\n", sol.t[i], sol.n1[i], sol.n2[i], eps1[i]);
+    }
+    write_file_atomic(out / "timeseries.csv", csv);
+    const auto seg = analyze_segregation(sol.t, eps1, segregation_settings_for(mo.total));
+    const auto fps = fixed_points(f, mo.total);
+    summary["N"] = mo.total;
+    summary["N_1_initial"] = mo.n1_initial;
+    summary["N_1_final"] = sol.n1.back();
+    summary["duration"] = mo.duration;
+    summary["integrator"] = {{"method", "Dormand-Prince 5(4), adaptive, dense output (Boost.Odeint)"},
+                             {"abs_tolerance", mo.abs_tolerance},
+                             {"rel_tolerance", mo.rel_tolerance},
+                             {"steps", sol.steps}};
+    summary["segregation"] = segregation_json(seg);
+    summary["eps_steady"] = seg.eps;
+    summary["tau"] = seg.tau ? nlohmann::json(*seg.tau) : nlohmann::json(nullptr);
+    summary["fixed_points"] = fixed_points_json(fps);
+    const auto at = reached(fps, sol.n1.back());
+    summary["reached_fixed_point"] = at ? nlohmann::json{{"N_1", at->n1}, {"eps", at->eps}} : nlohmann::json(nullptr);
+    if (!dem.is_null()) {
+      const auto& g = dem.at("segregation");
+      nlohmann::json cmp = {{"dem_dir", std::filesystem::absolute(o.dem_dir).string()},
+                            {"N", mo.total},
+                            {"dem", {{"eps", g.at("eps")}, {"tau", g.at("tau")}, {"segregated", g.at("segregated")},
+                                     {"still_changing", g.at("still_changing")}, {"eps_fluctuation", g.at("eps_fluctuation")}}},
+                            {"model", {{"eps", seg.eps}, {"tau", summary["tau"]}, {"segregated", seg.segregated}}}};
+      if (dem.contains("geometry")) cmp["dem_window_center"] = dem["geometry"].value("window_center", 0.0);
+      cmp["flux_window"] = window;
+      write_file_atomic(out / "comparison.json", cmp.dump(2) + "\n");
+      summary["comparison"] = "comparison.json";
+    }
+    fmt::print(stderr, "granseg: N = {}: eps = {:.4f}{}, fixed points:", mo.total, seg.eps,
+               seg.tau ? fmt::format(", tau = {:.1f} s", *seg.tau) : std::string(" (no segregation)"));
+    for (const auto& p : fps) fmt::print(stderr, " {:.1f} ({})", p.n1, to_string(p.stability));
+    fmt::print(stderr, "\n");
+  }
+  if (o.bifurcation) write_bifurcation(out, f, o.totals, summary);
+  write_flux_curves(out, f, points);
+  write_file_atomic(out / "model_config.json", config.dump(2) + "\n");
+  write_file_atomic(out / "summary.json", summary.dump(2) + "\n");
+  fmt::print(stderr, "granseg: window {}: F peaks at N = {:.0f} ({:.3g} /s), critical total N_c = {:.0f}; wrote {}\n",
+             window, peak.n, peak.rate, 2.0 * peak.n, out.string());
+}
+
+}  // namespace
+
+void add_model_command(CLI::App& app) {
+  auto o = std::make_shared<ModelCommandOptions>();
+  CLI::App* cmd = app.add_subcommand("model", "solve the flux model dN_1/dt = -F(N_1) + F(N - N_1) on a measured F(N)");
+  cmd->add_option("--flux", o->flux_file, "flux.csv written by granseg flux")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--window", o->window, "window of the table to use (needed when it has several)");
+  cmd->add_option("--total", o->total, "total particle number N")->check(CLI::PositiveNumber);
+  cmd->add_option("--n1", o->n1, "initial N_1 (default N/2 + 1: a one-particle seed asymmetry)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--duration", o->duration, "simulated time [s] (default with --dem: the DEM run's)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--sample-interval", o->sample_interval, "output spacing [s]")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--abs-tol", o->abs_tol, "integrator absolute tolerance [particles]")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--rel-tol", o->rel_tol, "integrator relative tolerance")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_flag("--bifurcation", o->bifurcation, "also write bifurcation.csv: every fixed point's eps versus total N");
+  cmd->add_option("--totals", o->totals, "totals for --bifurcation, first:last:step (default 2 to the table's N_max)");
+  cmd->add_option("--dem", o->dem_dir, "double-cell run directory to compare with (sets N and the duration)")
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--out,-o", o->out_dir, "output directory")->required();
+  cmd->callback([o]() { run_model(*o); });
+}
+
+}  // namespace granseg::cli

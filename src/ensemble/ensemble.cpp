@@ -1,0 +1,149 @@
+#include "ensemble/ensemble.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <fstream>
+#include <mutex>
+#include <numeric>
+#include <sstream>
+#include <thread>
+
+#include <fmt/format.h>
+
+#include "core/clock_text.hpp"
+#include "run/run.hpp"
+#include "scenario/scenario.hpp"
+
+namespace granseg {
+namespace {
+
+std::string read_text(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// The summary of a finished run with the same resolved config, or null.
+nlohmann::json finished_summary(const EnsembleRun& run) {
+  const auto summary_file = run.dir / "summary.json";
+  const auto config_file = run.dir / "config.toml";
+  if (!std::filesystem::exists(summary_file) || !std::filesystem::exists(config_file)) return nullptr;
+  if (read_text(config_file) != config_to_string(resolve_config(run.config))) return nullptr;
+  try {
+    return nlohmann::json::parse(read_text(summary_file));
+  } catch (const nlohmann::json::exception&) {
+    return nullptr;  // unreadable: run it again
+  }
+}
+
+double cost_of(const Config& c) { return static_cast<double>(c.particles.count) * c.run.duration; }
+
+}  // namespace
+
+int ensemble_workers(const EnsembleOptions& options, std::size_t runs) {
+  int w = options.workers;
+  if (w <= 0) w = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  return static_cast<int>(std::max<std::size_t>(1, std::min<std::size_t>(static_cast<std::size_t>(w), runs)));
+}
+
+std::vector<EnsembleOutcome> run_ensemble(const std::vector<EnsembleRun>& runs, const EnsembleOptions& options) {
+  std::vector<EnsembleOutcome> outcomes(runs.size());
+  std::vector<std::size_t> order(runs.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return cost_of(runs[a].config) > cost_of(runs[b].config); });
+
+  double total_cost = 0.0;
+  for (const auto& r : runs) total_cost += cost_of(r.config);
+
+  std::mutex mutex;
+  std::condition_variable changed;
+  std::size_t next = 0, finished = 0, failed = 0, reused = 0;
+  double done_cost = 0.0, reused_cost = 0.0;
+  std::vector<std::string> running;
+  const auto begin = std::chrono::steady_clock::now();
+
+  const auto report = [&](const std::string& event) {  // called with the mutex held
+    if (options.quiet) return;
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+    const double computed = done_cost - reused_cost, left = total_cost - done_cost;
+    std::string eta = "-";
+    if (computed > 0.0) eta = clock_text(wall * left / computed);
+    std::string in_flight;
+    for (const auto& l : running) in_flight += (in_flight.empty() ? "" : ", ") + l;
+    const std::string line =
+        fmt::format("granseg: runs {}/{} done{}{}  wall {}  ETA {}{}{}", finished, runs.size(),
+                    reused ? fmt::format(" ({} reused)", reused) : "", failed ? fmt::format(", {} FAILED", failed) : "",
+                    clock_text(wall), eta, event.empty() ? "" : "  " + event,
+                    in_flight.empty() ? "" : "  running: " + in_flight);
+    std::fprintf(stderr, "%s\n", line.c_str());
+    std::fflush(stderr);
+  };
+
+  const auto worker = [&]() {
+    for (;;) {
+      std::size_t i;
+      {
+        std::lock_guard lock(mutex);
+        if (next == order.size()) return;
+        i = order[next++];
+        running.push_back(runs[i].label);
+      }
+      EnsembleRun run = runs[i];
+      run.config.run.progress_interval = 0.0;  // the ensemble reports progress instead
+      EnsembleOutcome out;
+      try {
+        out.summary = finished_summary(run);
+        if (!out.summary.is_null()) {
+          out.reused = true;
+        } else {
+          out.summary = run_to_directory(run.config, run.dir);
+        }
+      } catch (const std::exception& e) {
+        out.summary = nullptr;
+        out.error = e.what();
+      }
+      std::lock_guard lock(mutex);
+      running.erase(std::find(running.begin(), running.end(), run.label));
+      ++finished;
+      done_cost += cost_of(run.config);
+      if (out.reused) {
+        ++reused;
+        reused_cost += cost_of(run.config);
+      }
+      if (!out.error.empty()) ++failed;
+      const std::string event = !out.error.empty() ? fmt::format("{} FAILED: {}", run.label, out.error)
+                                : out.reused       ? fmt::format("{} reused", run.label)
+                                                   : fmt::format("{} finished", run.label);
+      outcomes[i] = std::move(out);
+      report(event);
+      changed.notify_all();
+    }
+  };
+
+  const int nworkers = ensemble_workers(options, runs.size());
+  if (!options.quiet) {
+    std::fprintf(stderr, "granseg: %zu runs on %d worker%s\n", runs.size(), nworkers, nworkers == 1 ? "" : "s");
+  }
+  std::vector<std::thread> pool;
+  for (int w = 0; w < nworkers; ++w) pool.emplace_back(worker);
+  {
+    std::unique_lock lock(mutex);
+    while (finished < runs.size()) {
+      if (options.progress_interval > 0.0) {
+        const auto status = changed.wait_for(lock, std::chrono::duration<double>(options.progress_interval));
+        if (status == std::cv_status::timeout && finished < runs.size()) report("");
+      } else {
+        changed.wait(lock);
+      }
+    }
+  }
+  for (auto& t : pool) t.join();
+  return outcomes;
+}
+
+}  // namespace granseg

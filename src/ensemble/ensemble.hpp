@@ -1,0 +1,44 @@
+#pragma once
+// Independent runs (seeds, sweep points, particle counts) spread over worker threads, one run
+// per worker, each run single-threaded. Used by `granseg flux` and the studies.
+//
+// Resume: a run whose directory already holds a summary.json next to a config.toml equal to the
+// run's resolved config is not run again; its summary is read back. summary.json is written
+// last and atomically, so its presence means the run finished.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "config/config.hpp"
+
+namespace granseg {
+
+struct EnsembleRun {
+  std::string label;  // shown in progress lines, e.g. "N=1200"
+  Config config;
+  std::filesystem::path dir;
+};
+
+struct EnsembleOutcome {
+  nlohmann::json summary;  // empty when the run failed
+  bool reused = false;     // finished earlier, read back
+  std::string error;       // non-empty when the run failed
+};
+
+struct EnsembleOptions {
+  int workers = 0;                 // 0: one per hardware thread, at most one per run
+  double progress_interval = 30.0; // wall seconds between progress lines while runs go on (0: only on completion)
+  bool quiet = false;              // no progress lines at all
+};
+
+// Runs every run (failures do not stop the others) and returns the outcomes in input order.
+// Longer runs (particles x duration) start first, so the last worker is not left with the
+// biggest run.
+std::vector<EnsembleOutcome> run_ensemble(const std::vector<EnsembleRun>& runs, const EnsembleOptions& options = {});
+
+// Worker count the options give for `runs` runs on this machine.
+int ensemble_workers(const EnsembleOptions& options, std::size_t runs);
+
+}  // namespace granseg

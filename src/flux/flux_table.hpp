@@ -1,0 +1,37 @@
+#pragma once
+// The measured flux function: for each virtual window, the steady collision rate F(N) [1/s]
+// at the particle counts N of a `granseg flux` scan, with its block standard error.
+// On disk: flux.csv with the columns N, window, rate, rate_stderr (one row per N and window).
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace granseg {
+
+struct FluxPoint {
+  std::int64_t n = 0;
+  double rate = 0.0;
+  double rate_stderr = 0.0;
+};
+
+struct FluxTable {
+  std::vector<std::string> windows;                    // in order of first appearance
+  std::map<std::string, std::vector<FluxPoint>> points;  // per window, sorted by N
+
+  const std::vector<FluxPoint>& of(const std::string& window) const;
+};
+
+// A malformed flux.csv; the message names the file and line.
+class FluxTableError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+FluxTable read_flux_csv(const std::filesystem::path& file);
+FluxTable parse_flux_csv(const std::string& text, const std::string& source_name);
+std::string flux_csv_text(const FluxTable& table);
+
+}  // namespace granseg

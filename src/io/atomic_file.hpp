@@ -1,0 +1,12 @@
+#pragma once
+// Files that are either absent, the old version or the complete new one, never half-written:
+// a kill at any moment (even SIGKILL) leaves a directory that can be read and resumed.
+#include <filesystem>
+#include <string_view>
+
+namespace granseg {
+
+// Writes `text` to path.tmp, flushes it to disk (fsync), then renames it over `path`.
+void write_file_atomic(const std::filesystem::path& path, std::string_view text);
+
+}  // namespace granseg

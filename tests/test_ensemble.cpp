@@ -1,0 +1,75 @@
+// Ensembles: runs spread over workers give the same outputs as the same runs one after another,
+// and a finished run is reused, not rerun.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "config/config.hpp"
+#include "ensemble/ensemble.hpp"
+
+using namespace granseg;
+
+namespace {
+std::string read(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::vector<EnsembleRun> tiny_runs(const std::filesystem::path& root) {
+  std::vector<EnsembleRun> runs;
+  for (int seed : {1, 2, 3}) {
+    Config c = load_config(std::string(GRANSEG_TEST_SOURCE_DIR) + "/scenarios/single_cell.toml",
+                           {"particles.count=" + std::to_string(40 * seed), "run.duration=0.02", "run.seed=" + std::to_string(seed)});
+    runs.push_back({"seed" + std::to_string(seed), c, root / ("seed" + std::to_string(seed))});
+  }
+  return runs;
+}
+}  // namespace
+
+TEST(Ensemble, ParallelRunsMatchSerialRunsAndFinishedRunsAreReused) {
+  const auto root = std::filesystem::temp_directory_path() / "granseg_ensemble";
+  std::filesystem::remove_all(root);
+  EnsembleOptions serial, parallel;
+  serial.workers = 1;
+  parallel.workers = 2;
+  serial.quiet = parallel.quiet = true;
+  const auto a = run_ensemble(tiny_runs(root / "serial"), serial);
+  const auto b = run_ensemble(tiny_runs(root / "parallel"), parallel);
+  ASSERT_EQ(a.size(), 3u);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_TRUE(a[i].error.empty()) << a[i].error;
+    ASSERT_TRUE(b[i].error.empty()) << b[i].error;
+    EXPECT_FALSE(a[i].reused);
+    const std::string name = "seed" + std::to_string(i + 1);
+    EXPECT_EQ(read(root / "serial" / name / "final_state.csv"), read(root / "parallel" / name / "final_state.csv"));
+    EXPECT_EQ(a[i].summary["N"], b[i].summary["N"]);  // outcomes come back in input order
+    EXPECT_EQ(a[i].summary["N"].get<int>(), 40 * static_cast<int>(i + 1));
+  }
+  // Again: everything is reused; a changed config is not.
+  const auto again = run_ensemble(tiny_runs(root / "serial"), serial);
+  for (const auto& o : again) EXPECT_TRUE(o.reused);
+  auto changed = tiny_runs(root / "serial");
+  changed[1].config.run.duration = 0.03;
+  const auto rerun = run_ensemble(changed, serial);
+  EXPECT_TRUE(rerun[0].reused);
+  EXPECT_FALSE(rerun[1].reused);
+  EXPECT_TRUE(rerun[2].reused);
+}
+
+TEST(Ensemble, AFailingRunIsReportedAndTheOthersStillRun) {
+  const auto root = std::filesystem::temp_directory_path() / "granseg_ensemble_fail";
+  std::filesystem::remove_all(root);
+  auto runs = tiny_runs(root);
+  runs[0].config.particles.count = 10000000;  // does not fit the box: a config error at resolve time
+  EnsembleOptions o;
+  o.quiet = true;
+  const auto out = run_ensemble(runs, o);
+  EXPECT_FALSE(out[0].error.empty());
+  EXPECT_NE(out[0].error.find("particles.count"), std::string::npos) << out[0].error;
+  EXPECT_TRUE(out[1].error.empty());
+  EXPECT_TRUE(out[2].error.empty());
+}

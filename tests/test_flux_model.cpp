@@ -1,0 +1,196 @@
+// The flux model (paper Eq. 10) on an analytic flux function F(N) = N^2 exp(-(N/N0)^2), whose
+// maximum is at N = N0 (dF/dN = 2N(1 - N^2/N0^2) e^{...} = 0), so N_c = 2 N0. Asymmetric fixed
+// points solve F(a) = F(N - a); the reference roots below come from bisection on the analytic F,
+// independent of the interpolant, the root finder and the ODE integrator under test.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "analysis/segregation.hpp"
+#include "flux/flux_function.hpp"
+#include "flux/flux_model.hpp"
+#include "flux/flux_table.hpp"
+
+using namespace granseg;
+
+namespace {
+constexpr double kN0 = 600.0;
+double analytic_f(double n) { return n * n * std::exp(-(n / kN0) * (n / kN0)); }
+
+std::vector<FluxPoint> fine_table(double step = 10.0, double n_max = 3000.0) {
+  std::vector<FluxPoint> t;
+  for (double n = step; n <= n_max + 1e-9; n += step) t.push_back({static_cast<std::int64_t>(n), analytic_f(n), 0.0});
+  return t;
+}
+
+// The asymmetric root a < N/2 of F(a) = F(N - a), by bisection on the analytic F. At a -> 0,
+// F(N - a) - F(a) > 0; just below N/2 (past N_c) it is < 0.
+double reference_root(double total) {
+  const auto g = [&](double a) { return analytic_f(total - a) - analytic_f(a); };
+  double lo = 1e-9, hi = 0.5 * total - 1e-6;
+  EXPECT_GT(g(lo), 0.0);
+  EXPECT_LT(g(hi), 0.0);
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (g(mid) > 0.0 ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+}  // namespace
+
+TEST(FluxFunction, PeakOfTabulatedAnalyticFluxGivesCriticalN) {
+  const FluxFunction f(fine_table());
+  const auto peak = f.peak();
+  EXPECT_NEAR(2.0 * peak.n, 2.0 * kN0, 0.01 * 2.0 * kN0);
+  EXPECT_NEAR(peak.rate, analytic_f(kN0), 1e-3 * analytic_f(kN0));
+}
+
+TEST(FluxFunction, PassesThroughTheDataAndZeroWithoutOvershoot) {
+  // Coarse, deliberately rough data: between neighbours the interpolant stays within their values.
+  const std::vector<FluxPoint> pts{{100, 10.0, 0}, {200, 40.0, 0}, {300, 38.0, 0}, {400, 45.0, 0}, {500, 5.0, 0}};
+  const FluxFunction f(pts);
+  EXPECT_EQ(f(0.0), 0.0);
+  for (const auto& p : pts) EXPECT_DOUBLE_EQ(f(static_cast<double>(p.n)), p.rate);
+  double prev_n = 0.0, prev_f = 0.0;
+  for (const auto& p : pts) {
+    const double lo = std::min(prev_f, p.rate), hi = std::max(prev_f, p.rate);
+    for (int k = 1; k < 50; ++k) {
+      const double v = f(prev_n + (static_cast<double>(p.n) - prev_n) * k / 50.0);
+      EXPECT_GE(v, lo - 1e-12);
+      EXPECT_LE(v, hi + 1e-12);
+    }
+    prev_n = static_cast<double>(p.n);
+    prev_f = p.rate;
+  }
+  EXPECT_THROW(f(501.0), std::domain_error);
+  EXPECT_THROW(f(-1.0), std::domain_error);
+}
+
+TEST(FluxModel, AboveCriticalTheSymmetricStateIsUnstableAndEpsSolvesTheFixedPointEquation) {
+  const FluxFunction f(fine_table());
+  const double total = 1.5 * 2.0 * kN0;  // 1.5 N_c
+  const double a = reference_root(total);
+  const double eps_ref = (0.5 * total - a) / total;
+
+  const auto fps = fixed_points(f, total);
+  ASSERT_EQ(fps.size(), 3u);
+  EXPECT_EQ(fps[1].stability, Stability::unstable);
+  EXPECT_DOUBLE_EQ(fps[1].n1, 0.5 * total);
+  for (int i : {0, 2}) {
+    EXPECT_EQ(fps[static_cast<std::size_t>(i)].stability, Stability::stable);
+    EXPECT_NEAR(fps[static_cast<std::size_t>(i)].eps, eps_ref, 1e-3 * eps_ref);
+  }
+  EXPECT_NEAR(fps[0].n1 + fps[2].n1, total, 1e-9 * total);
+
+  ModelOptions o;
+  o.total = total;
+  o.n1_initial = 0.5 * total + 1.0;
+  o.duration = 2.0;  // F ~ 1e5 /s here: the escape from N/2 takes well under a second
+  o.sample_interval = 1e-3;
+  const auto sol = solve_flux_model(f, o);
+  const auto seg = analyze_segregation(sol.t, [&] {
+    std::vector<double> e;
+    for (double n1 : sol.n1) e.push_back(eps1_of(n1, total));
+    return e;
+  }(), segregation_settings_for(total));
+  EXPECT_TRUE(seg.segregated);
+  EXPECT_NEAR(seg.eps, eps_ref, 2e-3 * eps_ref);
+  EXPECT_NEAR(sol.n1.back(), total - a, 1e-3 * total);  // seeded towards compartment 1: it fills up
+  ASSERT_TRUE(seg.tau.has_value());
+  EXPECT_GT(*seg.tau, 0.0);
+}
+
+TEST(FluxModel, BelowCriticalTheEvenStateIsStableAndEpsIsZero) {
+  const FluxFunction f(fine_table());
+  const double total = 0.8 * 2.0 * kN0;
+  const auto fps = fixed_points(f, total);
+  ASSERT_EQ(fps.size(), 1u);
+  EXPECT_DOUBLE_EQ(fps[0].n1, 0.5 * total);
+  EXPECT_EQ(fps[0].stability, Stability::stable);
+  // Slope of dN_1/dt at N/2 is -2 F'(N/2), F' from the analytic derivative.
+  const double x = 0.5 * total, fprime = 2.0 * x * (1.0 - x * x / (kN0 * kN0)) * std::exp(-(x / kN0) * (x / kN0));
+  EXPECT_NEAR(fps[0].slope, -2.0 * fprime, 2e-3 * 2.0 * fprime);
+
+  ModelOptions o;
+  o.total = total;
+  o.n1_initial = 0.5 * total + 1.0;
+  o.duration = 1.0;
+  o.sample_interval = 1e-3;
+  const auto sol = solve_flux_model(f, o);
+  std::vector<double> e;
+  for (double n1 : sol.n1) e.push_back(eps1_of(n1, total));
+  const auto seg = analyze_segregation(sol.t, e, segregation_settings_for(total));
+  EXPECT_FALSE(seg.segregated);
+  EXPECT_EQ(seg.eps, 0.0);
+  EXPECT_FALSE(seg.tau.has_value());
+  EXPECT_NEAR(sol.n1.back(), 0.5 * total, 1e-3);
+}
+
+TEST(FluxModel, ConservesTheTotalAndConvergesAsTheToleranceTightens) {
+  const FluxFunction f(fine_table());
+  ModelOptions o;
+  o.total = 1.5 * 2.0 * kN0;
+  o.n1_initial = 0.5 * o.total + 1.0;
+  o.duration = 0.3;  // ends mid-escape, where the solution is most sensitive
+  o.sample_interval = 1e-3;
+  o.abs_tolerance = o.rel_tolerance = 1e-13;
+  const auto ref = solve_flux_model(f, o);
+  ASSERT_GT(std::abs(ref.n1.back() - 0.5 * o.total), 20.0) << "test should end inside the transient";
+  double prev_error = 1e300;
+  for (double tol : {1e-4, 1e-6, 1e-8, 1e-10}) {
+    o.abs_tolerance = o.rel_tolerance = tol;
+    const auto sol = solve_flux_model(f, o);
+    ASSERT_EQ(sol.t.size(), ref.t.size());
+    double err = 0.0;
+    for (std::size_t i = 0; i < sol.t.size(); ++i) {
+      EXPECT_NEAR(sol.n1[i] + sol.n2[i], o.total, 1e-12 * o.total) << "t = " << sol.t[i];
+      err = std::max(err, std::abs(sol.n1[i] - ref.n1[i]));
+    }
+    EXPECT_LT(err, prev_error) << "tol " << tol;
+    prev_error = err;
+  }
+  EXPECT_LT(prev_error, 1e-4);
+}
+
+TEST(FluxModel, RejectsTotalsBeyondTheTable) {
+  const FluxFunction f(fine_table(10.0, 1000.0));
+  EXPECT_THROW(fixed_points(f, 1500.0), std::invalid_argument);
+  ModelOptions o;
+  o.total = 1500.0;
+  o.n1_initial = 750.0;
+  o.duration = 1.0;
+  EXPECT_THROW(solve_flux_model(f, o), std::invalid_argument);
+}
+
+TEST(FluxTable, RoundTripsAndRejectsMalformedRowsNamingTheLine) {
+  const std::string good = "N,window,rate,rate_stderr\n200,a,4.5,0.5\n100,a,2,0.25\n100,b,1,0.1\n";
+  const auto t = parse_flux_csv(good, "flux.csv");
+  ASSERT_EQ(t.windows.size(), 2u);
+  EXPECT_EQ(t.of("a").front().n, 100);  // sorted by N
+  EXPECT_EQ(t.of("a").back().rate, 4.5);
+  EXPECT_EQ(parse_flux_csv(flux_csv_text(t), "again").of("b").front().rate_stderr, 0.1);
+  EXPECT_THROW(t.of("c"), FluxTableError);
+
+  const std::vector<std::pair<std::string, std::string>> bad{
+      {"N,window,rate,rate_stderr\n100,a,2,0.1\n200,a,3\n", "line 3"},
+      {"N,window,rate,rate_stderr\n100,a,abc,0.1\n", "line 2"},
+      {"N,window,rate,rate_stderr\n100,a,2,0.1\n\n200,a,-3,0.1\n", "line 4"},
+      {"N,window,rate,rate_stderr\n100,a,2,0.1\n100,a,3,0.1\n", "line 3"},
+      {"N,window,rate,rate_stderr\n12.5,a,2,0.1\n", "line 2"},
+      {"N,window,rate,rate_stderr\n100,a,nan,0.1\n", "line 2"},
+      {"N,window,rate,rate_stderr\n100,,2,0.1\n", "line 2"},
+      {"N,window,rate\n100,a,2\n", "line 1"},
+      {"", "empty"},
+      {"N,window,rate,rate_stderr\n", "no data rows"},
+  };
+  for (const auto& [text, expect] : bad) {
+    try {
+      parse_flux_csv(text, "flux.csv");
+      ADD_FAILURE() << "accepted: " << text;
+    } catch (const FluxTableError& e) {
+      EXPECT_NE(std::string(e.what()).find(expect), std::string::npos) << e.what();
+    }
+  }
+}
