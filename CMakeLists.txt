@@ -35,7 +35,16 @@ find_package(OpenMP REQUIRED)
 find_package(Boost 1.74 REQUIRED)  # header-only: Math (PCHIP, roots, minima) and Odeint
 find_package(Threads REQUIRED)
 
+# The build's identity (git describe, build type), refreshed at every build.
+set(GRANSEG_BUILD_INFO "${CMAKE_BINARY_DIR}/generated/granseg_build_info.h")
+add_custom_target(granseg_build_info
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${GRANSEG_BUILD_INFO} -DBUILD_TYPE=${CMAKE_BUILD_TYPE}
+          -P ${CMAKE_SOURCE_DIR}/cmake/build_info.cmake
+  BYPRODUCTS ${GRANSEG_BUILD_INFO}
+  COMMENT "Recording the build's git describe")
+
 add_library(granseg_lib STATIC
+  src/core/build_info.cpp
   src/config/config.cpp
   src/config/toml_overrides.cpp
   src/neighbor/verlet_list.cpp
@@ -59,12 +68,15 @@ add_library(granseg_lib STATIC
   src/io/vtk_writer.cpp
   src/io/atomic_file.cpp
   src/run/run.cpp
+  src/run/checkpoint_file.cpp
+  src/run/stop_signal.cpp
   src/ensemble/ensemble.cpp
   src/flux/flux_table.cpp
   src/flux/flux_function.cpp
   src/flux/flux_model.cpp
 )
-target_include_directories(granseg_lib PUBLIC src)
+target_include_directories(granseg_lib PUBLIC src PRIVATE ${CMAKE_BINARY_DIR}/generated)
+add_dependencies(granseg_lib granseg_build_info)
 target_link_libraries(granseg_lib PUBLIC tomlplusplus::tomlplusplus fmt::fmt nlohmann_json::nlohmann_json
                                          OpenMP::OpenMP_CXX Boost::headers Threads::Threads)
 target_compile_definitions(granseg_lib PUBLIC GRANSEG_SOURCE_DIR="${CMAKE_SOURCE_DIR}"

@@ -16,6 +16,8 @@
 #include "ensemble/ensemble.hpp"
 #include "flux/flux_table.hpp"
 #include "io/atomic_file.hpp"
+#include "run/run.hpp"
+#include "run/stop_signal.hpp"
 #include "scenario/scenario.hpp"
 
 namespace granseg::cli {
@@ -107,6 +109,12 @@ void run_flux(const FluxOptions& o) {
     }
   }
   if (!table.windows.empty()) write_file_atomic(out / "flux.csv", flux_csv_text(table));
+  if (const int sig = stop_signal()) {
+    throw RunInterrupted(sig, fmt::format("flux scan interrupted ({} of {} runs finished; flux.csv holds them). Run the "
+                                          "same command again to go on: finished runs are reused, interrupted ones "
+                                          "resume from their checkpoints.",
+                                          runs.size() - failures.size(), runs.size()));
+  }
   if (!failures.empty()) {
     std::string all;
     for (const auto& f : failures) all += "\n  " + f;

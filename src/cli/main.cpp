@@ -11,9 +11,11 @@
 
 #include "cli/commands.hpp"
 #include "config/config.hpp"
+#include "core/build_info.hpp"
 #include "flux/flux_table.hpp"
 #include "measure/containment_guard.hpp"
 #include "run/run.hpp"
+#include "run/stop_signal.hpp"
 
 namespace {
 
@@ -45,14 +47,24 @@ std::string shell_quote(const std::string& s) {
 int main(int argc, char** argv) {
   CLI::App app{"granseg: DEM simulation of vibrated granular gases in compartmentalized cells"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", std::string("granseg ") + GRANSEG_VERSION);
+  app.set_version_flag("--version", "granseg " + granseg::build_version());
 
-  std::string config_file, out_dir;
+  std::string config_file, out_dir, resume_dir;
   std::vector<std::string> overrides;
   CLI::App* run = app.add_subcommand("run", "run one scenario; outputs go to --out DIR");
-  run->add_option("config", config_file, "scenario TOML file (see docs/config.md)")->required()->check(CLI::ExistingFile);
-  run->add_option("--out,-o", out_dir, "output directory (created)")->required();
-  run->add_option("--set", overrides, "override a config key: --set section.key=value (repeatable)");
+  auto* config_opt =
+      run->add_option("config", config_file, "scenario TOML file (see docs/config.md)")->check(CLI::ExistingFile);
+  auto* out_opt = run->add_option("--out,-o", out_dir, "output directory (created)");
+  auto* set_opt = run->add_option("--set", overrides, "override a config key: --set section.key=value (repeatable)");
+  auto* resume_opt = run->add_option("--resume", resume_dir,
+                                     "continue the run in DIR from its last checkpoint (DIR/config.toml is the config)")
+                         ->check(CLI::ExistingDirectory);
+  resume_opt->excludes(config_opt)->excludes(out_opt)->excludes(set_opt);
+  run->callback([&]() {
+    if (resume_dir.empty() && (config_file.empty() || out_dir.empty())) {
+      throw CLI::RequiredError("run needs a config and --out DIR, or --resume DIR");
+    }
+  });
 
   std::string plot_dir;
   CLI::App* plot = app.add_subcommand("plot", "draw PNG figures of a run directory (python3-matplotlib)");
@@ -62,6 +74,7 @@ int main(int argc, char** argv) {
 
   granseg::cli::add_flux_command(app);
   granseg::cli::add_model_command(app);
+  granseg::install_stop_handlers();
 
   try {
     try {
@@ -70,8 +83,13 @@ int main(int argc, char** argv) {
       return app.exit(e);
     }
     if (*run) {
-      const granseg::Config config = granseg::load_config(config_file, overrides);
-      const auto summary = granseg::run_to_directory(config, out_dir);
+      nlohmann::json summary;
+      if (!resume_dir.empty()) {
+        summary = granseg::resume_directory(resume_dir);
+        out_dir = resume_dir;
+      } else {
+        summary = granseg::run_to_directory(granseg::load_config(config_file, overrides), out_dir);
+      }
       fmt::print(stderr, "granseg: wrote {} ({} steps, {:.1f} s wall, {:.3g} particle-steps/s)\n", out_dir,
                  summary["steps"].get<std::uint64_t>(), summary["wall_time_s"].get<double>(),
                  summary["particle_steps_per_second"].get<double>());
@@ -96,6 +114,9 @@ int main(int argc, char** argv) {
   } catch (const granseg::ContainmentError& e) {
     fmt::print(stderr, "granseg: run stopped: {}\n", e.what());
     return 3;
+  } catch (const granseg::RunInterrupted& e) {
+    fmt::print(stderr, "granseg: {}\n", e.what());
+    return 128 + e.signal();
   } catch (const std::exception& e) {
     fmt::print(stderr, "granseg: error: {}\n", e.what());
     return 1;

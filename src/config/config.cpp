@@ -1,5 +1,7 @@
 #include "config/config.hpp"
 
+#include "core/build_info.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -299,8 +301,8 @@ toml::table config_to_toml(const Config& config) {
 
 std::string config_to_string(const Config& config) {
   std::ostringstream s;
-  s << "# granseg " GRANSEG_VERSION " resolved configuration: every key, defaults written out.\n"
-    << "# SI units. Rerunning this file reproduces the run.\n\n"
+  s << "# Resolved configuration written by granseg " << build_version() << ": every key, defaults written out.\n"
+    << "# SI units. Rerunning this file with the same build reproduces the run bitwise.\n\n"
     << config_to_toml(config) << "\n";
   return s.str();
 }

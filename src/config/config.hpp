@@ -57,6 +57,8 @@ struct Config {
     double progress_interval = 2.0;
     double snapshot_interval = 0.0;  // 0: no VTK snapshots
     std::int64_t threads = 1;
+    double checkpoint_interval = 10.0;
+    double max_overlap_fraction = 0.2;
   } run;
   struct Particles {
     std::int64_t count = 2000;

@@ -55,6 +55,12 @@ void visit_config(V& v, Config& c) {
           "OpenMP threads for one run; the results are bitwise the same for any count", Rule::range(1, 256));
   v.value("run.snapshot_interval", c.run.snapshot_interval,
           "simulated time between VTK snapshots in DIR/snapshots [s] (0: none)", Rule::non_negative());
+  v.value("run.checkpoint_interval", c.run.checkpoint_interval,
+          "simulated time between checkpoints (DIR/checkpoint.bin, for granseg run --resume) [s]; one is also "
+          "written at the end, on SIGINT/SIGTERM and when a guard stops the run (0: only those)",
+          Rule::non_negative());
+  v.value("run.max_overlap_fraction", c.run.max_overlap_fraction,
+          "guard: stop the run when any contact overlap exceeds this fraction of R", Rule::range(0.0, 1.0, true));
 
   v.value("particles.count", c.particles.count, "number of particles N", Rule::range(1, 1e8));
   v.value("particles.radius", c.particles.radius, "particle radius R [m]", Rule::positive());

@@ -35,6 +35,18 @@ struct ParticleStore {
 
   std::size_t size() const { return x.size(); }
 
+  // Every per-particle double array with its name (checkpoints, reordering).
+  template <class F>
+  void for_each_array(F&& f) {
+    f("x", x); f("y", y); f("z", z);
+    f("vx", vx); f("vy", vy); f("vz", vz);
+    f("wx", wx); f("wy", wy); f("wz", wz);
+    f("fx", fx); f("fy", fy); f("fz", fz);
+    f("tx", tx); f("ty", ty); f("tz", tz);
+    f("fx_prev", fx_prev); f("fy_prev", fy_prev); f("fz_prev", fz_prev);
+    f("tx_prev", tx_prev); f("ty_prev", ty_prev); f("tz_prev", tz_prev);
+  }
+
   void add(const Vec3& pos, const Vec3& vel, const Vec3& omega) {
     id.push_back(static_cast<std::uint32_t>(x.size()));
     x.push_back(pos.x); y.push_back(pos.y); z.push_back(pos.z);

@@ -8,6 +8,7 @@
 namespace granseg {
 
 class System;
+class StateArchive;
 
 class Observer {
  public:
@@ -18,6 +19,11 @@ class Observer {
   // Results: entries of summary.json and files in the output directory.
   virtual void write_summary(nlohmann::json&) const {}
   virtual void write_files(const std::filesystem::path&) const {}
+  // Checkpoints: save or restore (the archive says which) whatever the observer has
+  // accumulated. A restored observer is then given resume() instead of start(): it reopens
+  // its files where the checkpoint left them, but must not reset what was restored.
+  virtual void checkpoint(StateArchive&) {}
+  virtual void resume(const System&) {}
 };
 
 }  // namespace granseg

@@ -35,6 +35,33 @@ void System::refresh() {
   onsets_.clear();  // contacts present in the initial state are not collisions of the run
 }
 
+void System::checkpoint(StateArchive& a) {
+  const auto n = static_cast<std::uint64_t>(p_.size());
+  a.expect("system.particles", n);
+  a.expect("system.dt", dt_);
+  a.expect("system.radius", p_.radius);
+  a.expect("system.mass", p_.mass);
+  a.expect("system.walls", static_cast<std::uint64_t>(walls_.size() + plates_.size()));
+  a.field("system.step", step_);
+  a.field("system.kick_pending", kick_pending_);
+  p_.for_each_array([&](const char* name, std::vector<double>& v) { a.field(std::string("particles.") + name, v); });
+  a.field("particles.id", p_.id);
+  list_.checkpoint(a);
+  a.field("walls.entry_wall", wall_entry_wall_);
+  a.field("walls.entry_particle", wall_entry_particle_);
+  a.field("walls.contact_bits", wall_contact_bits_);
+  a.field("ledger", ledger_);
+  a.field("ledger.last_dissipation_rate", last_dissipation_rate_);
+  a.field("ledger.last_wall_power", last_wall_power_);
+  if (a.reading()) {
+    bool sizes_ok = p_.id.size() == n && wall_contact_bits_.size() == n &&
+                    wall_entry_wall_.size() == wall_entry_particle_.size();
+    p_.for_each_array([&](const char*, std::vector<double>& v) { sizes_ok = sizes_ok && v.size() == n; });
+    if (!sizes_ok) throw CheckpointError("checkpoint: particle arrays of inconsistent length");
+    onsets_.clear();  // the onsets of the saved step were seen by the observers before the save
+  }
+}
+
 void System::rebuild_lists() {
   list_.build(p_);
   const std::size_t n = p_.size();

@@ -12,6 +12,7 @@
 #include "core/particles.hpp"
 #include "core/vec3.hpp"
 #include "engine/observer.hpp"
+#include "io/state_archive.hpp"
 #include "geometry/divider_plate.hpp"
 #include "geometry/plane_wall.hpp"
 #include "neighbor/verlet_list.hpp"
@@ -92,6 +93,13 @@ class System {
 
   // Re-evaluate forces after the particle state was changed from outside (initial state).
   void refresh();
+
+  // Saves or restores (as the archive says) everything the next steps depend on: particles with
+  // their last two force evaluations, the pending half kick, the step, the neighbour and wall
+  // candidate lists (their order fixes the order of force additions), the wall contact flags
+  // (collision onsets) and the energy ledger. A restored system continues bitwise as the saved
+  // one would have; it must have been built from the same config.
+  void checkpoint(StateArchive& archive);
 
  private:
   double kick_drift();  // v += F dt/2m, x += v dt, w += T dt/2I; returns max squared displacement

@@ -15,6 +15,7 @@
 
 #include "core/clock_text.hpp"
 #include "run/run.hpp"
+#include "run/stop_signal.hpp"
 #include "scenario/scenario.hpp"
 
 namespace granseg {
@@ -32,7 +33,7 @@ nlohmann::json finished_summary(const EnsembleRun& run) {
   const auto summary_file = run.dir / "summary.json";
   const auto config_file = run.dir / "config.toml";
   if (!std::filesystem::exists(summary_file) || !std::filesystem::exists(config_file)) return nullptr;
-  if (read_text(config_file) != config_to_string(resolve_config(run.config))) return nullptr;
+  if (!same_config(read_text(config_file), resolve_config(run.config))) return nullptr;
   try {
     return nlohmann::json::parse(read_text(summary_file));
   } catch (const nlohmann::json::exception&) {
@@ -89,7 +90,7 @@ std::vector<EnsembleOutcome> run_ensemble(const std::vector<EnsembleRun>& runs, 
       std::size_t i;
       {
         std::lock_guard lock(mutex);
-        if (next == order.size()) return;
+        if (next == order.size() || stop_signal() != 0) return;  // on SIGINT/SIGTERM, start no more runs
         i = order[next++];
         running.push_back(runs[i].label);
       }
@@ -101,7 +102,9 @@ std::vector<EnsembleOutcome> run_ensemble(const std::vector<EnsembleRun>& runs, 
         if (!out.summary.is_null()) {
           out.reused = true;
         } else {
-          out.summary = run_to_directory(run.config, run.dir);
+          RunOptions ro;
+          ro.resume = true;  // an interrupted run goes on from its checkpoint
+          out.summary = run_to_directory(run.config, run.dir, ro);
         }
       } catch (const std::exception& e) {
         out.summary = nullptr;
@@ -133,7 +136,8 @@ std::vector<EnsembleOutcome> run_ensemble(const std::vector<EnsembleRun>& runs, 
   for (int w = 0; w < nworkers; ++w) pool.emplace_back(worker);
   {
     std::unique_lock lock(mutex);
-    while (finished < runs.size()) {
+    // All done, or stopped by a signal and the runs in flight have finished.
+    while (finished < runs.size() && !(stop_signal() != 0 && finished == next)) {
       if (options.progress_interval > 0.0) {
         const auto status = changed.wait_for(lock, std::chrono::duration<double>(options.progress_interval));
         if (status == std::cv_status::timeout && finished < runs.size()) report("");
@@ -143,6 +147,7 @@ std::vector<EnsembleOutcome> run_ensemble(const std::vector<EnsembleRun>& runs, 
     }
   }
   for (auto& t : pool) t.join();
+  for (std::size_t k = next; k < order.size(); ++k) outcomes[order[k]].error = "not started: stopped by a signal";
   return outcomes;
 }
 

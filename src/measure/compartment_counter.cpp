@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/system.hpp"
+#include "io/state_archive.hpp"
 #include "measure/containment_guard.hpp"
 
 namespace granseg {
@@ -85,6 +86,22 @@ void CompartmentCounter::write_summary(nlohmann::json& summary) const {
   if (t_.size() >= 2) {
     summary["segregation"] = segregation_json(segregation());
   }
+}
+
+void CompartmentCounter::checkpoint(StateArchive& a) {
+  a.field("compartments.particles", n_);
+  a.field("compartments.in_second", in_second_);
+  a.field("compartments.n1", n1_);
+  a.field("compartments.n1_initial", n1_initial_);
+  a.field("compartments.c12", c12_);
+  a.field("compartments.c21", c21_);
+  a.field("compartments.c12_row", c12_row_);
+  a.field("compartments.c21_row", c21_row_);
+  a.field("compartments.t_row", t_row_);
+  a.field("compartments.t", t_);
+  a.field("compartments.eps1", eps1_);
+  if (a.reading() && (in_second_.size() != n_ || t_.size() != eps1_.size()))
+    throw CheckpointError("checkpoint: compartment counter arrays of inconsistent length");
 }
 
 }  // namespace granseg

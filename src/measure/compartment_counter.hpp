@@ -36,6 +36,8 @@ class CompartmentCounter : public Observer, public TimeSeriesColumns {
   const std::vector<double>& eps1_samples() const { return eps1_; }
   SegregationResult segregation() const;
 
+  void checkpoint(StateArchive& archive) override;
+
  private:
   double y0_;
   Rect2 opening_;

@@ -1,17 +1,22 @@
 #include "measure/containment_guard.hpp"
 
+#include <cmath>
+
 #include <fmt/format.h>
 
 #include "engine/system.hpp"
+#include "io/state_archive.hpp"
 
 namespace granseg {
 
 void ContainmentGuard::start(const System& s) {
+  radius_ = s.particles().radius;
   check_now(s);
   ++checks_;
 }
 
 void ContainmentGuard::after_step(const System& s) {
+  check_overlap(s);
   if (s.step_count() % every_ != 0) return;
   check_now(s);
   ++checks_;
@@ -22,10 +27,30 @@ void ContainmentGuard::finish(const System& s) {
   ++checks_;
 }
 
+void ContainmentGuard::check_overlap(const System& s) const {
+  const double overlap = s.ledger().max_overlap / radius_;
+  if (overlap > max_overlap_fraction_) {
+    throw ContainmentError(fmt::format(
+        "a contact overlap reached {:.3g} R at t = {:.6g} s (step {}), beyond run.max_overlap_fraction = {:g}: "
+        "the contacts are too soft for these impact speeds (raise contact.*.stiffness) or dt is too large",
+        overlap, s.time(), s.step_count(), max_overlap_fraction_));
+  }
+}
+
 void ContainmentGuard::check_now(const System& s) {
   const ParticleStore& p = s.particles();
   const double* pos[3] = {p.x.data(), p.y.data(), p.z.data()};
   const double t = s.time();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double values[9] = {p.x[i], p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i], p.wx[i], p.wy[i], p.wz[i]};
+    for (double v : values) {
+      if (std::isfinite(v)) continue;
+      throw ContainmentError(fmt::format(
+          "particle {} has a non-finite state at t = {:.6g} s (step {}): position ({}, {}, {}) m, velocity "
+          "({}, {}, {}) m/s; the integration blew up (reduce run.dt_fraction)",
+          p.id[i], t, s.step_count(), p.x[i], p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i]));
+    }
+  }
   for (const PlaneWall& w : s.walls()) {
     const double plane = w.motion.position(t);
     const int t0 = w.tangent_axis(0), t1 = w.tangent_axis(1);
@@ -40,5 +65,11 @@ void ContainmentGuard::check_now(const System& s) {
     }
   }
 }
+
+void ContainmentGuard::checkpoint(StateArchive& a) {
+  a.field("containment.checks", checks_);
+}
+
+void ContainmentGuard::resume(const System& s) { radius_ = s.particles().radius; }
 
 }  // namespace granseg

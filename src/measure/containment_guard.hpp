@@ -1,6 +1,8 @@
 #pragma once
-// Stops the run if a particle centre is ever found on the far side of a wall plane: a
-// particle has left the cell, and no later result could be trusted.
+// Stops the run when the state can no longer be trusted: a position or velocity that is not
+// finite, a particle centre on the far side of a wall plane (it left the cell), or a contact
+// overlap beyond a set fraction of R (the linear contact law is meaningless there; dt is too
+// large or the contacts too soft for the impact speeds).
 #include <cstdint>
 #include <stdexcept>
 
@@ -15,17 +17,26 @@ class ContainmentError : public std::runtime_error {
 
 class ContainmentGuard : public Observer {
  public:
-  explicit ContainmentGuard(std::uint64_t every_steps) : every_(every_steps ? every_steps : 1) {}
+  // every_steps: steps between full checks (positions, velocities); the overlap is checked
+  // every step (the engine measures it anyway).
+  ContainmentGuard(std::uint64_t every_steps, double max_overlap_fraction)
+      : every_(every_steps ? every_steps : 1), max_overlap_fraction_(max_overlap_fraction) {}
   void start(const System& s) override;
   void after_step(const System& s) override;
   void finish(const System& s) override;
   std::uint64_t checks() const { return checks_; }
 
-  // Throws ContainmentError naming the particle and the wall.
+  // Throws ContainmentError naming the particle and what is wrong with it.
   static void check_now(const System& s);
+  void check_overlap(const System& s) const;
+
+  void checkpoint(StateArchive& archive) override;
+  void resume(const System& s) override;
 
  private:
   std::uint64_t every_;
+  double max_overlap_fraction_;
+  double radius_ = 0.0;  // set at start: after_step must not touch the particles (pending kick)
   std::uint64_t checks_ = 0;
 };
 

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/system.hpp"
+#include "io/state_archive.hpp"
 
 namespace granseg {
 
@@ -71,6 +72,13 @@ void DensityProfile::write_files(const std::filesystem::path& dir) const {
   for (std::size_t k = 0; k < slabs_; ++k)
     out << fmt::format("{},{:.8g},{:.8g},{:.8g},{:.8g},{:.8g}\n", k, k * w, (k + 1) * w, (k + 0.5) * w, f[k].mean,
                        f[k].standard_error);
+}
+
+void DensityProfile::checkpoint(StateArchive& a) {
+  a.expect("profile.slabs", static_cast<std::uint64_t>(slabs_));
+  a.field("profile.block_counts", block_counts_);
+  a.field("profile.block_samples", block_samples_);
+  a.field("profile.samples", samples_);
 }
 
 }  // namespace granseg

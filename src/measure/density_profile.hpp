@@ -24,6 +24,8 @@ class DensityProfile : public Observer {
   // Time-averaged fraction of particles in each slab, with block standard errors.
   std::vector<MeanWithError> fractions() const;
 
+  void checkpoint(StateArchive& archive) override;
+
  private:
   double length_;
   std::size_t slabs_;

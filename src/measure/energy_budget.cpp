@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "engine/system.hpp"
+#include "io/state_archive.hpp"
 
 namespace granseg {
 
@@ -40,6 +41,11 @@ void EnergyBudget::sample(const System& s, std::vector<double>& v) {
   v.push_back(max_overlap_since_row_ / s.particles().radius);
   v.push_back(static_cast<double>(l.contacts));
   max_overlap_since_row_ = 0.0;
+}
+
+void EnergyBudget::checkpoint(StateArchive& a) {
+  a.field("energy_budget.initial_balance", initial_balance_);
+  a.field("energy_budget.max_overlap_since_row", max_overlap_since_row_);
 }
 
 }  // namespace granseg

@@ -17,6 +17,8 @@ class EnergyBudget : public Observer, public TimeSeriesColumns {
 
   static double balance(const System& s);
 
+  void checkpoint(StateArchive& archive) override;
+
  private:
   double initial_balance_ = 0.0;
   double max_overlap_since_row_ = 0.0;

@@ -11,7 +11,12 @@ namespace granseg {
 ProgressReporter::ProgressReporter(double interval_seconds, std::uint64_t total_steps)
     : interval_(interval_seconds), total_(total_steps) {}
 
-void ProgressReporter::start(const System&) { begin_ = last_ = Clock::now(); }
+void ProgressReporter::start(const System& s) {
+  begin_ = last_ = Clock::now();
+  first_step_ = s.step_count();
+}
+
+void ProgressReporter::resume(const System& s) { start(s); }
 
 void ProgressReporter::after_step(const System& s) {
   // Reading the clock costs ~20 ns: look only every 1024 steps.
@@ -29,8 +34,10 @@ void ProgressReporter::finish(const System& s) {
 void ProgressReporter::print(const System& s, bool final_line) {
   const double wall = std::chrono::duration<double>(Clock::now() - begin_).count();
   const double done = total_ ? static_cast<double>(s.step_count()) / static_cast<double>(total_) : 1.0;
-  const double eta = done > 0.0 ? wall * (1.0 - done) / done : 0.0;
-  const double rate = wall > 0.0 ? static_cast<double>(s.step_count()) * static_cast<double>(s.particles().size()) / wall : 0.0;
+  const double steps_here = static_cast<double>(s.step_count() - first_step_);
+  const double left = total_ > s.step_count() ? static_cast<double>(total_ - s.step_count()) : 0.0;
+  const double eta = steps_here > 0.0 ? wall * left / steps_here : 0.0;
+  const double rate = wall > 0.0 ? steps_here * static_cast<double>(s.particles().size()) / wall : 0.0;
   const std::string line = fmt::format("granseg: t = {:.3f} / {:.3f} s ({:5.1f}%)  wall {}  {} {}  {:.3g} particle-steps/s",
                                        s.time(), static_cast<double>(total_) * s.dt(), 100.0 * done, clock_text(wall),
                                        final_line ? "done" : "ETA", final_line ? "" : clock_text(eta), rate);

@@ -15,6 +15,7 @@ class ProgressReporter : public Observer {
   void start(const System& s) override;
   void after_step(const System& s) override;
   void finish(const System& s) override;
+  void resume(const System& s) override;
 
  private:
   using Clock = std::chrono::steady_clock;
@@ -24,6 +25,7 @@ class ProgressReporter : public Observer {
   std::uint64_t total_;
   Clock::time_point begin_, last_;
   bool printed_ = false;
+  std::uint64_t first_step_ = 0;  // of this process (a resumed run starts later)
 };
 
 }  // namespace granseg

@@ -7,6 +7,8 @@
 #include <fmt/format.h>
 
 #include "engine/system.hpp"
+#include "io/atomic_file.hpp"
+#include "io/state_archive.hpp"
 #include "io/vtk_writer.hpp"
 
 namespace granseg {
@@ -55,6 +57,23 @@ void SnapshotWriter::write(const System& s) {
   if (!f) throw std::runtime_error(fmt::format("error writing snapshot index '{}'", index.string()));
   last_step_ = s.step_count();
   ++count_;
+}
+
+void SnapshotWriter::checkpoint(StateArchive& a) {
+  a.field("snapshots.count", count_);
+  a.field("snapshots.last_step", last_step_);
+}
+
+void SnapshotWriter::resume(const System&) {
+  // The index keeps the snapshots taken up to the checkpoint; later ones (the run went on
+  // before it was killed) are written again, identically, as the run repeats those steps.
+  const auto index = index_path(dir_);
+  std::ifstream in(index);
+  if (!in) throw CheckpointError(fmt::format("cannot read snapshot index '{}'", index.string()));
+  std::string kept, line;
+  for (std::uint64_t k = 0; k <= count_ && std::getline(in, line); ++k) kept += line + "\n";  // header + count_ rows
+  in.close();
+  write_file_atomic(index, kept);
 }
 
 }  // namespace granseg

@@ -19,6 +19,9 @@ class SnapshotWriter : public Observer {
 
   std::uint64_t written() const { return count_; }
 
+  void checkpoint(StateArchive& archive) override;
+  void resume(const System& s) override;
+
  private:
   void write(const System& s);
   std::uint64_t every_;

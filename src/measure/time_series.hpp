@@ -27,6 +27,8 @@ class TimeSeriesWriter : public Observer {
   void start(const System& s) override;
   void after_step(const System& s) override;
   void finish(const System& s) override;
+  void checkpoint(StateArchive& archive) override;
+  void resume(const System& s) override;
 
   const std::vector<std::string>& names() const { return names_; }
   const std::vector<std::vector<double>>& rows() const { return rows_; }
@@ -44,6 +46,7 @@ class TimeSeriesWriter : public Observer {
   std::vector<double> scratch_;
   std::ofstream out_;
   std::uint64_t last_row_step_ = UINT64_MAX;
+  std::uint64_t bytes_written_ = 0;  // of the file, flushed at each checkpoint
 };
 
 }  // namespace granseg

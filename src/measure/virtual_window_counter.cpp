@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/system.hpp"
+#include "io/state_archive.hpp"
 
 namespace granseg {
 
@@ -66,6 +67,12 @@ void VirtualWindowCounter::column_names(std::vector<std::string>& names) const {
 
 void VirtualWindowCounter::sample(const System&, std::vector<double>& values) {
   for (auto n : total_) values.push_back(static_cast<double>(n));
+}
+
+void VirtualWindowCounter::checkpoint(StateArchive& a) {
+  a.expect("windows.count", static_cast<std::uint64_t>(windows_.size()));
+  a.field("windows.total", total_);
+  a.field("windows.block_counts", block_counts_);
 }
 
 }  // namespace granseg

@@ -35,6 +35,8 @@ class VirtualWindowCounter : public Observer, public TimeSeriesColumns {
   // Collisions per second in the steady interval, with a block standard error.
   MeanWithError rate(std::size_t w) const;
 
+  void checkpoint(StateArchive& archive) override;
+
  private:
   std::uint32_t wall_;
   int t0_ = 0, t1_ = 0;  // in-plane axes of the wall, set at start

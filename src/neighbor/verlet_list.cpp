@@ -81,4 +81,15 @@ void VerletList::build(const ParticleStore& p) {
   }
 }
 
+void VerletList::checkpoint(StateArchive& a) {
+  a.expect("neighbors.skin", skin_);
+  a.field("neighbors.first", first_);
+  a.field("neighbors.second", second_);
+  a.field("neighbors.ref_x", ref_[0]);
+  a.field("neighbors.ref_y", ref_[1]);
+  a.field("neighbors.ref_z", ref_[2]);
+  a.field("neighbors.builds", builds_);
+  if (a.reading() && first_.size() != second_.size()) throw CheckpointError("checkpoint: neighbour list halves differ");
+}
+
 }  // namespace granseg

@@ -8,6 +8,7 @@
 
 #include "core/particles.hpp"
 #include "core/vec3.hpp"
+#include "io/state_archive.hpp"
 
 namespace granseg {
 
@@ -37,6 +38,10 @@ class VerletList {
   const std::vector<std::uint32_t>& first() const { return first_; }
   const std::vector<std::uint32_t>& second() const { return second_; }
   std::size_t pairs() const { return first_.size(); }
+
+  // The list as built (pairs in build order, reference positions, build count); the cell grid
+  // is scratch of build() and not saved.
+  void checkpoint(StateArchive& archive);
 
  private:
   int cell_of(double x, double y, double z) const;

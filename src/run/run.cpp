@@ -2,40 +2,133 @@
 
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <fstream>
+#include <sstream>
 
 #include <fmt/format.h>
 
 #include "core/constants.hpp"
+#include "core/build_info.hpp"
 #include "io/atomic_file.hpp"
 #include "io/particle_csv.hpp"
+#include "measure/containment_guard.hpp"
+#include "run/checkpoint_file.hpp"
+#include "run/stop_signal.hpp"
 #include "scenario/scenario.hpp"
 
 namespace granseg {
 
-nlohmann::json run_to_directory(const Config& config, const std::filesystem::path& out_dir) {
+namespace {
+// The text after the leading comment lines (which name the build that wrote it).
+std::string_view without_header(std::string_view text) {
+  while (text.starts_with('#')) {
+    const auto eol = text.find('\n');
+    text = eol == std::string_view::npos ? std::string_view{} : text.substr(eol + 1);
+  }
+  return text;
+}
+}  // namespace
+
+bool same_config(const std::string& file_text, const Config& resolved) {
+  return without_header(file_text) == without_header(config_to_string(resolved));
+}
+
+namespace {
+std::string read_text(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+bool resumable(const std::filesystem::path& dir, const Config& resolved) {
+  return std::filesystem::exists(checkpoint_path(dir)) && std::filesystem::exists(dir / "config.toml") &&
+         same_config(read_text(dir / "config.toml"), resolved);
+}
+
+// Steps the run to its end, in slices, with a checkpoint every checkpoint_steps (0: none) and
+// a look at the stop flag between slices.
+void step_to_end(Scenario& sc, const std::filesystem::path& out_dir, const std::string& config_text,
+                 std::span<Observer* const> observers) {
+  System& sys = *sc.system;
+  const std::uint64_t every = sc.config.run.checkpoint_interval > 0.0
+                                  ? steps_in(sc.config.run.checkpoint_interval, sys.dt())
+                                  : 0;
+  constexpr std::uint64_t kSlice = 2048;  // steps between looks at the stop flag (~ms)
+  while (sys.step_count() < sc.total_steps) {
+    std::uint64_t until = sc.total_steps;
+    if (every) until = std::min(until, (sys.step_count() / every + 1) * every);
+    while (sys.step_count() < until) {
+      const std::uint64_t n = std::min(kSlice, until - sys.step_count());
+      try {
+        sys.advance(n, observers);
+      } catch (const ContainmentError& e) {
+        write_particle_csv(out_dir / "failed_state.csv", sys.particles());
+        throw ContainmentError(fmt::format("{}\nThe state at that step is in {}; the last checkpoint before it in {}.",
+                                           e.what(), (out_dir / "failed_state.csv").string(),
+                                           checkpoint_path(out_dir).string()));
+      }
+      if (const int sig = stop_signal()) {
+        write_checkpoint(out_dir, config_text, sys, observers);
+        throw RunInterrupted(sig, out_dir, sys.time());
+      }
+    }
+    if (sys.step_count() < sc.total_steps) write_checkpoint(out_dir, config_text, sys, observers);
+  }
+  // At the end too: a resume of a finished run rewrites its outputs from here.
+  write_checkpoint(out_dir, config_text, sys, observers);
+}
+}  // namespace
+
+RunInterrupted::RunInterrupted(int signal, std::filesystem::path dir, double time)
+    : std::runtime_error(fmt::format("interrupted by {} at t = {:.6g} s; checkpoint written. Resume with: granseg run "
+                                     "--resume {}",
+                                     signal == SIGTERM ? "SIGTERM" : signal == SIGINT ? "SIGINT" : "a signal", time,
+                                     dir.string())),
+      signal_(signal), dir_(std::move(dir)) {}
+
+nlohmann::json run_to_directory(const Config& config, const std::filesystem::path& out_dir, const RunOptions& options) {
   const Config resolved = resolve_config(config);
   std::filesystem::create_directories(out_dir);
-  // A summary.json means "finished" (ensembles reuse such runs): a stale one must not outlive
-  // the config it belonged to. config.toml is written before the run starts, so even an
-  // interrupted run says what it was.
-  std::filesystem::remove(out_dir / "summary.json");
-  write_file_atomic(out_dir / "config.toml", config_to_string(resolved));
+  const bool resuming = options.resume && resumable(out_dir, resolved);
+  const std::string config_text = config_to_string(resolved);
+  if (!resuming) {
+    // A summary.json means "finished" (ensembles reuse such runs), a checkpoint.bin "can go
+    // on": neither may outlive the config it belonged to. config.toml is written before the
+    // run starts, so even an interrupted run says what it was.
+    std::filesystem::remove(out_dir / "summary.json");
+    std::filesystem::remove(checkpoint_path(out_dir));
+    write_file_atomic(out_dir / "config.toml", config_to_string(resolved));
+  }
 
   Scenario sc = build_scenario(resolved, out_dir);
   System& sys = *sc.system;
   const auto observers = sc.observer_list();
 
   const auto t0 = std::chrono::steady_clock::now();
-  for (Observer* o : observers) o->start(sys);
-  sys.advance(sc.total_steps, observers);
+  const std::uint64_t first_step = [&] {
+    if (!resuming) {
+      for (Observer* o : observers) o->start(sys);
+      return std::uint64_t{0};
+    }
+    read_checkpoint(out_dir, config_text, sys, observers);
+    for (Observer* o : observers) o->resume(sys);
+    if (options.announce_resume) {
+      fmt::print(stderr, "granseg: resuming {} at t = {:.6g} s (step {} of {})\n", out_dir.string(), sys.time(),
+                 sys.step_count(), sc.total_steps);
+    }
+    return sys.step_count();
+  }();
+  step_to_end(sc, out_dir, config_text, observers);
   for (Observer* o : observers) o->finish(sys);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   const double n = static_cast<double>(sys.particles().size());
-  const double particle_steps = n * static_cast<double>(sc.total_steps);
+  // Of this process: a resumed run counts the steps since its resume.
+  const double particle_steps = n * static_cast<double>(sc.total_steps - first_step);
   nlohmann::json summary;
-  summary["granseg_version"] = GRANSEG_VERSION;
+  summary["granseg_version"] = build_version();
   summary["cell"] = resolved.cell.kind;
   summary["N"] = sys.particles().size();
   summary["dt"] = sys.dt();
@@ -76,6 +169,21 @@ nlohmann::json run_to_directory(const Config& config, const std::filesystem::pat
   write_particle_csv(out_dir / "final_state.csv", sys.particles());
   write_file_atomic(out_dir / "summary.json", summary.dump(2) + "\n");  // last: marks the run finished
   return summary;
+}
+
+nlohmann::json resume_directory(const std::filesystem::path& dir) {
+  const auto config_file = dir / "config.toml";
+  if (!std::filesystem::exists(config_file)) {
+    throw ConfigError("--resume", dir.string() + " has no config.toml: not a granseg run directory");
+  }
+  const Config config = load_config(config_file);
+  if (!std::filesystem::exists(checkpoint_path(dir))) {
+    fmt::print(stderr, "granseg: {} has no checkpoint yet; starting the run from t = 0\n", dir.string());
+  }
+  RunOptions o;
+  o.resume = true;
+  o.announce_resume = true;
+  return run_to_directory(config, dir, o);
 }
 
 }  // namespace granseg

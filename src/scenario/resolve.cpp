@@ -38,6 +38,12 @@ Config resolve_config(const Config& in) {
     c.run.dt = c.run.dt_fraction * tc;
   }
   c.run.dt_fraction = *c.run.dt / tc;
+  // Time is step * dt with an integer step count: beyond 2^53 steps it is no longer exact.
+  if (c.run.duration / *c.run.dt > 9.0e15) {
+    throw ConfigError("run.duration", fmt::format("{:g} s is {:.3g} steps of dt = {:g} s, more than a run can count "
+                                                  "exactly (2^53)",
+                                                  c.run.duration, c.run.duration / *c.run.dt, *c.run.dt));
+  }
   const double dt = *c.run.dt;
 
   if (c.run.output_interval < dt)

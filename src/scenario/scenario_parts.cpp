@@ -88,7 +88,8 @@ void add_standard_observers(Scenario& sc, const Config& c, const std::filesystem
   sc.observers.insert(sc.observers.begin(), std::move(energy));
   sc.observers.push_back(std::make_unique<DensityProfile>(c.cell.length, static_cast<std::size_t>(c.measure.profile_slabs),
                                                           steps_in(c.measure.sample_interval, dt), sc.steady));
-  sc.observers.push_back(std::make_unique<ContainmentGuard>(static_cast<std::uint64_t>(c.measure.containment_check_steps)));
+  sc.observers.push_back(std::make_unique<ContainmentGuard>(static_cast<std::uint64_t>(c.measure.containment_check_steps),
+                                                               c.run.max_overlap_fraction));
   if (c.run.snapshot_interval > 0.0 && !out_dir.empty())
     sc.observers.push_back(std::make_unique<SnapshotWriter>(steps_in(c.run.snapshot_interval, dt), out_dir));
   sc.observers.push_back(std::move(timeseries));

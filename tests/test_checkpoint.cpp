@@ -1,0 +1,229 @@
+// Checkpoints and resume, signals and guards, through the binary as a user meets them: a run
+// killed (SIGKILL) at a random moment and resumed ends bitwise as the uninterrupted run; SIGTERM
+// leaves a checkpoint and a resumable directory; a damaged or foreign checkpoint is refused.
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/system.hpp"
+#include "measure/containment_guard.hpp"
+#include "test_helpers.hpp"
+
+extern char** environ;
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kDoubleCell = std::string(GRANSEG_TEST_SOURCE_DIR) + "/scenarios/sj10.toml";
+
+// A small double cell with every observer (snapshots too), a few seconds of wall time.
+std::vector<std::string> run_args(const fs::path& dir) {
+  return {"run", kDoubleCell, "--out", dir.string(), "--set", "particles.count=200", "--set", "run.duration=1.2",
+          "--set", "run.checkpoint_interval=0.1", "--set", "run.snapshot_interval=0.25", "--set",
+          "run.output_interval=0.01", "--set", "run.progress_interval=0"};
+}
+
+struct Child {
+  pid_t pid;
+};
+
+Child spawn(const std::vector<std::string>& args, const fs::path& log) {
+  std::vector<std::string> all{GRANSEG_BINARY};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 2, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, GRANSEG_BINARY, &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  EXPECT_EQ(rc, 0);
+  return {pid};
+}
+
+// Exit code, or 128 + signal for a process killed by a signal.
+int wait_for(Child c) {
+  int status = 0;
+  waitpid(c.pid, &status, 0);
+  if (WIFEXITED(status)) return WEXITSTATUS(status);
+  if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
+  return -1;
+}
+
+int run_to_end(const std::vector<std::string>& args, const fs::path& log) { return wait_for(spawn(args, log)); }
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// What must be bitwise equal between an interrupted-and-resumed run and an uninterrupted one.
+void expect_same_run(const fs::path& a, const fs::path& b) {
+  for (const char* f : {"final_state.csv", "timeseries.csv", "profile.csv", "snapshots/snapshot_index.csv",
+                        "snapshots/snapshot_000004.vtk"}) {
+    EXPECT_EQ(read(a / f), read(b / f)) << f;
+  }
+  const auto sa = nlohmann::json::parse(read(a / "summary.json")), sb = nlohmann::json::parse(read(b / "summary.json"));
+  for (const char* key : {"segregation", "compartments", "energy", "steps", "neighbor_list_builds"}) {
+    EXPECT_EQ(sa[key], sb[key]) << key;
+  }
+}
+
+struct Reference {
+  fs::path dir;
+  double wall_seconds;
+};
+
+const Reference& reference_run() {
+  static const Reference ref = [] {
+    const fs::path dir = fs::temp_directory_path() / "granseg_ckpt_reference";
+    fs::remove_all(dir);
+    const auto t0 = std::chrono::steady_clock::now();
+    EXPECT_EQ(run_to_end(run_args(dir), fs::temp_directory_path() / "granseg_ckpt_reference.log"), 0);
+    return Reference{dir, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()};
+  }();
+  return ref;
+}
+
+}  // namespace
+
+TEST(Checkpoint, KilledAtARandomMomentAndResumedGivesBitwiseTheSameRun) {
+  const Reference& ref = reference_run();
+  const fs::path dir = fs::temp_directory_path() / "granseg_ckpt_kill";
+  fs::remove_all(dir);
+  std::random_device rd;
+  const double fraction = std::uniform_real_distribution<double>(0.15, 0.85)(rd);
+  const auto delay = std::chrono::duration<double>(fraction * ref.wall_seconds);
+  SCOPED_TRACE("SIGKILL after " + std::to_string(delay.count()) + " s of a " + std::to_string(ref.wall_seconds) +
+               " s run");
+  const Child c = spawn(run_args(dir), dir.string() + ".log");
+  std::this_thread::sleep_for(delay);
+  kill(c.pid, SIGKILL);
+  const int rc = wait_for(c);
+  EXPECT_EQ(rc, 128 + SIGKILL) << "the run ended before it was killed; the test is then weaker";
+  EXPECT_FALSE(fs::exists(dir / "summary.json"));
+  ASSERT_EQ(run_to_end({"run", "--resume", dir.string()}, dir.string() + ".resume.log"), 0)
+      << read(dir.string() + ".resume.log");
+  expect_same_run(ref.dir, dir);
+}
+
+TEST(Checkpoint, SigtermLeavesACheckpointAndAResumableDirectory) {
+  const Reference& ref = reference_run();
+  const fs::path dir = fs::temp_directory_path() / "granseg_ckpt_term";
+  fs::remove_all(dir);
+  const fs::path log = dir.string() + ".log";
+  const Child c = spawn(run_args(dir), log);
+  // Once the first periodic checkpoint exists the run is well under way.
+  for (int i = 0; i < 2000 && !fs::exists(dir / "checkpoint.bin"); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  kill(c.pid, SIGTERM);
+  const int rc = wait_for(c);
+  if (rc == 0) GTEST_SKIP() << "the run finished before SIGTERM arrived";
+  EXPECT_EQ(rc, 128 + SIGTERM);
+  const std::string message = read(log);
+  EXPECT_NE(message.find("SIGTERM"), std::string::npos) << message;
+  EXPECT_NE(message.find("granseg run --resume " + dir.string()), std::string::npos) << message;
+  EXPECT_TRUE(fs::exists(dir / "checkpoint.bin"));
+  EXPECT_FALSE(fs::exists(dir / "summary.json"));  // not finished, so not claimed as finished
+  EXPECT_FALSE(fs::exists(dir / "checkpoint.bin.tmp"));
+  ASSERT_EQ(run_to_end({"run", "--resume", dir.string()}, dir.string() + ".resume.log"), 0)
+      << read(dir.string() + ".resume.log");
+  expect_same_run(ref.dir, dir);
+}
+
+TEST(Checkpoint, DamagedOrForeignCheckpointsAreRefusedWithAMessage) {
+  const Reference& ref = reference_run();
+  const fs::path dir = fs::temp_directory_path() / "granseg_ckpt_damaged";
+  fs::remove_all(dir);
+  fs::copy(ref.dir, dir, fs::copy_options::recursive);
+  const std::string good = read(dir / "checkpoint.bin");
+  ASSERT_GT(good.size(), 1000u);
+  const auto resume_output = [&] {
+    const fs::path log = dir.string() + ".log";
+    const int rc = run_to_end({"run", "--resume", dir.string()}, log);
+    return std::make_pair(rc, read(log));
+  };
+  const auto write = [&](const std::string& bytes) { std::ofstream(dir / "checkpoint.bin", std::ios::binary) << bytes; };
+
+  std::string flipped = good;
+  flipped[flipped.size() / 2] = static_cast<char>(flipped[flipped.size() / 2] ^ 0x10);
+  write(flipped);
+  auto [rc1, out1] = resume_output();
+  EXPECT_NE(rc1, 0);
+  EXPECT_NE(out1.find("checksum"), std::string::npos) << out1;
+
+  write(good.substr(0, good.size() / 3));
+  auto [rc2, out2] = resume_output();
+  EXPECT_NE(rc2, 0);
+  EXPECT_NE(out2.find("damaged"), std::string::npos) << out2;
+
+  // The checkpoint of another config (a different seed in config.toml).
+  write(good);
+  std::string config = read(dir / "config.toml");
+  const auto at = config.find("seed = 1");
+  ASSERT_NE(at, std::string::npos);
+  config.replace(at, 8, "seed = 2");
+  std::ofstream(dir / "config.toml") << config;
+  // config.toml edited after the checkpoint: continuing would mix two runs.
+  auto [rc3, out3] = resume_output();
+  EXPECT_NE(rc3, 0) << out3;
+  EXPECT_NE(out3.find("another config"), std::string::npos) << out3;
+}
+
+TEST(Guards, NonFiniteStateStopsTheRunNamingTheParticle) {
+  using namespace granseg;
+  System s = granseg::testing::make_system({{Vec3{0.005, 0.0, 0.0}, Vec3{}, Vec3{}}, {Vec3{0.01, 0.0, 0.0}, Vec3{}, Vec3{}}},
+                               {granseg::testing::plane(0, +1, 0.0), granseg::testing::plane(0, -1, 0.015)}, granseg::testing::material(0.8),
+                               granseg::testing::material(0.8), 1e-6);
+  EXPECT_NO_THROW(ContainmentGuard::check_now(s));
+  s.particles_mutable().vy[1] = std::nan("");
+  try {
+    ContainmentGuard::check_now(s);
+    ADD_FAILURE() << "NaN velocity passed the guard";
+  } catch (const ContainmentError& e) {
+    EXPECT_NE(std::string(e.what()).find("particle 1 has a non-finite state"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Guards, AnOverlapBeyondTheLimitStopsTheRunWithTheStateSaved) {
+  const fs::path dir = fs::temp_directory_path() / "granseg_guard_overlap";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  {
+    // Two particles (R = 0.5 mm) 0.6 mm apart: an overlap of 0.8 R.
+    std::ofstream csv(dir / "start.csv");
+    csv << "x,y,z,vx,vy,vz,wx,wy,wz\n0.0400,0.0125,0.0125,0,0,0,0,0,0\n0.0406,0.0125,0.0125,0,0,0,0,0,0\n";
+  }
+  const fs::path out = dir / "run", log = dir / "log";
+  const int rc = run_to_end({"run", std::string(GRANSEG_TEST_SOURCE_DIR) + "/scenarios/single_cell.toml", "--out",
+                             out.string(), "--set", "particles.count=2", "--set",
+                             "particles.initial_state=" + (dir / "start.csv").string(), "--set", "run.duration=0.01"},
+                            log);
+  EXPECT_EQ(rc, 3);
+  const std::string message = read(log);
+  EXPECT_NE(message.find("run.max_overlap_fraction"), std::string::npos) << message;
+  EXPECT_TRUE(fs::exists(out / "failed_state.csv"));
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
+}
