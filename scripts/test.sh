@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # The test suite: a Release build with warnings as errors, then the same tests under
-# AddressSanitizer + UndefinedBehaviorSanitizer. Exit status non-zero on any failure.
+# AddressSanitizer + UndefinedBehaviorSanitizer, then the input readers' fuzz targets for a
+# bounded time (clang's libFuzzer; skipped with a message where clang is missing).
+# Exit status non-zero on any failure.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs="$(nproc)"
@@ -12,4 +14,24 @@ if [ "${GRANSEG_SKIP_SANITIZERS:-0}" != "1" ]; then
         -DGRANSEG_BUILD_BENCH=OFF > /dev/null
   cmake --build build-sanitize -j"$jobs"
   ctest --test-dir build-sanitize -j"$jobs" --output-on-failure
+fi
+if [ "${GRANSEG_SKIP_FUZZ:-0}" != "1" ]; then
+  if command -v clang++ > /dev/null && CC=clang CXX=clang++ cmake -S fuzz -B build-fuzz > /dev/null 2>&1; then
+    cmake --build build-fuzz -j"$jobs"
+    seconds="${GRANSEG_FUZZ_SECONDS:-20}"
+    for target in config particle_csv flux_table; do
+      scratch="$(mktemp -d)"  # new inputs go here; the committed seed corpus stays as it is
+      mkdir "$scratch/corpus"
+      if ! build-fuzz/"fuzz_${target}" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+           "$scratch/corpus" "fuzz/corpus/${target}" > "$scratch/log" 2>&1 < /dev/null; then
+        tail -n 60 "$scratch/log"
+        echo "test.sh: fuzz_${target} FAILED (crash input saved in the working directory)"
+        exit 1
+      fi
+      echo "fuzz_${target}: $(grep -E '^Done' "$scratch/log")"
+      rm -rf "$scratch"
+    done
+  else
+    echo "test.sh: fuzz targets SKIPPED: clang++ with libFuzzer not available (install clang libclang-rt-14-dev)"
+  fi
 fi

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <random>
 #include <sstream>
 #include <string>
@@ -96,33 +97,35 @@ struct Reference {
   double wall_seconds;
 };
 
-const Reference& reference_run() {
-  static const Reference ref = [] {
-    const fs::path dir = fs::temp_directory_path() / "granseg_ckpt_reference";
-    fs::remove_all(dir);
-    const auto t0 = std::chrono::steady_clock::now();
-    EXPECT_EQ(run_to_end(run_args(dir), fs::temp_directory_path() / "granseg_ckpt_reference.log"), 0);
-    return Reference{dir, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()};
-  }();
-  return ref;
+// One per test (ctest runs the tests in parallel, each in its own process).
+Reference reference_run(const std::string& tag) {
+  const fs::path dir = fs::temp_directory_path() / ("granseg_ckpt_reference_" + tag);
+  fs::remove_all(dir);
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(run_to_end(run_args(dir), dir.string() + ".log"), 0);
+  return Reference{dir, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()};
 }
 
 }  // namespace
 
 TEST(Checkpoint, KilledAtARandomMomentAndResumedGivesBitwiseTheSameRun) {
-  const Reference& ref = reference_run();
+  const Reference ref = reference_run("kill");
   const fs::path dir = fs::temp_directory_path() / "granseg_ckpt_kill";
-  fs::remove_all(dir);
   std::random_device rd;
-  const double fraction = std::uniform_real_distribution<double>(0.15, 0.85)(rd);
-  const auto delay = std::chrono::duration<double>(fraction * ref.wall_seconds);
-  SCOPED_TRACE("SIGKILL after " + std::to_string(delay.count()) + " s of a " + std::to_string(ref.wall_seconds) +
-               " s run");
-  const Child c = spawn(run_args(dir), dir.string() + ".log");
-  std::this_thread::sleep_for(delay);
-  kill(c.pid, SIGKILL);
-  const int rc = wait_for(c);
-  EXPECT_EQ(rc, 128 + SIGKILL) << "the run ended before it was killed; the test is then weaker";
+  double fraction = std::uniform_real_distribution<double>(0.15, 0.85)(rd);
+  // The machine may be busier than during the reference run: if the run finished before the
+  // kill, try again sooner.
+  int rc = 0;
+  for (int attempt = 0; attempt < 4 && rc != 128 + SIGKILL; ++attempt, fraction /= 3.0) {
+    fs::remove_all(dir);
+    const auto delay = std::chrono::duration<double>(fraction * ref.wall_seconds);
+    std::cout << "SIGKILL after " << delay.count() << " s of a " << ref.wall_seconds << " s run\n";
+    const Child c = spawn(run_args(dir), dir.string() + ".log");
+    std::this_thread::sleep_for(delay);
+    kill(c.pid, SIGKILL);
+    rc = wait_for(c);
+  }
+  ASSERT_EQ(rc, 128 + SIGKILL) << "every run ended before it was killed";
   EXPECT_FALSE(fs::exists(dir / "summary.json"));
   ASSERT_EQ(run_to_end({"run", "--resume", dir.string()}, dir.string() + ".resume.log"), 0)
       << read(dir.string() + ".resume.log");
@@ -130,7 +133,7 @@ TEST(Checkpoint, KilledAtARandomMomentAndResumedGivesBitwiseTheSameRun) {
 }
 
 TEST(Checkpoint, SigtermLeavesACheckpointAndAResumableDirectory) {
-  const Reference& ref = reference_run();
+  const Reference ref = reference_run("term");
   const fs::path dir = fs::temp_directory_path() / "granseg_ckpt_term";
   fs::remove_all(dir);
   const fs::path log = dir.string() + ".log";
@@ -154,7 +157,7 @@ TEST(Checkpoint, SigtermLeavesACheckpointAndAResumableDirectory) {
 }
 
 TEST(Checkpoint, DamagedOrForeignCheckpointsAreRefusedWithAMessage) {
-  const Reference& ref = reference_run();
+  const Reference ref = reference_run("damaged");
   const fs::path dir = fs::temp_directory_path() / "granseg_ckpt_damaged";
   fs::remove_all(dir);
   fs::copy(ref.dir, dir, fs::copy_options::recursive);

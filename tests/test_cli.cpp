@@ -112,3 +112,40 @@ TEST(Cli, ModelReportsCriticalNAndRejectsABadTableNamingTheLine) {
   EXPECT_NE(beyond.exit_code, 0);
   EXPECT_NE(beyond.output.find("exceeds the flux table"), std::string::npos) << beyond.output;
 }
+
+// Bad input files as users produce them: each exits non-zero with a message naming the problem,
+// never a crash (exit codes above 128 would be a signal).
+TEST(Cli, BadInputFilesGiveAClearErrorAndNoCrash) {
+  const auto dir = std::filesystem::temp_directory_path() / "granseg_cli_badfiles";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const auto file = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir / name, std::ios::binary) << text;
+    return (dir / name).string();
+  };
+  const std::string csv_header = "x,y,z,vx,vy,vz,wx,wy,wz\n";
+  struct Case {
+    std::string args, mentions;
+  };
+  const std::vector<Case> cases{
+      {file("truncated.toml", "[run]\nduration = "), "TOML syntax error at line 2"},
+      {file("wrong_type.toml", "[particles]\ncount = \"many\"\n"), "particles.count"},
+      {file("nan.toml", "[drive]\nfrequency = nan\n"), "drive.frequency"},
+      {file("huge.toml", "[particles]\ncount = 1000000000000\n"), "particles.count"},
+      {file("garbage.toml", std::string("\x00\xff\xfe[[[\x01", 8)), "TOML syntax error"},
+      {file("unknown_table.toml", "[partcles]\ncount = 10\n"), "partcles"},
+      {kScenario + " --set particles.initial_state=" + file("empty.csv", ""), "empty file"},
+      {kScenario + " --set particles.initial_state=" + file("columns.csv", "x,y,z\n0.01,0.01,0.01\n"),
+       "missing column 'vx'"},
+      {kScenario + " --set particles.initial_state=" + file("short.csv", csv_header + "0.01,0.01\n"),
+       "expected 9 fields"},
+      {kScenario + " --set particles.initial_state=" + file("nan.csv", csv_header + "0.01,0.01,nan,0,0,0,0,0,0\n"),
+       "not a finite number"},
+  };
+  for (const auto& c : cases) {
+    const Result r = run("run " + c.args + " --out " + (dir / "out").string() + " --set run.duration=0.001");
+    EXPECT_NE(r.exit_code, 0) << c.args;
+    EXPECT_LT(r.exit_code, 128) << c.args << ": " << r.output;
+    EXPECT_NE(r.output.find(c.mentions), std::string::npos) << c.args << ": " << r.output;
+  }
+}

@@ -30,18 +30,16 @@ std::vector<std::string> split_csv(const std::string& line) {
 }
 }  // namespace
 
-std::vector<ParticleState> read_particle_csv(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in) throw InputFileError(fmt::format("cannot read particle file '{}'", file.string()));
+std::vector<ParticleState> parse_particle_csv(std::istream& in, const std::string& name) {
   std::string line;
-  if (!std::getline(in, line)) throw InputFileError(fmt::format("{}: empty file (expected a header row)", file.string()));
+  if (!std::getline(in, line)) throw InputFileError(fmt::format("{}: empty file (expected a header row)", name));
   const auto header = split_csv(line);
   std::array<std::size_t, 9> where{};
   for (std::size_t c = 0; c < kColumns.size(); ++c) {
     std::size_t k = 0;
     while (k < header.size() && header[k] != kColumns[c]) ++k;
     if (k == header.size())
-      throw InputFileError(fmt::format("{}:1: missing column '{}' (need x,y,z,vx,vy,vz,wx,wy,wz)", file.string(),
+      throw InputFileError(fmt::format("{}:1: missing column '{}' (need x,y,z,vx,vy,vz,wx,wy,wz)", name,
                                        kColumns[c]));
     where[c] = k;
   }
@@ -52,20 +50,26 @@ std::vector<ParticleState> read_particle_csv(const std::filesystem::path& file) 
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
     const auto cells = split_csv(line);
     if (cells.size() != header.size())
-      throw InputFileError(fmt::format("{}:{}: expected {} fields, got {}", file.string(), lineno, header.size(),
+      throw InputFileError(fmt::format("{}:{}: expected {} fields, got {}", name, lineno, header.size(),
                                        cells.size()));
     double v[9];
     for (std::size_t c = 0; c < 9; ++c) {
       const std::string& s = cells[where[c]];
       const auto r = std::from_chars(s.data(), s.data() + s.size(), v[c]);
       if (r.ec != std::errc() || r.ptr != s.data() + s.size() || !std::isfinite(v[c]))
-        throw InputFileError(fmt::format("{}:{}: column '{}': '{}' is not a finite number", file.string(), lineno,
+        throw InputFileError(fmt::format("{}:{}: column '{}': '{}' is not a finite number", name, lineno,
                                          kColumns[c], s));
     }
     out.push_back({{v[0], v[1], v[2]}, {v[3], v[4], v[5]}, {v[6], v[7], v[8]}});
   }
-  if (out.empty()) throw InputFileError(fmt::format("{}: no particle rows", file.string()));
+  if (out.empty()) throw InputFileError(fmt::format("{}: no particle rows", name));
   return out;
+}
+
+std::vector<ParticleState> read_particle_csv(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in) throw InputFileError(fmt::format("cannot read particle file '{}'", file.string()));
+  return parse_particle_csv(in, file.string());
 }
 
 void write_particle_csv(const std::filesystem::path& file, const ParticleStore& p) {

@@ -2,6 +2,8 @@
 // Particle state files: x,y,z,vx,vy,vz,wx,wy,wz, one row per particle (SI units). The same
 // format is written as final_state.csv and read as particles.initial_state.
 #include <filesystem>
+#include <istream>
+#include <string>
 #include <stdexcept>
 #include <vector>
 
@@ -21,6 +23,8 @@ class InputFileError : public std::runtime_error {
 
 // Throws InputFileError naming the file, the line and the problem.
 std::vector<ParticleState> read_particle_csv(const std::filesystem::path& file);
+// The same from a stream; `name` stands for the file in messages.
+std::vector<ParticleState> parse_particle_csv(std::istream& in, const std::string& name);
 
 // Rows in the particles' input order (by id), with 17 significant digits so a file read back
 // reproduces the state bit for bit.
