@@ -109,7 +109,12 @@ def plot_model(model_dir):
     fig, ax = plt.subplots(figsize=(7, 4.5))
     ax.errorbar(data["N"], data["rate"], yerr=data["rate_stderr"], fmt="o", ms=4, capsize=2, color="#4477aa",
                 label=f"measured, window {window}")
-    ax.plot(curve["N"], curve["F"], color="#223355", lw=1.2, label="PCHIP interpolant used by the model")
+    smoothing = summary.get("smoothing", "pchip")
+    label = "PCHIP interpolant used by the model" if smoothing == "pchip" else "log-cubic fit used by the model"
+    fit = summary.get("fit", {})
+    if fit.get("chi2_per_dof") is not None:
+        label += f" ($\\chi^2$/dof = {fit['chi2_per_dof']:.2g})"
+    ax.plot(curve["N"], curve["F"], color="#223355", lw=1.2, label=label)
     peak = summary["flux_peak"]
     ax.axvline(peak["N"], color="#cc3311", ls=":", lw=1.2,
                label=f"peak N = {peak['N']:.0f}: $N_c$ = 2 N = {summary['critical_total_N']:.0f}")

@@ -89,7 +89,7 @@ TEST(Cli, ModelReportsCriticalNAndRejectsABadTableNamingTheLine) {
     f << "N,window,rate,rate_stderr\n";
     for (int n = 50; n < 1000; n += 50) f << n << ",w," << n * (1000 - n) << ",1\n";
   }
-  const Result r = run("model --flux " + (dir / "flux.csv").string() + " --total 900 --duration 1 --bifurcation --out " +
+  const Result r = run("model --flux " + (dir / "flux.csv").string() + " --smooth pchip --total 900 --duration 1 --bifurcation --out " +
                        (dir / "out").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   std::ifstream s(dir / "out" / "summary.json");
@@ -107,7 +107,7 @@ TEST(Cli, ModelReportsCriticalNAndRejectsABadTableNamingTheLine) {
                          (dir / "out2").string());
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.output.find("line 3"), std::string::npos) << bad.output;
-  const Result beyond = run("model --flux " + (dir / "flux.csv").string() + " --total 5000 --duration 1 --out " +
+  const Result beyond = run("model --flux " + (dir / "flux.csv").string() + " --smooth pchip --total 5000 --duration 1 --out " +
                             (dir / "out3").string());
   EXPECT_NE(beyond.exit_code, 0);
   EXPECT_NE(beyond.output.find("exceeds the flux table"), std::string::npos) << beyond.output;

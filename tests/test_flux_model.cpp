@@ -194,3 +194,57 @@ TEST(FluxTable, RoundTripsAndRejectsMalformedRowsNamingTheLine) {
     }
   }
 }
+
+TEST(FluxFunction, LogCubicFitRecoversAnExactLogCubicAndGoesToZeroBelowTheTable) {
+  // ln F = c0 + c1 u + c2 u^2 + c3 u^3 exactly, tabulated with errors proportional to F.
+  const double c[4] = {-1.5, 2.2, -0.12, -0.004};
+  const auto exact = [&](double n) {
+    const double u = std::log(n);
+    return std::exp(c[0] + u * (c[1] + u * (c[2] + u * c[3])));
+  };
+  std::vector<FluxPoint> pts;
+  for (int n = 100; n <= 3000; n += 100) pts.push_back({n, exact(n), 0.05 * exact(n)});
+  const FluxFunction f(pts, FluxSmoothing::log_cubic);
+  for (int k = 0; k < 4; ++k) EXPECT_NEAR(f.coefficients()[static_cast<std::size_t>(k)], c[k], 1e-8) << k;
+  EXPECT_LT(f.chi2_per_dof(), 1e-12);
+  // The peak: d ln F / du = c1 + 2 c2 u + 3 c3 u^2 = 0, the root with the negative second derivative.
+  const double a = 3 * c[3], b = 2 * c[2], cc = c[1];
+  const double u1 = (-b - std::sqrt(b * b - 4 * a * cc)) / (2 * a), u2 = (-b + std::sqrt(b * b - 4 * a * cc)) / (2 * a);
+  const double u_peak = (2 * c[2] + 6 * c[3] * u1 < 0) ? u1 : u2;
+  ASSERT_GT(std::exp(u_peak), 100.0);
+  ASSERT_LT(std::exp(u_peak), 3000.0);
+  EXPECT_NEAR(f.peak().n, std::exp(u_peak), 1e-4 * std::exp(u_peak));
+  // Below N = 100: continuous, with the fit's log-slope, down to F(0) = 0.
+  EXPECT_NEAR(f(100.0 - 1e-9), exact(100.0), 1e-9 * exact(100.0));
+  EXPECT_NEAR(f.derivative(99.999999), f.derivative(100.0), 1e-5 * f.derivative(100.0));
+  EXPECT_EQ(f(0.0), 0.0);
+  EXPECT_GT(f(1.0), 0.0);
+  EXPECT_LT(f(1.0), f(50.0));
+  // Derivative against a central difference of the function itself.
+  for (double n : {50.0, 700.0, 2500.0}) {
+    EXPECT_NEAR(f.derivative(n), (f(n + 1e-3) - f(n - 1e-3)) / 2e-3, 1e-6 * std::abs(f.derivative(n)) + 1e-9) << n;
+  }
+}
+
+TEST(FluxFunction, LogCubicFitAveragesNoiseThatPchipKeeps) {
+  // A unimodal F shaped like the measured ones (linear rise, slow fall), F = 0.2 N / (1 +
+  // (N/400)^1.5), peaking where (N/400)^1.5 = 2, with +-4 % alternating "noise": the
+  // interpolant has a bump at every point, the fit a single maximum within 5 % of the true one.
+  const auto smooth_f = [](double n) { return 0.2 * n / (1.0 + std::pow(n / 400.0, 1.5)); };
+  const double true_peak = 400.0 * std::pow(2.0, 2.0 / 3.0);
+  std::vector<FluxPoint> pts;
+  for (int k = 1; k <= 30; ++k) {
+    const double n = 100.0 * k, noise = (k % 2 ? 1.04 : 0.96);
+    pts.push_back({static_cast<std::int64_t>(n), smooth_f(n) * noise, 0.04 * smooth_f(n)});
+  }
+  const FluxFunction fit(pts, FluxSmoothing::log_cubic), interp(pts, FluxSmoothing::pchip);
+  const auto count_maxima = [](const FluxFunction& f) {
+    int maxima = 0;
+    for (double n = 20.0; n < f.n_max() - 20.0; n += 10.0)
+      if (f(n) > f(n - 10.0) && f(n) > f(n + 10.0)) ++maxima;
+    return maxima;
+  };
+  EXPECT_EQ(count_maxima(fit), 1);
+  EXPECT_GT(count_maxima(interp), 5);
+  EXPECT_NEAR(fit.peak().n, true_peak, 0.05 * true_peak);
+}

@@ -1,6 +1,7 @@
 // granseg model: the flux model (paper Eq. 10) fed by a measured F(N). Solves N_1(t) for one
 // total N, finds the fixed points and their stability, the critical N, the bifurcation diagram
 // eps(N), and compares with a double-cell DEM run.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -24,7 +25,7 @@ namespace granseg::cli {
 namespace {
 
 struct ModelCommandOptions {
-  std::string flux_file, window, out_dir, dem_dir, totals;
+  std::string flux_file, window, out_dir, dem_dir, totals, smooth = "log-cubic";
   std::optional<double> total, n1, duration;
   double sample_interval = 0.05, abs_tol = 1e-8, rel_tol = 1e-10;
   bool bifurcation = false;
@@ -111,7 +112,7 @@ void run_model(const ModelCommandOptions& o) {
     window = table.windows.front();
   }
   const auto& points = table.of(window);
-  const FluxFunction f(points);
+  const FluxFunction f(points, flux_smoothing_from(o.smooth));
   const auto peak = f.peak();
 
   std::optional<double> total = o.total, duration = o.duration;
@@ -137,15 +138,25 @@ void run_model(const ModelCommandOptions& o) {
   nlohmann::json summary;
   summary["granseg_version"] = GRANSEG_VERSION;
   summary["window"] = window;
-  summary["interpolation"] =
-      "PCHIP (monotone-preserving piecewise cubic Hermite, Boost.Math) through (0, 0) and the table; no extrapolation "
-      "beyond the largest N";
+  summary["smoothing"] = to_string(f.smoothing());
+  summary["smoothing_description"] = f.description();
+  if (f.smoothing() == FluxSmoothing::log_cubic) {
+    summary["fit"] = {{"coefficients_of_ln_N_powers", f.coefficients()},
+                      {"chi2_per_dof", std::isnan(f.chi2_per_dof()) ? nlohmann::json(nullptr)
+                                                                    : nlohmann::json(f.chi2_per_dof())}};
+  }
+  {
+    const auto top = std::max_element(points.begin(), points.end(),
+                                      [](const FluxPoint& a, const FluxPoint& b) { return a.rate < b.rate; });
+    summary["largest_measured_rate"] = {{"N", top->n}, {"rate", top->rate}, {"rate_stderr", top->rate_stderr}};
+  }
   summary["flux_table_N_max"] = f.n_max();
   summary["flux_peak"] = {{"N", peak.n}, {"rate", peak.rate}};
   summary["critical_total_N"] = 2.0 * peak.n;
 
   nlohmann::json config = {{"flux", std::filesystem::absolute(o.flux_file).string()},
                            {"window", window},
+                           {"smooth", o.smooth},
                            {"sample_interval", o.sample_interval},
                            {"abs_tolerance", o.abs_tol},
                            {"rel_tolerance", o.rel_tol},
@@ -224,6 +235,11 @@ void add_model_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("model", "solve the flux model dN_1/dt = -F(N_1) + F(N - N_1) on a measured F(N)");
   cmd->add_option("--flux", o->flux_file, "flux.csv written by granseg flux")->required()->check(CLI::ExistingFile);
   cmd->add_option("--window", o->window, "window of the table to use (needed when it has several)");
+  cmd->add_option("--smooth", o->smooth,
+                  "how F(N) is made smooth: log-cubic (weighted fit of ln F, a cubic in ln N) or pchip (monotone "
+                  "interpolation through every point)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"log-cubic", "pchip"}));
   cmd->add_option("--total", o->total, "total particle number N")->check(CLI::PositiveNumber);
   cmd->add_option("--n1", o->n1, "initial N_1 (default N/2 + 1: a one-particle seed asymmetry)")
       ->check(CLI::NonNegativeNumber);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 // Boost 1.74's pchip.hpp calls isnan unqualified (fixed in later releases); make std::isnan
@@ -15,7 +16,69 @@ using std::isnan;
 
 namespace granseg {
 
-FluxFunction::FluxFunction(const std::vector<FluxPoint>& points) {
+FluxSmoothing flux_smoothing_from(const std::string& name) {
+  if (name == "log-cubic") return FluxSmoothing::log_cubic;
+  if (name == "pchip") return FluxSmoothing::pchip;
+  throw FluxTableError("unknown smoothing '" + name + "' (choose log-cubic or pchip)");
+}
+
+const char* to_string(FluxSmoothing s) { return s == FluxSmoothing::log_cubic ? "log-cubic" : "pchip"; }
+
+namespace {
+
+// Weighted least squares of y against 1, u, u^2, u^3 via the 4x4 normal equations, solved by
+// Gaussian elimination with partial pivoting (Boost 1.74's uBLAS does not build as C++20).
+// u is centred and scaled to [-1, 1] inside, which keeps the system well conditioned; the
+// returned coefficients are in u.
+std::array<double, 4> fit_cubic(const std::vector<double>& u, const std::vector<double>& y,
+                                const std::vector<double>& w) {
+  double mean = 0.0, sw = 0.0;
+  for (std::size_t i = 0; i < u.size(); ++i) mean += w[i] * u[i], sw += w[i];
+  mean /= sw;
+  double scale = 0.0;
+  for (double v : u) scale = std::max(scale, std::abs(v - mean));
+  if (!(scale > 0.0)) throw FluxTableError("log-cubic fit: all N are equal");
+  double a[4][4] = {}, b[4] = {};
+  for (std::size_t i = 0; i < u.size(); ++i) {
+    const double s = (u[i] - mean) / scale;
+    const double p[4] = {1.0, s, s * s, s * s * s};
+    for (int r = 0; r < 4; ++r) {
+      b[r] += w[i] * p[r] * y[i];
+      for (int c = 0; c < 4; ++c) a[r][c] += w[i] * p[r] * p[c];
+    }
+  }
+  for (int col = 0; col < 4; ++col) {
+    int pivot = col;
+    for (int r = col + 1; r < 4; ++r)
+      if (std::abs(a[r][col]) > std::abs(a[pivot][col])) pivot = r;
+    if (!(std::abs(a[pivot][col]) > 1e-12 * std::abs(a[0][0]))) {
+      throw FluxTableError("log-cubic fit: the table does not determine 4 coefficients");
+    }
+    std::swap(a[col], a[pivot]);
+    std::swap(b[col], b[pivot]);
+    for (int r = col + 1; r < 4; ++r) {
+      const double factor = a[r][col] / a[col][col];
+      for (int c = col; c < 4; ++c) a[r][c] -= factor * a[col][c];
+      b[r] -= factor * b[col];
+    }
+  }
+  for (int r = 3; r >= 0; --r) {
+    for (int c = r + 1; c < 4; ++c) b[r] -= a[r][c] * b[c];
+    b[r] /= a[r][r];
+  }
+  // b holds d0..d3 in s = (u - mean)/scale; expand to powers of u.
+  const double k = 1.0 / scale, m = mean;
+  std::array<double, 4> c{};
+  c[0] = b[0] - b[1] * m * k + b[2] * m * m * k * k - b[3] * m * m * m * k * k * k;
+  c[1] = b[1] * k - 2.0 * b[2] * m * k * k + 3.0 * b[3] * m * m * k * k * k;
+  c[2] = b[2] * k * k - 3.0 * b[3] * m * k * k * k;
+  c[3] = b[3] * k * k * k;
+  return c;
+}
+
+}  // namespace
+
+FluxFunction::FluxFunction(const std::vector<FluxPoint>& points, FluxSmoothing smoothing) : smoothing_(smoothing) {
   if (points.size() < 3) {
     throw FluxTableError(fmt::format("the flux model needs F at 3 or more particle counts, the table has {}",
                                      points.size()));
@@ -27,25 +90,83 @@ FluxFunction::FluxFunction(const std::vector<FluxPoint>& points) {
     f.push_back(p.rate);
   }
   n_max_ = n.back();
-  f_ = std::make_shared<const boost::math::interpolators::pchip<std::vector<double>>>(std::move(n), std::move(f));
+  n_min_ = n[1];
+  if (smoothing_ == FluxSmoothing::pchip) {
+    f_ = std::make_shared<const boost::math::interpolators::pchip<std::vector<double>>>(std::move(n), std::move(f));
+    return;
+  }
+  if (points.size() < 5) {
+    throw FluxTableError(fmt::format("a log-cubic fit needs 5 or more particle counts (4 coefficients and one degree "
+                                     "of freedom), the table has {}; use --smooth pchip",
+                                     points.size()));
+  }
+  const bool have_errors = std::all_of(points.begin(), points.end(), [](const FluxPoint& p) { return p.rate_stderr > 0; });
+  std::vector<double> u, y, w;
+  for (const auto& p : points) {
+    if (!(p.rate > 0.0)) {
+      throw FluxTableError(fmt::format("a log-cubic fit needs positive rates; F({}) = {} (use --smooth pchip)", p.n,
+                                       p.rate));
+    }
+    u.push_back(std::log(static_cast<double>(p.n)));
+    y.push_back(std::log(p.rate));
+    w.push_back(have_errors ? (p.rate / p.rate_stderr) * (p.rate / p.rate_stderr) : 1.0);
+  }
+  c_ = fit_cubic(u, y, w);
+  if (!(log_fit_slope(std::log(n_min_)) > 0.0)) {
+    throw FluxTableError("the log-cubic fit falls toward the smallest N, so it cannot go to F(0) = 0; measure smaller "
+                         "counts or use --smooth pchip");
+  }
+  if (have_errors && points.size() > 4) {
+    double chi2 = 0.0;
+    for (const auto& p : points) {
+      const double r = (p.rate - (*this)(static_cast<double>(p.n))) / p.rate_stderr;
+      chi2 += r * r;
+    }
+    chi2_per_dof_ = chi2 / static_cast<double>(points.size() - 4);
+  } else {
+    chi2_per_dof_ = std::numeric_limits<double>::quiet_NaN();
+  }
 }
 
 FluxFunction::~FluxFunction() = default;
 FluxFunction::FluxFunction(const FluxFunction&) = default;
 FluxFunction& FluxFunction::operator=(const FluxFunction&) = default;
 
+double FluxFunction::log_fit(double u) const { return c_[0] + u * (c_[1] + u * (c_[2] + u * c_[3])); }
+double FluxFunction::log_fit_slope(double u) const { return c_[1] + u * (2.0 * c_[2] + u * 3.0 * c_[3]); }
+
+std::string FluxFunction::description() const {
+  if (smoothing_ == FluxSmoothing::pchip) {
+    return "PCHIP (monotone-preserving piecewise cubic Hermite, Boost.Math) through (0, 0) and the table; no "
+           "extrapolation beyond the largest N";
+  }
+  return "log-cubic: weighted least-squares fit ln F = c0 + c1 u + c2 u^2 + c3 u^3, u = ln N (weights (F/sigma)^2); "
+         "below the smallest N, F(N_min) (N/N_min)^s with the fit's log-slope s; no extrapolation beyond the largest N";
+}
+
 double FluxFunction::operator()(double n) const {
   if (!(n >= 0.0 && n <= n_max_)) {
     throw std::domain_error(fmt::format("F({}) asked for outside the flux table's range [0, {}]", n, n_max_));
   }
-  return (*f_)(n);
+  if (smoothing_ == FluxSmoothing::pchip) return (*f_)(n);
+  if (n >= n_min_) return std::exp(log_fit(std::log(n)));
+  const double u0 = std::log(n_min_);
+  return std::exp(log_fit(u0)) * std::pow(n / n_min_, log_fit_slope(u0));
 }
 
 double FluxFunction::derivative(double n) const {
   if (!(n >= 0.0 && n <= n_max_)) {
     throw std::domain_error(fmt::format("F'({}) asked for outside the flux table's range [0, {}]", n, n_max_));
   }
-  return f_->prime(n);
+  if (smoothing_ == FluxSmoothing::pchip) return f_->prime(n);
+  if (n == 0.0) {
+    const double s = log_fit_slope(std::log(n_min_));
+    return s > 1.0 ? 0.0 : s == 1.0 ? std::exp(log_fit(std::log(n_min_))) / n_min_
+                                    : std::numeric_limits<double>::infinity();
+  }
+  // dF/dN = F(N) * (d ln F / d ln N) / N
+  const double slope = n >= n_min_ ? log_fit_slope(std::log(n)) : log_fit_slope(std::log(n_min_));
+  return (*this)(n)*slope / n;
 }
 
 FluxFunction::Peak FluxFunction::peak() const {
