@@ -56,6 +56,14 @@ TEST(Cli, ShortRunWritesEveryOutput) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   for (const char* f : {"config.toml", "timeseries.csv", "profile.csv", "summary.json", "final_state.csv"})
     EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+  {
+    // The resolved config names the build that wrote it: version, git describe, build type.
+    std::ifstream in(dir / "config.toml");
+    std::string first;
+    std::getline(in, first);
+    EXPECT_NE(first.find("granseg 0."), std::string::npos) << first;
+    EXPECT_NE(first.find("(git "), std::string::npos) << first;
+  }
   // The final state is readable back as an initial state, and the resolved config reruns.
   const Result again = run("run " + (dir / "config.toml").string() + " --out " + (dir / "again").string() +
                            " --set particles.initial_state=" + (dir / "final_state.csv").string());
