@@ -73,3 +73,22 @@ TEST(Ensemble, AFailingRunIsReportedAndTheOthersStillRun) {
   EXPECT_TRUE(out[1].error.empty());
   EXPECT_TRUE(out[2].error.empty());
 }
+
+TEST(Ensemble, ARunWithAnUnusableCheckpointStartsAgain) {
+  const auto root = std::filesystem::temp_directory_path() / "granseg_ensemble_badckpt";
+  std::filesystem::remove_all(root);
+  EnsembleOptions o;
+  o.quiet = true;
+  o.workers = 1;
+  auto runs = tiny_runs(root);
+  runs.resize(1);
+  ASSERT_TRUE(run_ensemble(runs, o)[0].error.empty());
+  const std::string reference = read(root / "seed1" / "final_state.csv");
+  // As if killed: no summary, and a checkpoint that is damaged.
+  std::filesystem::remove(root / "seed1" / "summary.json");
+  std::ofstream(root / "seed1" / "checkpoint.bin", std::ios::binary) << "GRANSEG-CHECKPOINT 1\ngarbage";
+  const auto again = run_ensemble(runs, o);
+  EXPECT_TRUE(again[0].error.empty()) << again[0].error;
+  EXPECT_FALSE(again[0].reused);
+  EXPECT_EQ(read(root / "seed1" / "final_state.csv"), reference);
+}

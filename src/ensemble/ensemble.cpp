@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 
 #include "core/clock_text.hpp"
+#include "io/state_archive.hpp"
 #include "run/run.hpp"
 #include "run/stop_signal.hpp"
 #include "scenario/scenario.hpp"
@@ -104,7 +105,13 @@ std::vector<EnsembleOutcome> run_ensemble(const std::vector<EnsembleRun>& runs, 
         } else {
           RunOptions ro;
           ro.resume = true;  // an interrupted run goes on from its checkpoint
-          out.summary = run_to_directory(run.config, run.dir, ro);
+          try {
+            out.summary = run_to_directory(run.config, run.dir, ro);
+          } catch (const CheckpointError& e) {
+            // A checkpoint this build cannot continue (another build, damaged): start over.
+            std::fprintf(stderr, "granseg: %s: %s; running it again from t = 0\n", run.label.c_str(), e.what());
+            out.summary = run_to_directory(run.config, run.dir);
+          }
         }
       } catch (const std::exception& e) {
         out.summary = nullptr;
