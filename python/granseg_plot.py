@@ -116,8 +116,9 @@ def plot_model(model_dir):
         label += f" ($\\chi^2$/dof = {fit['chi2_per_dof']:.2g})"
     ax.plot(curve["N"], curve["F"], color="#223355", lw=1.2, label=label)
     peak = summary["flux_peak"]
+    nc = summary.get("critical_total_N")
     ax.axvline(peak["N"], color="#cc3311", ls=":", lw=1.2,
-               label=f"peak N = {peak['N']:.0f}: $N_c$ = 2 N = {summary['critical_total_N']:.0f}")
+               label=f"peak N = {peak['N']:.0f}" + (f", $N_c$ = {nc:.0f}" if nc is not None else ", no $N_c$"))
     ax.set_xlabel("N")
     ax.set_ylabel("F(N) [1/s]")
     ax.set_xlim(left=0)
@@ -169,8 +170,9 @@ def plot_model(model_dir):
             pts = [(float(r["total_N"]), float(r["eps"])) for r in rows if r["stability"] == kind]
             if pts:
                 ax.plot([p[0] for p in pts], [p[1] for p in pts], label=kind, **style)
-        ax.axvline(summary["critical_total_N"], color="0.4", ls=":", lw=1,
-                   label=f"$N_c$ = {summary['critical_total_N']:.0f}")
+        if summary.get("critical_total_N") is not None:
+            ax.axvline(summary["critical_total_N"], color="0.4", ls=":", lw=1,
+                       label=f"$N_c$ = {summary['critical_total_N']:.0f}")
         ax.set_xlabel("total N")
         ax.set_ylabel("steady $\\varepsilon$ (fixed points of Eq. 10)")
         ax.set_ylim(-0.01, 0.52)

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstring>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -229,4 +230,36 @@ TEST(Guards, AnOverlapBeyondTheLimitStopsTheRunWithTheStateSaved) {
   EXPECT_NE(message.find("run.max_overlap_fraction"), std::string::npos) << message;
   EXPECT_TRUE(fs::exists(out / "failed_state.csv"));
   EXPECT_FALSE(fs::exists(out / "summary.json"));
+}
+
+TEST(Checkpoint, IndicesOutOfRangeAreRefusedNotFollowed) {
+  using namespace granseg;
+  // Two touching particles between two walls: non-empty neighbour and wall lists.
+  const auto make = [] {
+    return granseg::testing::make_system(
+        {{Vec3{0.0005, 0.0, 0.0}, Vec3{}, Vec3{}}, {Vec3{0.00149, 0.0, 0.0}, Vec3{}, Vec3{}}},
+        {granseg::testing::plane(0, +1, 0.0), granseg::testing::plane(0, -1, 0.015)}, granseg::testing::material(0.8),
+        granseg::testing::material(0.8), 1e-6);
+  };
+  System a = make();
+  StateArchive out = StateArchive::for_writing();
+  a.checkpoint(out);
+  {
+    System b = make();
+    StateArchive in = StateArchive::for_reading(out.bytes(), "test");
+    EXPECT_NO_THROW(b.checkpoint(in));
+  }
+  for (const std::string tag : {"neighbors.first", "walls.entry_wall", "walls.entry_particle"}) {
+    std::string bytes = out.bytes();
+    const auto at = bytes.find(tag);
+    ASSERT_NE(at, std::string::npos) << tag;
+    std::uint64_t count = 0;
+    std::memcpy(&count, bytes.data() + at + tag.size() + 4, sizeof count);
+    ASSERT_GT(count, 0u) << tag << " is empty; the test needs an entry";
+    const std::uint32_t bad = 40;  // neither a particle (2) nor a wall (2)
+    std::memcpy(bytes.data() + at + tag.size() + 12, &bad, sizeof bad);
+    System b = make();
+    StateArchive in = StateArchive::for_reading(bytes, "test");
+    EXPECT_THROW(b.checkpoint(in), CheckpointError) << tag;
+  }
 }

@@ -248,3 +248,24 @@ TEST(FluxFunction, LogCubicFitAveragesNoiseThatPchipKeeps) {
   EXPECT_GT(count_maxima(interp), 5);
   EXPECT_NEAR(fit.peak().n, true_peak, 0.05 * true_peak);
 }
+
+TEST(FluxFunction, CriticalNComesFromTheFirstMaximumNotTheHighest) {
+  // A first maximum at N = 300 and a higher one at 700: the symmetric state is already unstable
+  // just past N = 600 (F'(N/2) < 0 for N/2 beyond 300), which the fixed points confirm.
+  const std::vector<FluxPoint> pts{{100, 10, 0}, {200, 20, 0}, {300, 30, 0}, {400, 25, 0}, {500, 28, 0},
+                                   {600, 35, 0}, {700, 40, 0}, {800, 30, 0}, {900, 20, 0}};
+  const FluxFunction f(pts, FluxSmoothing::pchip);
+  ASSERT_TRUE(f.first_maximum().has_value());
+  EXPECT_NEAR(f.first_maximum()->n, 300.0, 1e-3);
+  EXPECT_NEAR(f.peak().n, 700.0, 1e-3);
+  EXPECT_EQ(fixed_points(f, 650.0)[fixed_points(f, 650.0).size() / 2].stability, Stability::unstable);
+  EXPECT_EQ(fixed_points(f, 550.0)[0].stability, Stability::stable);
+  // N/2 = 400 sits on a data point where PCHIP's slope is 0 (a local minimum of the data):
+  // the flow moves away on both sides, so unstable, not "marginal".
+  const auto at_min = fixed_points(f, 800.0);
+  EXPECT_EQ(at_min[at_min.size() / 2].n1, 400.0);
+  EXPECT_EQ(at_min[at_min.size() / 2].stability, Stability::unstable);
+  // A flux that only rises has no critical N.
+  const FluxFunction rising({{100, 1, 0}, {200, 2, 0}, {300, 3, 0}, {400, 4, 0}}, FluxSmoothing::pchip);
+  EXPECT_FALSE(rising.first_maximum().has_value());
+}

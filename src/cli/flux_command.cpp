@@ -52,6 +52,8 @@ std::vector<std::int64_t> parse_counts(const std::vector<std::string>& items) {
     const auto first = parse_count(item.substr(0, c1)), last = parse_count(item.substr(c1 + 1, c2 - c1 - 1)),
                step = parse_count(item.substr(c2 + 1));
     if (last < first) throw ConfigError("--counts", fmt::format("range '{}' ends before it starts", item));
+    if (last > 100000000) throw ConfigError("--counts", fmt::format("range '{}' goes beyond 1e8 particles", item));
+    if ((last - first) / step > 100000) throw ConfigError("--counts", fmt::format("range '{}' has more than 1e5 counts", item));
     for (auto n = first; n <= last; n += step) out.push_back(n);
   }
   std::sort(out.begin(), out.end());
@@ -63,6 +65,7 @@ std::vector<std::int64_t> parse_counts(const std::vector<std::string>& items) {
 }
 
 void run_flux(const FluxOptions& o) {
+  install_stop_handlers();
   const Config base = load_config(o.config_file, o.overrides);
   if (base.cell.kind != "single") {
     throw ConfigError("cell.kind", "granseg flux measures the single cell's virtual windows; the config has cell.kind = \"" +

@@ -74,7 +74,6 @@ int main(int argc, char** argv) {
 
   granseg::cli::add_flux_command(app);
   granseg::cli::add_model_command(app);
-  granseg::install_stop_handlers();
 
   try {
     try {
@@ -83,6 +82,7 @@ int main(int argc, char** argv) {
       return app.exit(e);
     }
     if (*run) {
+      granseg::install_stop_handlers();  // run and flux only: other commands keep the default Ctrl-C
       nlohmann::json summary;
       if (!resume_dir.empty()) {
         summary = granseg::resume_directory(resume_dir);

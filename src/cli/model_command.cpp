@@ -152,7 +152,12 @@ void run_model(const ModelCommandOptions& o) {
   }
   summary["flux_table_N_max"] = f.n_max();
   summary["flux_peak"] = {{"N", peak.n}, {"rate", peak.rate}};
-  summary["critical_total_N"] = 2.0 * peak.n;
+  const auto first_max = f.first_maximum();
+  summary["critical_total_N"] = first_max ? nlohmann::json(2.0 * first_max->n) : nlohmann::json(nullptr);
+  summary["critical_total_N_definition"] =
+      "2 x the N of the first maximum of F (the symmetric state is unstable where F'(N/2) < 0); null when F rises "
+      "over the whole table";
+  if (first_max) summary["flux_first_maximum"] = {{"N", first_max->n}, {"rate", first_max->rate}};
 
   nlohmann::json config = {{"flux", std::filesystem::absolute(o.flux_file).string()},
                            {"window", window},
@@ -224,8 +229,10 @@ void run_model(const ModelCommandOptions& o) {
   write_flux_curves(out, f, points);
   write_file_atomic(out / "model_config.json", config.dump(2) + "\n");
   write_file_atomic(out / "summary.json", summary.dump(2) + "\n");
-  fmt::print(stderr, "granseg: window {}: F peaks at N = {:.0f} ({:.3g} /s), critical total N_c = {:.0f}; wrote {}\n",
-             window, peak.n, peak.rate, 2.0 * peak.n, out.string());
+  fmt::print(stderr, "granseg: window {}: F peaks at N = {:.0f} ({:.3g} /s), critical total N_c = {}; wrote {}\n",
+             window, peak.n, peak.rate,
+             first_max ? fmt::format("{:.0f}", 2.0 * first_max->n) : std::string("none (F rises over the table)"),
+             out.string());
 }
 
 }  // namespace

@@ -57,7 +57,7 @@ void visit_config(V& v, Config& c) {
           "simulated time between VTK snapshots in DIR/snapshots [s] (0: none)", Rule::non_negative());
   v.value("run.checkpoint_interval", c.run.checkpoint_interval,
           "simulated time between checkpoints (DIR/checkpoint.bin, for granseg run --resume) [s]; one is also "
-          "written at the end, on SIGINT/SIGTERM and when a guard stops the run (0: only those)",
+          "written at the end and on SIGINT/SIGTERM (0: only those)",
           Rule::non_negative());
   v.value("run.max_overlap_fraction", c.run.max_overlap_fraction,
           "guard: stop the run when any contact overlap exceeds this fraction of R", Rule::range(0.0, 1.0, true));

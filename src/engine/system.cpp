@@ -43,7 +43,12 @@ void System::checkpoint(StateArchive& a) {
   a.expect("system.mass", p_.mass);
   a.expect("system.walls", static_cast<std::uint64_t>(walls_.size() + plates_.size()));
   a.field("system.step", step_);
-  a.field("system.kick_pending", kick_pending_);
+  std::uint8_t kick = kick_pending_ ? 1 : 0;
+  a.field("system.kick_pending", kick);
+  if (a.reading()) {
+    if (kick > 1) throw CheckpointError("checkpoint: system.kick_pending is neither 0 nor 1");
+    kick_pending_ = kick == 1;
+  }
   p_.for_each_array([&](const char* name, std::vector<double>& v) { a.field(std::string("particles.") + name, v); });
   a.field("particles.id", p_.id);
   list_.checkpoint(a);
@@ -54,10 +59,25 @@ void System::checkpoint(StateArchive& a) {
   a.field("ledger.last_dissipation_rate", last_dissipation_rate_);
   a.field("ledger.last_wall_power", last_wall_power_);
   if (a.reading()) {
+    // Every index must be in range and every array the right length: a checkpoint is input.
     bool sizes_ok = p_.id.size() == n && wall_contact_bits_.size() == n &&
                     wall_entry_wall_.size() == wall_entry_particle_.size();
     p_.for_each_array([&](const char*, std::vector<double>& v) { sizes_ok = sizes_ok && v.size() == n; });
+    for (const auto& r : list_.reference_positions()) sizes_ok = sizes_ok && r.size() == n;
     if (!sizes_ok) throw CheckpointError("checkpoint: particle arrays of inconsistent length");
+    const auto below = [](const std::vector<std::uint32_t>& v, std::uint64_t limit) {
+      return std::all_of(v.begin(), v.end(), [&](std::uint32_t k) { return k < limit; });
+    };
+    const std::uint64_t nwalls = walls_.size() + plates_.size();
+    if (!below(list_.first(), n) || !below(list_.second(), n) || !below(wall_entry_particle_, n) ||
+        !below(wall_entry_wall_, nwalls) || !below(p_.id, n)) {
+      throw CheckpointError("checkpoint: a particle or wall index out of range");
+    }
+    const std::uint32_t wall_mask = nwalls >= 32 ? 0xffffffffu : ((1u << nwalls) - 1u);
+    if (!std::all_of(wall_contact_bits_.begin(), wall_contact_bits_.end(),
+                     [&](std::uint32_t b) { return (b & ~wall_mask) == 0; })) {
+      throw CheckpointError("checkpoint: contact flags for walls that do not exist");
+    }
     onsets_.clear();  // the onsets of the saved step were seen by the observers before the save
   }
 }

@@ -91,7 +91,10 @@ std::vector<EnsembleOutcome> run_ensemble(const std::vector<EnsembleRun>& runs, 
       std::size_t i;
       {
         std::lock_guard lock(mutex);
-        if (next == order.size() || stop_signal() != 0) return;  // on SIGINT/SIGTERM, start no more runs
+        if (next == order.size() || stop_signal() != 0) {  // on SIGINT/SIGTERM, start no more runs
+          changed.notify_all();  // the main thread may be waiting for exactly this
+          return;
+        }
         i = order[next++];
         running.push_back(runs[i].label);
       }

@@ -169,6 +169,20 @@ double FluxFunction::derivative(double n) const {
   return (*this)(n)*slope / n;
 }
 
+std::optional<FluxFunction::Peak> FluxFunction::first_maximum() const {
+  const int cells = 4000;
+  const double h = n_max_ / cells;
+  for (int i = 1; i < cells; ++i) {
+    const double prev = (*this)((i - 1) * h), here = (*this)(i * h), next = (*this)((i + 1) * h);
+    if (!(here >= prev && here > next)) continue;
+    const auto r =
+        boost::math::tools::brent_find_minima([this](double x) { return -(*this)(x); }, (i - 1) * h, (i + 1) * h, 40);
+    if (-r.second >= here) return Peak{r.first, -r.second};
+    return Peak{i * h, here};
+  }
+  return std::nullopt;
+}
+
 FluxFunction::Peak FluxFunction::peak() const {
   // A dense scan finds the basin of the global maximum (F may have several local ones when the
   // data are noisy); Brent's method then places it within the scan's cell.

@@ -16,6 +16,7 @@
 // Either way F is defined on [0, N_max] (the largest tabulated N), not extrapolated beyond.
 #include <array>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -53,6 +54,10 @@ class FluxFunction {
   };
   // Global maximum of F on [0, n_max].
   Peak peak() const;
+  // The first local maximum from N = 0 on: where F' first turns from + to -. The symmetric
+  // state of Eq. 10 loses stability there (F'(N/2) < 0 beyond it), so N_c = 2 n of this peak;
+  // with a single maximum it is the global one. Empty when F rises up to n_max.
+  std::optional<Peak> first_maximum() const;
 
   // log_cubic only: coefficients c0..c3 of ln F in powers of u = ln N, and the fit's chi^2 per
   // degree of freedom against the table (with its errors; 0 dof or no errors: NaN).

@@ -34,6 +34,17 @@ FixedPoint make_fixed_point(const FluxFunction& f, double total, double n1) {
   p.eps = std::abs(n1 - 0.5 * total) / total;
   p.slope = -f.derivative(n1) - f.derivative(total - n1);
   p.stability = stability_of(p.slope);
+  if (p.stability == Stability::marginal) {
+    // A zero slope (PCHIP is flat at every extremum of the data): the flow on either side
+    // decides. Stable when it points back toward the point from both sides.
+    const double d = 1e-6 * total;
+    if (n1 - d >= 0.0 && n1 + d <= total) {
+      const auto g = [&](double x) { return f(total - x) - f(x); };
+      const double below = g(n1 - d), above = g(n1 + d);
+      if (below > 0.0 && above < 0.0) p.stability = Stability::stable;
+      else if (below < 0.0 && above > 0.0) p.stability = Stability::unstable;
+    }
+  }
   return p;
 }
 

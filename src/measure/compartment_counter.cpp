@@ -104,4 +104,10 @@ void CompartmentCounter::checkpoint(StateArchive& a) {
     throw CheckpointError("checkpoint: compartment counter arrays of inconsistent length");
 }
 
+void CompartmentCounter::resume(const System& s) {
+  if (n_ != s.positions().y.size() || in_second_.size() != n_) {
+    throw CheckpointError("checkpoint: compartment counter of another particle count");
+  }
+}
+
 }  // namespace granseg

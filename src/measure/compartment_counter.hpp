@@ -37,6 +37,7 @@ class CompartmentCounter : public Observer, public TimeSeriesColumns {
   SegregationResult segregation() const;
 
   void checkpoint(StateArchive& archive) override;
+  void resume(const System& s) override;
 
  private:
   double y0_;

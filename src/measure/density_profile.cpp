@@ -79,6 +79,8 @@ void DensityProfile::checkpoint(StateArchive& a) {
   a.field("profile.block_counts", block_counts_);
   a.field("profile.block_samples", block_samples_);
   a.field("profile.samples", samples_);
+  if (a.reading() && (block_counts_.size() != steady_.blocks * slabs_ || block_samples_.size() != steady_.blocks))
+    throw CheckpointError("checkpoint: profile accumulators of the wrong size");
 }
 
 }  // namespace granseg

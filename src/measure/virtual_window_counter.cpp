@@ -73,6 +73,8 @@ void VirtualWindowCounter::checkpoint(StateArchive& a) {
   a.expect("windows.count", static_cast<std::uint64_t>(windows_.size()));
   a.field("windows.total", total_);
   a.field("windows.block_counts", block_counts_);
+  if (a.reading() && (total_.size() != windows_.size() || block_counts_.size() != windows_.size() * steady_.blocks))
+    throw CheckpointError("checkpoint: window counts of the wrong size");
 }
 
 }  // namespace granseg

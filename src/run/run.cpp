@@ -65,9 +65,12 @@ void step_to_end(Scenario& sc, const std::filesystem::path& out_dir, const std::
         sys.advance(n, observers);
       } catch (const ContainmentError& e) {
         write_particle_csv(out_dir / "failed_state.csv", sys.particles());
-        throw ContainmentError(fmt::format("{}\nThe state at that step is in {}; the last checkpoint before it in {}.",
-                                           e.what(), (out_dir / "failed_state.csv").string(),
-                                           checkpoint_path(out_dir).string()));
+        const auto ckpt = checkpoint_path(out_dir);
+        throw ContainmentError(fmt::format("{}\nThe state at that step is in {}{}.", e.what(),
+                                           (out_dir / "failed_state.csv").string(),
+                                           std::filesystem::exists(ckpt)
+                                               ? "; the last checkpoint before it is " + ckpt.string()
+                                               : std::string("; no checkpoint was written before it")));
       }
       if (const int sig = stop_signal()) {
         write_checkpoint(out_dir, config_text, sys, observers);

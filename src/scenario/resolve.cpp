@@ -15,7 +15,9 @@ std::vector<Observer*> Scenario::observer_list() const {
 }
 
 std::uint64_t steps_in(double interval, double dt) {
-  const long long n = std::llround(interval / dt);
+  const double ratio = interval / dt;
+  if (!(ratio < 4.0e18)) return std::uint64_t{1} << 62;  // "never" for any run (at most 2^53 steps)
+  const long long n = std::llround(ratio);
   return n < 1 ? 1 : static_cast<std::uint64_t>(n);
 }
 
