@@ -6,7 +6,8 @@
 //
 // Fixed points solve F(N_1) = F(N - N_1). The symmetric one N_1 = N/2 always exists and is
 // stable when F'(N/2) > 0; F non-monotonic makes it unstable for N/2 beyond the peak of F, so
-// the critical total number is N_c = 2 argmax F (physics-brief section 5).
+// the critical total number is twice the N of the first maximum of F (physics-brief section 5
+// says "where F peaks"; with one maximum the two agree).
 #include <string>
 #include <vector>
 
