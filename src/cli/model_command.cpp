@@ -32,11 +32,9 @@ struct ModelCommandOptions {
 };
 
 nlohmann::json read_json(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in) throw std::runtime_error("cannot read " + file.string());
-  std::ostringstream s;
-  s << in.rdbuf();
-  return nlohmann::json::parse(s.str());
+  const auto text = read_whole_file(file);
+  if (!text) throw std::runtime_error("cannot read " + file.string());
+  return nlohmann::json::parse(*text);
 }
 
 nlohmann::json fixed_points_json(const std::vector<FixedPoint>& points) {

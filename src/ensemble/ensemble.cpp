@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 
 #include "core/clock_text.hpp"
+#include "io/atomic_file.hpp"
 #include "io/state_archive.hpp"
 #include "run/run.hpp"
 #include "run/stop_signal.hpp"
@@ -22,21 +23,15 @@
 namespace granseg {
 namespace {
 
-std::string read_text(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 // The summary of a finished run with the same resolved config, or null.
 nlohmann::json finished_summary(const EnsembleRun& run) {
   const auto summary_file = run.dir / "summary.json";
   const auto config_file = run.dir / "config.toml";
   if (!std::filesystem::exists(summary_file) || !std::filesystem::exists(config_file)) return nullptr;
-  if (!same_config(read_text(config_file), resolve_config(run.config))) return nullptr;
+  const auto config_text = read_whole_file(config_file), summary_text = read_whole_file(summary_file);
+  if (!config_text || !summary_text || !same_config(*config_text, resolve_config(run.config))) return nullptr;
   try {
-    return nlohmann::json::parse(read_text(summary_file));
+    return nlohmann::json::parse(*summary_text);
   } catch (const nlohmann::json::exception&) {
     return nullptr;  // unreadable: run it again
   }

@@ -8,6 +8,8 @@
 
 #include <fmt/format.h>
 
+#include "io/atomic_file.hpp"
+
 namespace granseg {
 namespace {
 
@@ -105,11 +107,9 @@ FluxTable parse_flux_csv(const std::string& text, const std::string& source) {
 }
 
 FluxTable read_flux_csv(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in) throw FluxTableError("cannot read " + file.string());
-  std::ostringstream s;
-  s << in.rdbuf();
-  return parse_flux_csv(s.str(), file.string());
+  const auto text = read_whole_file(file);
+  if (!text) throw FluxTableError("cannot read " + file.string());
+  return parse_flux_csv(*text, file.string());
 }
 
 std::string flux_csv_text(const FluxTable& table) {

@@ -5,6 +5,8 @@
 
 #include <cerrno>
 #include <cstring>
+#include <fstream>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -36,6 +38,14 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view text)
   }
   if (::close(fd) != 0) fail("close", tmp);
   if (::rename(tmp.c_str(), path.c_str()) != 0) fail("rename onto", path);
+}
+
+std::optional<std::string> read_whole_file(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return std::nullopt;
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
 }
 
 }  // namespace granseg

@@ -66,11 +66,9 @@ void write_checkpoint(const std::filesystem::path& dir, const std::string& confi
 void read_checkpoint(const std::filesystem::path& dir, const std::string& config_text, System& system,
                      std::span<Observer* const> observers) {
   const auto path = checkpoint_path(dir);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw CheckpointError("cannot read " + path.string());
-  std::ostringstream s;
-  s << in.rdbuf();
-  const std::string file = s.str();
+  const auto contents = read_whole_file(path);
+  if (!contents) throw CheckpointError("cannot read " + path.string());
+  const std::string& file = *contents;
   const auto damaged = [&](const char* why) { return CheckpointError(path.string() + " is damaged: " + why); };
   if (file.compare(0, kMagic.size(), kMagic) != 0) throw damaged("not a granseg checkpoint");
   std::uint64_t size = 0, sum = 0;

@@ -35,16 +35,10 @@ bool same_config(const std::string& file_text, const Config& resolved) {
 }
 
 namespace {
-std::string read_text(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 bool resumable(const std::filesystem::path& dir, const Config& resolved) {
-  return std::filesystem::exists(checkpoint_path(dir)) && std::filesystem::exists(dir / "config.toml") &&
-         same_config(read_text(dir / "config.toml"), resolved);
+  if (!std::filesystem::exists(checkpoint_path(dir))) return false;
+  const auto config_text = read_whole_file(dir / "config.toml");
+  return config_text && same_config(*config_text, resolved);
 }
 
 // Steps the run to its end, in slices, with a checkpoint every checkpoint_steps (0: none) and
