@@ -74,6 +74,7 @@ add_library(granseg_lib STATIC
   src/flux/flux_table.cpp
   src/flux/flux_function.cpp
   src/flux/flux_model.cpp
+  src/sweep/sweep.cpp
 )
 target_include_directories(granseg_lib PUBLIC src PRIVATE ${CMAKE_BINARY_DIR}/generated)
 add_dependencies(granseg_lib granseg_build_info)
@@ -82,7 +83,7 @@ target_link_libraries(granseg_lib PUBLIC tomlplusplus::tomlplusplus fmt::fmt nlo
 target_compile_definitions(granseg_lib PUBLIC GRANSEG_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                               GRANSEG_VERSION="${PROJECT_VERSION}")
 
-add_executable(granseg src/cli/main.cpp src/cli/flux_command.cpp src/cli/model_command.cpp)
+add_executable(granseg src/cli/main.cpp src/cli/flux_command.cpp src/cli/model_command.cpp src/cli/sweep_command.cpp)
 target_link_libraries(granseg PRIVATE granseg_lib CLI11::CLI11)
 
 if(GRANSEG_BUILD_TESTS)

@@ -1,5 +1,5 @@
-// granseg command line: run a scenario, measure the flux function, solve the flux model, plot a
-// run directory, print the config reference.
+// granseg command line: run a scenario, sweep a grid of them, measure the flux function, solve the
+// flux model, plot a run directory, print the config reference.
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -74,6 +74,7 @@ int main(int argc, char** argv) {
 
   granseg::cli::add_flux_command(app);
   granseg::cli::add_model_command(app);
+  granseg::cli::add_sweep_command(app);
 
   try {
     try {

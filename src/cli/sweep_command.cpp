@@ -1,0 +1,55 @@
+// granseg sweep: a grid of runs over config keys and seeds, in parallel, with resume.
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "cli/commands.hpp"
+#include "run/run.hpp"
+#include "run/stop_signal.hpp"
+#include "sweep/sweep.hpp"
+
+namespace granseg::cli {
+namespace {
+
+struct SweepOptions {
+  std::string sweep_file, out_dir;
+  int jobs = 0;
+};
+
+void run_sweep_command(const SweepOptions& o) {
+  install_stop_handlers();
+  const SweepSpec spec = read_sweep(o.sweep_file);
+  EnsembleOptions eo;
+  eo.workers = o.jobs;
+  fmt::print(stderr, "granseg: sweep of {} points x {} seeds over {}\n", spec.points.size(), spec.seeds.size(),
+             spec.keys.empty() ? std::string("no keys") : fmt::format("{}", fmt::join(spec.keys, ", ")));
+  const SweepResult r = run_sweep(spec, o.sweep_file, o.out_dir, eo);
+  if (const int sig = stop_signal()) {
+    throw RunInterrupted(sig, fmt::format("sweep interrupted ({} of {} runs finished; results.csv holds them). Run the "
+                                          "same command again to go on.",
+                                          r.runs - r.failed, r.runs));
+  }
+  if (r.failed) {
+    throw std::runtime_error(fmt::format("{} of {} runs failed (see the messages above); results.csv and points.csv "
+                                         "hold the others",
+                                         r.failed, r.runs));
+  }
+  fmt::print(stderr, "granseg: wrote {}/results.csv and points.csv ({} runs)\n", o.out_dir, r.runs);
+}
+
+}  // namespace
+
+void add_sweep_command(CLI::App& app) {
+  auto o = std::make_shared<SweepOptions>();
+  CLI::App* cmd = app.add_subcommand("sweep", "run a grid of scenarios over config keys and seeds, in parallel");
+  cmd->add_option("sweep", o->sweep_file, "sweep TOML: base, seeds, [set], [grid], [zip] (docs in README)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--out,-o", o->out_dir, "output directory: runs/<point>/<seed>/, results.csv, points.csv")->required();
+  cmd->add_option("--jobs,-j", o->jobs, "runs at the same time (default: one per core)")->check(CLI::NonNegativeNumber);
+  cmd->callback([o]() { run_sweep_command(*o); });
+}
+
+}  // namespace granseg::cli

@@ -1,0 +1,248 @@
+#include "sweep/sweep.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+#include <toml++/toml.h>
+
+#include "io/atomic_file.hpp"
+
+namespace granseg {
+namespace {
+
+// A TOML value as the text `--set key=value` takes.
+std::string toml_text(const toml::node& node) {
+  if (const auto* str = node.as_string()) {
+    std::string out = "\"";
+    for (char c : str->get()) {
+      if (c == '"' || c == '\\') out += '\\';
+      if (static_cast<unsigned char>(c) < 0x20) {
+        out += fmt::format("\\u{:04x}", static_cast<unsigned>(c));
+        continue;
+      }
+      out += c;
+    }
+    return out + "\"";
+  }
+  if (const auto* f = node.as_floating_point()) {
+    // Shortest text that reads back to the same double, kept a float for TOML (10 -> 10.0).
+    std::string text = fmt::format("{}", f->get());
+    if (text.find_first_of(".eEn") == std::string::npos) text += ".0";
+    return text;
+  }
+  std::ostringstream s;
+  node.visit([&](const auto& v) { s << v; });  // integers, booleans, arrays: TOML's own syntax
+  return s.str();
+}
+
+std::vector<std::string> axis_values(const toml::node& node, const std::string& where) {
+  const toml::array* a = node.as_array();
+  if (!a || a->empty()) throw ConfigError(where, "expected a non-empty list of values");
+  std::vector<std::string> out;
+  for (const auto& v : *a) out.push_back(toml_text(v));
+  return out;
+}
+
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += (c == '"') ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+}  // namespace
+
+SweepSpec read_sweep(const std::filesystem::path& file) {
+  toml::table t;
+  try {
+    t = toml::parse_file(file.string());
+  } catch (const toml::parse_error& e) {
+    throw ConfigError("", fmt::format("{}: TOML syntax error at line {}, column {}: {}", file.string(),
+                                      e.source().begin.line, e.source().begin.column, e.description()));
+  }
+  for (const auto& [k, v] : t) {
+    const std::string key(k.str());
+    if (key != "base" && key != "seeds" && key != "set" && key != "grid" && key != "zip") {
+      throw ConfigError(key, "unknown sweep key (expected base, seeds, [set], [grid], [zip])");
+    }
+  }
+  SweepSpec spec;
+  const auto base = t["base"].value<std::string>();
+  if (!base) throw ConfigError("base", "the sweep needs base = \"scenario.toml\"");
+  spec.base = std::filesystem::path(*base).is_absolute() ? std::filesystem::path(*base) : file.parent_path() / *base;
+  if (!std::filesystem::exists(spec.base)) throw ConfigError("base", spec.base.string() + " does not exist");
+
+  if (const auto n = t["seeds"].value<std::int64_t>(); n && !t["seeds"].is_floating_point()) {
+    if (*n < 1 || *n > 100000) throw ConfigError("seeds", fmt::format("{} is not between 1 and 100000", *n));
+    for (std::int64_t s = 1; s <= *n; ++s) spec.seeds.push_back(s);
+  } else if (const toml::array* a = t["seeds"].as_array()) {
+    for (const auto& v : *a) {
+      const auto s = v.value<std::int64_t>();
+      if (!s || !v.is_integer() || *s < 0) throw ConfigError("seeds", "a list of seeds must hold whole numbers >= 0");
+      if (std::find(spec.seeds.begin(), spec.seeds.end(), *s) != spec.seeds.end())
+        throw ConfigError("seeds", fmt::format("seed {} appears twice", *s));
+      spec.seeds.push_back(*s);
+    }
+    if (spec.seeds.empty()) throw ConfigError("seeds", "the list of seeds is empty");
+  } else if (t.contains("seeds")) {
+    throw ConfigError("seeds", "expected a count (seeds = 3) or a list (seeds = [1, 2])");
+  } else {
+    spec.seeds.push_back(1);
+  }
+
+  if (const toml::node* set = t.get("set")) {
+    if (!set->is_table()) throw ConfigError("set", "expected a table of \"key\" = value");
+    for (const auto& [k, v] : *set->as_table()) spec.fixed.push_back(std::string(k.str()) + "=" + toml_text(v));
+  }
+  // Axes: each grid key its own, the zip keys together as one.
+  std::vector<std::vector<std::vector<std::string>>> axes;  // axis -> choice -> values of its keys
+  if (const toml::node* grid = t.get("grid")) {
+    if (!grid->is_table()) throw ConfigError("grid", "expected a table of \"key\" = [values]");
+    for (const auto& [k, v] : *grid->as_table()) {
+      const std::string key(k.str());
+      spec.keys.push_back(key);
+      std::vector<std::vector<std::string>> axis;
+      for (auto& value : axis_values(v, "grid." + key)) axis.push_back({value});
+      axes.push_back(std::move(axis));
+    }
+  }
+  if (const toml::node* zip = t.get("zip")) {
+    if (!zip->is_table()) throw ConfigError("zip", "expected a table of \"key\" = [values] of equal length");
+    std::vector<std::vector<std::string>> columns;
+    for (const auto& [k, v] : *zip->as_table()) {
+      spec.keys.push_back(std::string(k.str()));
+      columns.push_back(axis_values(v, "zip." + std::string(k.str())));
+      if (columns.back().size() != columns.front().size()) {
+        throw ConfigError("zip." + std::string(k.str()), fmt::format("has {} values, the first zip key {}",
+                                                                       columns.back().size(), columns.front().size()));
+      }
+    }
+    if (!columns.empty()) {
+      std::vector<std::vector<std::string>> axis(columns.front().size());
+      for (std::size_t i = 0; i < axis.size(); ++i)
+        for (const auto& c : columns) axis[i].push_back(c[i]);
+      axes.push_back(std::move(axis));
+    }
+  }
+  for (const auto& key : spec.keys) {
+    if (std::count(spec.keys.begin(), spec.keys.end(), key) > 1) throw ConfigError(key, "swept twice (grid and zip)");
+    if (key == "run.seed") throw ConfigError(key, "use seeds = ... for the seeds, not a swept run.seed");
+  }
+  // The cartesian product, last axis fastest.
+  std::vector<std::size_t> index(axes.size(), 0);
+  std::size_t count = 1;
+  for (const auto& a : axes) count *= a.size();
+  if (count > 100000) throw ConfigError("grid", fmt::format("{} points is more than a sweep should hold (1e5)", count));
+  for (std::size_t p = 0; p < count; ++p) {
+    SweepPoint point;
+    point.name = fmt::format("p{:03}", p);
+    for (std::size_t a = 0; a < axes.size(); ++a)
+      for (const auto& v : axes[a][index[a]]) point.values.push_back(v);
+    spec.points.push_back(std::move(point));
+    for (std::size_t a = axes.size(); a-- > 0;) {
+      if (++index[a] < axes[a].size()) break;
+      index[a] = 0;
+    }
+  }
+  return spec;
+}
+
+std::vector<EnsembleRun> sweep_runs(const SweepSpec& spec, const std::filesystem::path& dir) {
+  std::vector<EnsembleRun> runs;
+  for (const auto& point : spec.points) {
+    for (const auto seed : spec.seeds) {
+      std::vector<std::string> overrides = spec.fixed;
+      for (std::size_t k = 0; k < spec.keys.size(); ++k) overrides.push_back(spec.keys[k] + "=" + point.values[k]);
+      overrides.push_back(fmt::format("run.seed={}", seed));
+      Config c;
+      try {
+        c = load_config(spec.base, overrides);
+      } catch (const ConfigError& e) {
+        throw ConfigError(e.key(), fmt::format("{} (sweep point {}, seed {})", e.message(), point.name, seed));
+      }
+      runs.push_back({fmt::format("{}/s{}", point.name, seed), c, dir / "runs" / point.name / fmt::format("s{}", seed)});
+    }
+  }
+  return runs;
+}
+
+SweepResult run_sweep(const SweepSpec& spec, const std::filesystem::path& sweep_file, const std::filesystem::path& dir,
+                      const EnsembleOptions& options) {
+  const auto runs = sweep_runs(spec, dir);
+  std::filesystem::create_directories(dir);
+  if (const auto text = read_whole_file(sweep_file)) write_file_atomic(dir / "sweep.toml", *text);
+  nlohmann::json points = nlohmann::json::array();
+  for (const auto& p : spec.points) {
+    nlohmann::json values = nlohmann::json::object();
+    for (std::size_t k = 0; k < spec.keys.size(); ++k) values[spec.keys[k]] = p.values[k];
+    points.push_back({{"point", p.name}, {"values", values}});
+  }
+  write_file_atomic(dir / "points.json", points.dump(2) + "\n");
+
+  const auto outcomes = run_ensemble(runs, options);
+
+  std::string header = "point";
+  for (const auto& k : spec.keys) header += "," + csv_field(k);
+  std::string results = header + ",seed,eps,tau,segregated,still_changing,wall_time_s\n";
+  std::string summary = header + ",runs,eps_mean,eps_stderr,tau_mean,tau_stderr,tau_runs,segregated_fraction\n";
+  SweepResult r;
+  r.runs = runs.size();
+  std::size_t k = 0;
+  for (const auto& point : spec.points) {
+    std::string values;
+    for (const auto& v : point.values) values += "," + csv_field(v);
+    std::vector<double> eps, tau;
+    std::size_t segregated = 0, done = 0;
+    for (const auto seed : spec.seeds) {
+      const auto& out = outcomes[k++];
+      if (!out.error.empty()) {
+        ++r.failed;
+        continue;
+      }
+      const auto& s = out.summary;
+      ++done;
+      std::string e, t, g, c;
+      if (s.contains("segregation")) {
+        const auto& seg = s["segregation"];
+        eps.push_back(seg["eps"].get<double>());
+        e = fmt::format("{:.9g}", eps.back());
+        if (!seg["tau"].is_null()) {
+          tau.push_back(seg["tau"].get<double>());
+          t = fmt::format("{:.9g}", tau.back());
+        }
+        segregated += seg["segregated"].get<bool>() ? 1 : 0;
+        g = seg["segregated"].get<bool>() ? "1" : "0";
+        c = seg["still_changing"].get<bool>() ? "1" : "0";
+      }
+      results += fmt::format("{}{},{},{},{},{},{},{:.3f}\n", point.name, values, seed, e, t, g, c,
+                             s.value("wall_time_s", 0.0));
+    }
+    // Mean and standard error of the mean (sample standard deviation / sqrt(n)) over the seeds.
+    const auto stats = [](const std::vector<double>& v) -> std::pair<std::string, std::string> {
+      if (v.empty()) return {"", ""};
+      double m = 0.0;
+      for (double x : v) m += x;
+      m /= static_cast<double>(v.size());
+      if (v.size() < 2) return {fmt::format("{:.9g}", m), ""};
+      double ss = 0.0;
+      for (double x : v) ss += (x - m) * (x - m);
+      const double se = std::sqrt(ss / static_cast<double>(v.size() - 1) / static_cast<double>(v.size()));
+      return {fmt::format("{:.9g}", m), fmt::format("{:.9g}", se)};
+    };
+    const auto [em, es] = stats(eps);
+    const auto [tm, ts] = stats(tau);
+    summary += fmt::format("{}{},{},{},{},{},{},{},{}\n", point.name, values, done, em, es, tm, ts, tau.size(),
+                           eps.empty() ? std::string()
+                                       : fmt::format("{:.9g}", static_cast<double>(segregated) /
+                                                                   static_cast<double>(eps.size())));
+  }
+  write_file_atomic(dir / "results.csv", results);
+  write_file_atomic(dir / "points.csv", summary);
+  return r;
+}
+
+}  // namespace granseg

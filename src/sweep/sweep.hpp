@@ -1,0 +1,57 @@
+#pragma once
+// Parameter sweeps: a base scenario, a grid over any config keys, seeds per point, run as one
+// ensemble (src/ensemble). The sweep file (TOML):
+//
+//   base = "../scenarios/sj10.toml"   # relative to the sweep file
+//   seeds = 3                         # seeds 1..3, or a list: seeds = [1, 7, 9]
+//   [set]                             # overrides for every run
+//   "run.duration" = 200.0
+//   [grid]                            # every combination of these
+//   "particles.count" = [800, 1000, 1200]
+//   [zip]                             # these lists go together, element by element (one more axis)
+//   "cell.length" = [0.07, 0.08]
+//   "window.center" = [0.01, 0.02]
+//
+// Outputs in DIR: runs/<point>/<seed>/ (each run's usual outputs), results.csv (one row per run:
+// point, swept values, seed, eps, tau, segregated, still_changing, wall time), points.csv (per
+// point: mean and standard error over the seeds), sweep.toml (a copy of the sweep file) and
+// points.json (the values of each point). A repeated sweep reuses finished runs.
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "config/config.hpp"
+#include "ensemble/ensemble.hpp"
+
+namespace granseg {
+
+struct SweepPoint {
+  std::string name;                    // p000, p001, ...
+  std::vector<std::string> values;     // TOML text of each swept key's value, in SweepSpec::keys order
+};
+
+struct SweepSpec {
+  std::filesystem::path base;          // scenario file
+  std::vector<std::string> fixed;      // "key=value" overrides for every run
+  std::vector<std::string> keys;       // swept keys: grid keys in file order, then zip keys
+  std::vector<SweepPoint> points;
+  std::vector<std::int64_t> seeds;
+};
+
+// Reads and checks a sweep file. Throws ConfigError naming the key.
+SweepSpec read_sweep(const std::filesystem::path& file);
+
+// The runs of a sweep (configs loaded and checked) into dir/runs/<point>/s<seed>/.
+std::vector<EnsembleRun> sweep_runs(const SweepSpec& spec, const std::filesystem::path& dir);
+
+struct SweepResult {
+  std::size_t runs = 0, failed = 0;
+};
+
+// Runs the sweep and writes results.csv and points.csv. Failed runs are left out of them and
+// counted; the caller reports them.
+SweepResult run_sweep(const SweepSpec& spec, const std::filesystem::path& sweep_file, const std::filesystem::path& dir,
+                      const EnsembleOptions& options);
+
+}  // namespace granseg

@@ -1,0 +1,139 @@
+// Sweeps: the grid is the product of the [grid] axes and the [zip] group; the results do not
+// depend on how many runs go at once; a repeated sweep reruns only what is missing; points.csv
+// holds the mean and standard error of results.csv's rows.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "config/config.hpp"
+#include "sweep/sweep.hpp"
+
+using namespace granseg;
+namespace fs = std::filesystem;
+
+namespace {
+fs::path write_sweep(const fs::path& dir, const std::string& body) {
+  fs::create_directories(dir);
+  std::ofstream(dir / "sweep.toml") << "base = \"" << GRANSEG_TEST_SOURCE_DIR << "/scenarios/sj10.toml\"\n" << body;
+  return dir / "sweep.toml";
+}
+
+const std::string kTiny =
+    "seeds = 2\n[set]\n\"run.duration\" = 0.15\n\"run.output_interval\" = 0.01\n\"run.snapshot_interval\" = 0.0\n"
+    "\"run.progress_interval\" = 0.0\n[grid]\n\"particles.count\" = [60, 90]\n";
+
+std::vector<std::vector<std::string>> read_csv(const fs::path& file) {
+  std::ifstream in(file);
+  std::vector<std::vector<std::string>> rows;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::stringstream s(line);
+    std::string c;
+    while (std::getline(s, c, ',')) cells.push_back(c);
+    if (!line.empty() && line.back() == ',') cells.emplace_back();
+    rows.push_back(cells);
+  }
+  return rows;
+}
+}  // namespace
+
+TEST(Sweep, GridTimesZipGivesEveryCombinationWithTheZipKeysTogether) {
+  const auto file = write_sweep(fs::temp_directory_path() / "granseg_sweep_parse",
+                                "seeds = [4, 9]\n[grid]\n\"particles.count\" = [100, 200, 300]\n"
+                                "[zip]\n\"drive.frequency\" = [7.0, 20]\n\"window.center\" = [0.02, 0.03]\n");
+  const SweepSpec spec = read_sweep(file);
+  ASSERT_EQ(spec.keys, (std::vector<std::string>{"particles.count", "drive.frequency", "window.center"}));
+  ASSERT_EQ(spec.points.size(), 6u);
+  EXPECT_EQ(spec.seeds, (std::vector<std::int64_t>{4, 9}));
+  EXPECT_EQ(spec.points[0].values, (std::vector<std::string>{"100", "7.0", "0.02"}));
+  EXPECT_EQ(spec.points[1].values, (std::vector<std::string>{"100", "20", "0.03"}));
+  EXPECT_EQ(spec.points[5].values, (std::vector<std::string>{"300", "20", "0.03"}));
+  // The values reach the runs' configs.
+  const auto runs = sweep_runs(spec, fs::temp_directory_path() / "granseg_sweep_parse" / "out");
+  ASSERT_EQ(runs.size(), 12u);
+  EXPECT_EQ(runs[3].config.particles.count, 100);
+  EXPECT_EQ(runs[3].config.drive.frequency, 20.0);
+  EXPECT_EQ(runs[3].config.window.center, 0.03);
+  EXPECT_EQ(runs[3].config.run.seed, 9);
+}
+
+TEST(Sweep, BadSweepFilesNameTheKey) {
+  const auto dir = fs::temp_directory_path() / "granseg_sweep_bad";
+  const std::vector<std::pair<std::string, std::string>> cases{
+      {"[zip]\n\"a.b\" = [1, 2]\n\"c.d\" = [1]\n", "zip.c.d"},
+      {"seedz = 2\n", "seedz"},
+      {"[grid]\n\"run.seed\" = [1, 2]\n", "run.seed"},
+      {"[grid]\n\"particles.count\" = []\n", "grid.particles.count"},
+      {"[grid]\n\"particles.count\" = [100, \"many\"]\n", "particles.count"},
+      {"seeds = 0\n", "seeds"},
+  };
+  for (const auto& [body, key] : cases) {
+    try {
+      const SweepSpec spec = read_sweep(write_sweep(dir, body));
+      sweep_runs(spec, dir / "out");
+      ADD_FAILURE() << "accepted: " << body;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << body << " -> " << e.what();
+    }
+  }
+}
+
+TEST(Sweep, SameResultsSeriallyAndInParallelAndAResumeRunsOnlyWhatIsMissing) {
+  const auto dir = fs::temp_directory_path() / "granseg_sweep_run";
+  fs::remove_all(dir);
+  const auto file = write_sweep(dir, kTiny);
+  const SweepSpec spec = read_sweep(file);
+  EnsembleOptions serial, parallel;
+  serial.workers = 1;
+  parallel.workers = 2;
+  serial.quiet = parallel.quiet = true;
+  EXPECT_EQ(run_sweep(spec, file, dir / "serial", serial).failed, 0u);
+  EXPECT_EQ(run_sweep(spec, file, dir / "parallel", parallel).failed, 0u);
+  auto a = read_csv(dir / "serial" / "results.csv"), b = read_csv(dir / "parallel" / "results.csv");
+  ASSERT_EQ(a.size(), 5u);  // header + 2 points x 2 seeds
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t r = 0; r < a.size(); ++r) {
+    a[r].pop_back();  // wall time
+    b[r].pop_back();
+    EXPECT_EQ(a[r], b[r]) << "row " << r;
+  }
+  // As if killed after three runs: one summary missing. Only that run goes again.
+  const auto kept = dir / "serial" / "runs" / "p000" / "s1" / "summary.json";
+  const auto lost = dir / "serial" / "runs" / "p001" / "s2" / "summary.json";
+  const auto kept_time = fs::last_write_time(kept);
+  fs::remove(lost);
+  EXPECT_EQ(run_sweep(spec, file, dir / "serial", serial).failed, 0u);
+  EXPECT_TRUE(fs::exists(lost));
+  EXPECT_EQ(fs::last_write_time(kept), kept_time);
+  auto again = read_csv(dir / "serial" / "results.csv");
+  for (auto& row : again) row.pop_back();
+  EXPECT_EQ(again, a);
+}
+
+TEST(Sweep, PointsHoldTheMeanAndStandardErrorOfTheirRuns) {
+  const auto dir = fs::temp_directory_path() / "granseg_sweep_points";
+  fs::remove_all(dir);
+  const auto file = write_sweep(dir, std::string(kTiny).replace(kTiny.find("seeds = 2"), 9, "seeds = 3"));
+  EnsembleOptions o;
+  o.quiet = true;
+  ASSERT_EQ(run_sweep(read_sweep(file), file, dir / "out", o).failed, 0u);
+  const auto results = read_csv(dir / "out" / "results.csv"), points = read_csv(dir / "out" / "points.csv");
+  // Columns: point, particles.count, seed, eps, ... and point, particles.count, runs, eps_mean, eps_stderr.
+  std::map<std::string, std::vector<double>> eps;
+  for (std::size_t r = 1; r < results.size(); ++r) eps[results[r][0]].push_back(std::stod(results[r][3]));
+  ASSERT_EQ(points.size(), 3u);
+  for (std::size_t r = 1; r < points.size(); ++r) {
+    const auto& v = eps.at(points[r][0]);
+    ASSERT_EQ(v.size(), 3u);
+    EXPECT_EQ(std::stoul(points[r][2]), 3u);
+    const double mean = (v[0] + v[1] + v[2]) / 3.0;
+    const double var = ((v[0] - mean) * (v[0] - mean) + (v[1] - mean) * (v[1] - mean) + (v[2] - mean) * (v[2] - mean)) / 2.0;
+    EXPECT_NEAR(std::stod(points[r][3]), mean, 1e-8 * std::max(1.0, mean));
+    EXPECT_NEAR(std::stod(points[r][4]), std::sqrt(var / 3.0), 1e-8);
+  }
+}
