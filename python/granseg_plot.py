@@ -10,6 +10,9 @@ and for a double (two-compartment) cell:
   eps1.png      segregation eps_1(t) = (N_1 - N/2)/N (paper Fig. 5), steady eps and tau
   fluxes.png    flux through the window per direction, 1->2 and 2->1 (paper Fig. 8)
   topview.png   top view (x-y) of snapshots at four times of the run (paper Fig. 7)
+For a sweep directory (granseg sweep):
+  sweep.png     eps and tau (mean and standard error over the seeds) against the first swept key,
+                one line per combination of the other keys
 For a flux scan directory (granseg flux):
   flux.png      F(N): steady collision rate per window with block errors (paper Fig. 6a)
 For a flux-model directory (granseg model):
@@ -96,6 +99,52 @@ def drive_from_toml(path):
         return f"A = {1e3 * d['amplitude']:g} mm, f = {d['frequency']:g} Hz"
     except Exception:  # noqa: BLE001 - a title is not worth failing the plot for
         return "see base_config.toml"
+
+
+def plot_sweep(sweep_dir):
+    rows = read_rows(os.path.join(sweep_dir, "points.csv"))
+    fixed = {"point", "runs", "eps_mean", "eps_stderr", "tau_mean", "tau_stderr", "tau_runs", "segregated_fraction"}
+    keys = [k for k in rows[0].keys() if k not in fixed] if rows else []
+    if not keys:
+        skip("sweep.png", "points.csv has no swept key")
+        return None
+    x_key, others = keys[0], keys[1:]
+
+    def number(text):
+        try:
+            return float(text)
+        except ValueError:
+            return None
+
+    if any(number(r[x_key]) is None for r in rows):
+        skip("sweep.png", f"the first swept key {x_key} is not a number")
+        return None
+    groups = {}
+    for r in rows:
+        groups.setdefault(tuple(r[k] for k in others), []).append(r)
+    fig, (ax_eps, ax_tau) = plt.subplots(1, 2, figsize=(11, 4.5))
+    for k, (label, rs) in enumerate(sorted(groups.items())):
+        rs = sorted(rs, key=lambda r: number(r[x_key]))
+        color = WINDOW_COLORS[k % len(WINDOW_COLORS)]
+        name = ", ".join(f"{o} = {v}" for o, v in zip(others, label)) or None
+        for ax, col in ((ax_eps, "eps"), (ax_tau, "tau")):
+            pts = [(number(r[x_key]), number(r[col + "_mean"]), number(r[col + "_stderr"]) or 0.0)
+                   for r in rs if r[col + "_mean"] != ""]
+            if pts:
+                ax.errorbar([p[0] for p in pts], [p[1] for p in pts], yerr=[p[2] for p in pts], marker="o", ms=4,
+                            capsize=2, color=color, label=name)
+    ax_eps.set_ylabel("steady $\\varepsilon$")
+    ax_eps.set_ylim(-0.01, 0.52)
+    ax_tau.set_ylabel("$\\tau$ [s] (segregated runs)")
+    ax_tau.set_ylim(bottom=0)
+    for ax in (ax_eps, ax_tau):
+        ax.set_xlabel(x_key)
+        if any(groups.keys()) and others:
+            ax.legend(fontsize="small")
+    runs = sum(int(r["runs"]) for r in rows)
+    fig.suptitle(f"Sweep over {x_key}: {len(rows)} points, {runs} runs (error bars: standard error over seeds)")
+    fig.tight_layout()
+    return save(fig, sweep_dir, "sweep.png")
 
 
 def plot_model(model_dir):
@@ -426,6 +475,11 @@ def main(argv):
         print(__doc__, file=sys.stderr)
         return 2
     run_dir = argv[1]
+    if os.path.exists(os.path.join(run_dir, "points.csv")) and os.path.exists(os.path.join(run_dir, "sweep.toml")):
+        written = plot_sweep(run_dir)
+        if written:
+            print(f"granseg plot: wrote {written}")
+        return 0
     if os.path.exists(os.path.join(run_dir, "model_config.json")):
         for w in plot_model(run_dir):
             print(f"granseg plot: wrote {w}")
