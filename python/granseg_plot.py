@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """PNG figures of a granseg run directory.
 
-    granseg plot DIR          (or: /usr/bin/python3 python/granseg_plot.py DIR)
+    granseg plot DIR [--model MODEL_DIR]     (or: /usr/bin/python3 python/granseg_plot.py DIR ...)
 
 Writes into DIR:
   profile.png   density profile along the vibration axis (paper Fig. 4), with block errors
@@ -12,7 +12,8 @@ and for a double (two-compartment) cell:
   topview.png   top view (x-y) of snapshots at four times of the run (paper Fig. 7)
 For a sweep directory (granseg sweep):
   sweep.png     eps and tau (mean and standard error over the seeds) against the first swept key,
-                one line per combination of the other keys
+                one line per combination of the other keys; with --model MODEL_DIR (granseg model
+                --bifurcation) the model's fixed points are drawn over eps (paper Fig. 9b)
 For a flux scan directory (granseg flux):
   flux.png      F(N): steady collision rate per window with block errors (paper Fig. 6a)
 For a flux-model directory (granseg model):
@@ -101,7 +102,7 @@ def drive_from_toml(path):
         return "see base_config.toml"
 
 
-def plot_sweep(sweep_dir):
+def plot_sweep(sweep_dir, model_dir=None):
     rows = read_rows(os.path.join(sweep_dir, "points.csv"))
     fixed = {"point", "runs", "eps_mean", "eps_stderr", "tau_mean", "tau_stderr", "tau_runs", "segregated_fraction"}
     keys = [k for k in rows[0].keys() if k not in fixed] if rows else []
@@ -133,13 +134,31 @@ def plot_sweep(sweep_dir):
             if pts:
                 ax.errorbar([p[0] for p in pts], [p[1] for p in pts], yerr=[p[2] for p in pts], marker="o", ms=4,
                             capsize=2, color=color, label=name)
+    if model_dir:
+        bif = os.path.join(model_dir, "bifurcation.csv")
+        if os.path.exists(bif):
+            with open(os.path.join(model_dir, "summary.json")) as f:
+                msum = json.load(f)
+            brow = read_rows(bif)
+            for kind, style in (("stable", dict(color="0.3", lw=1.2)), ("unstable", dict(color="0.6", lw=1, ls="--"))):
+                pts = sorted((float(r["total_N"]), float(r["eps"])) for r in brow if r["stability"] == kind)
+                if pts:
+                    ax_eps.plot([p[0] for p in pts], [p[1] for p in pts], ls="none", marker=".", ms=2,
+                                color=style["color"],
+                                label=f"flux model, {kind} (window {msum.get('window', '?')})")
+            lo = min(number(r[x_key]) for r in rows)
+            hi = max(number(r[x_key]) for r in rows)
+            ax_eps.set_xlim(lo - 0.1 * (hi - lo), hi + 0.1 * (hi - lo))
+            ax_eps.legend(fontsize="small")
+        else:
+            skip("model overlay in sweep.png", f"{bif} not found (run granseg model --bifurcation)")
     ax_eps.set_ylabel("steady $\\varepsilon$")
     ax_eps.set_ylim(-0.01, 0.52)
     ax_tau.set_ylabel("$\\tau$ [s] (segregated runs)")
     ax_tau.set_ylim(bottom=0)
     for ax in (ax_eps, ax_tau):
         ax.set_xlabel(x_key)
-        if any(groups.keys()) and others:
+        if others:
             ax.legend(fontsize="small")
     runs = sum(int(r["runs"]) for r in rows)
     fig.suptitle(f"Sweep over {x_key}: {len(rows)} points, {runs} runs (error bars: standard error over seeds)")
@@ -471,12 +490,15 @@ def is_double_cell(summary, ts):
 
 
 def main(argv):
-    if len(argv) != 2:
+    model_dir = None
+    if len(argv) == 4 and argv[2] == "--model":
+        model_dir = argv[3]
+    elif len(argv) != 2:
         print(__doc__, file=sys.stderr)
         return 2
     run_dir = argv[1]
     if os.path.exists(os.path.join(run_dir, "points.csv")) and os.path.exists(os.path.join(run_dir, "sweep.toml")):
-        written = plot_sweep(run_dir)
+        written = plot_sweep(run_dir, model_dir)
         if written:
             print(f"granseg plot: wrote {written}")
         return 0

@@ -68,7 +68,10 @@ int main(int argc, char** argv) {
 
   std::string plot_dir;
   CLI::App* plot = app.add_subcommand("plot", "draw PNG figures of a run directory (python3-matplotlib)");
-  plot->add_option("dir", plot_dir, "run directory")->required()->check(CLI::ExistingDirectory);
+  plot->add_option("dir", plot_dir, "run, sweep, flux or model directory")->required()->check(CLI::ExistingDirectory);
+  std::string plot_model;
+  plot->add_option("--model", plot_model, "sweep plots: draw this granseg model --bifurcation directory's fixed points too")
+      ->check(CLI::ExistingDirectory);
 
   CLI::App* reference = app.add_subcommand("config-reference", "print every config key as a Markdown table");
 
@@ -98,7 +101,7 @@ int main(int argc, char** argv) {
     }
     if (*plot) {
       const std::string cmd = python_interpreter() + " " + shell_quote((python_dir() / "granseg_plot.py").string()) +
-                              " " + shell_quote(plot_dir);
+                              " " + shell_quote(plot_dir) + (plot_model.empty() ? "" : " --model " + shell_quote(plot_model));
       const int rc = std::system(cmd.c_str());
       return rc == 0 ? 0 : 1;
     }
