@@ -14,6 +14,7 @@ option(GRANSEG_WERROR "Treat compiler warnings as errors" OFF)
 option(GRANSEG_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(GRANSEG_BUILD_TESTS "Build the test suite" ON)
 option(GRANSEG_BUILD_BENCH "Build the benchmarks" ON)
+option(GRANSEG_MPI "granseg sweep over the ranks of an MPI job (Open MPI), when MPI is found" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow)
 if(GRANSEG_WERROR)
@@ -85,6 +86,20 @@ target_compile_definitions(granseg_lib PUBLIC GRANSEG_SOURCE_DIR="${CMAKE_SOURCE
 
 add_executable(granseg src/cli/main.cpp src/cli/flux_command.cpp src/cli/model_command.cpp src/cli/sweep_command.cpp)
 target_link_libraries(granseg PRIVATE granseg_lib CLI11::CLI11)
+# MPI only in the executable: the library and the tests stay free of it.
+if(GRANSEG_MPI)
+  find_package(MPI COMPONENTS CXX)
+endif()
+if(GRANSEG_MPI AND MPI_CXX_FOUND)
+  target_sources(granseg PRIVATE src/sweep/ranks_mpi.cpp)
+  target_link_libraries(granseg PRIVATE MPI::MPI_CXX)
+  set(GRANSEG_WITH_MPI ON)
+  message(STATUS "granseg sweep: with MPI")
+else()
+  target_sources(granseg PRIVATE src/sweep/ranks_single.cpp)
+  set(GRANSEG_WITH_MPI OFF)
+  message(STATUS "granseg sweep: without MPI (libopenmpi-dev not found or GRANSEG_MPI=OFF)")
+endif()
 
 if(GRANSEG_BUILD_TESTS)
   enable_testing()

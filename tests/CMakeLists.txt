@@ -23,3 +23,12 @@ target_compile_definitions(granseg_tests PRIVATE GRANSEG_BINARY="$<TARGET_FILE:g
                                                  GRANSEG_TEST_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(granseg_tests granseg)
 gtest_discover_tests(granseg_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+
+# granseg sweep under mpirun (Open MPI), where granseg was built with MPI.
+if(GRANSEG_WITH_MPI AND MPIEXEC_EXECUTABLE)
+  add_test(NAME SweepSerialWorkersAndMpiAgree
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_mpi_test.sh $<TARGET_FILE:granseg> ${MPIEXEC_EXECUTABLE}
+                   ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/sweep_mpi_test)
+  # Open MPI keeps allocations until exit, which LeakSanitizer would report as leaks.
+  set_tests_properties(SweepSerialWorkersAndMpiAgree PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0" TIMEOUT 600)
+endif()

@@ -4,10 +4,12 @@
 #include <string>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "cli/commands.hpp"
 #include "run/run.hpp"
 #include "run/stop_signal.hpp"
+#include "sweep/ranks.hpp"
 #include "sweep/sweep.hpp"
 
 namespace granseg::cli {
@@ -20,12 +22,25 @@ struct SweepOptions {
 
 void run_sweep_command(const SweepOptions& o) {
   install_stop_handlers();
+  const RankSession ranks;
   const SweepSpec spec = read_sweep(o.sweep_file);
   EnsembleOptions eo;
-  eo.workers = o.jobs;
-  fmt::print(stderr, "granseg: sweep of {} points x {} seeds over {}\n", spec.points.size(), spec.seeds.size(),
-             spec.keys.empty() ? std::string("no keys") : fmt::format("{}", fmt::join(spec.keys, ", ")));
-  const SweepResult r = run_sweep(spec, o.sweep_file, o.out_dir, eo);
+  // Under mpirun every rank is a process of its own: one run at a time each unless told more.
+  eo.workers = o.jobs > 0 ? o.jobs : (ranks.size() > 1 ? 1 : 0);
+  if (ranks.rank() == 0) {
+    fmt::print(stderr, "granseg: sweep of {} points x {} seeds over {}{}\n", spec.points.size(), spec.seeds.size(),
+               spec.keys.empty() ? std::string("no keys") : fmt::format("{}", fmt::join(spec.keys, ", ")),
+               ranks.size() > 1 ? fmt::format(", on {} MPI ranks", ranks.size()) : std::string());
+  }
+  SweepShare share;
+  share.rank = ranks.rank();
+  share.size = ranks.size();
+  share.barrier = [&ranks] { ranks.barrier(); };
+  const SweepResult r = run_sweep(spec, o.sweep_file, o.out_dir, eo, share);
+  if (ranks.rank() != 0) {
+    if (r.failed) throw std::runtime_error(fmt::format("rank {}: {} of its {} runs failed", ranks.rank(), r.failed, r.runs));
+    return;
+  }
   if (const int sig = stop_signal()) {
     throw RunInterrupted(sig, fmt::format("sweep interrupted ({} of {} runs finished; results.csv holds them). Run the "
                                           "same command again to go on.",

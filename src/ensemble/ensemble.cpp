@@ -73,7 +73,7 @@ std::vector<EnsembleOutcome> run_ensemble(const std::vector<EnsembleRun>& runs, 
     std::string in_flight;
     for (const auto& l : running) in_flight += (in_flight.empty() ? "" : ", ") + l;
     const std::string line =
-        fmt::format("granseg: runs {}/{} done{}{}  wall {}  ETA {}{}{}", finished, runs.size(),
+        fmt::format("granseg: {}runs {}/{} done{}{}  wall {}  ETA {}{}{}", options.tag, finished, runs.size(),
                     reused ? fmt::format(" ({} reused)", reused) : "", failed ? fmt::format(", {} FAILED", failed) : "",
                     clock_text(wall), eta, event.empty() ? "" : "  " + event,
                     in_flight.empty() ? "" : "  running: " + in_flight);
@@ -100,6 +100,8 @@ std::vector<EnsembleOutcome> run_ensemble(const std::vector<EnsembleRun>& runs, 
         out.summary = finished_summary(run);
         if (!out.summary.is_null()) {
           out.reused = true;
+        } else if (options.reuse_only) {
+          out.error = "not finished (its rank failed or was stopped)";
         } else {
           RunOptions ro;
           ro.resume = true;  // an interrupted run goes on from its checkpoint
@@ -135,7 +137,8 @@ std::vector<EnsembleOutcome> run_ensemble(const std::vector<EnsembleRun>& runs, 
 
   const int nworkers = ensemble_workers(options, runs.size());
   if (!options.quiet) {
-    std::fprintf(stderr, "granseg: %zu runs on %d worker%s\n", runs.size(), nworkers, nworkers == 1 ? "" : "s");
+    std::fprintf(stderr, "granseg: %s%zu runs on %d worker%s\n", options.tag.c_str(), runs.size(), nworkers,
+                 nworkers == 1 ? "" : "s");
   }
   std::vector<std::thread> pool;
   for (int w = 0; w < nworkers; ++w) pool.emplace_back(worker);

@@ -31,6 +31,8 @@ struct EnsembleOptions {
   int workers = 0;                 // 0: one per hardware thread, at most one per run
   double progress_interval = 30.0; // wall seconds between progress lines while runs go on (0: only on completion)
   bool quiet = false;              // no progress lines at all
+  bool reuse_only = false;         // read finished runs back, run nothing (a run not finished is an error)
+  std::string tag;                 // prefix of the progress lines, e.g. "rank 1/4: "
 };
 
 // Runs every run (failures do not stop the others) and returns the outcomes in input order.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <numeric>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -171,8 +172,27 @@ std::vector<EnsembleRun> sweep_runs(const SweepSpec& spec, const std::filesystem
 }
 
 SweepResult run_sweep(const SweepSpec& spec, const std::filesystem::path& sweep_file, const std::filesystem::path& dir,
-                      const EnsembleOptions& options) {
+                      const EnsembleOptions& options, const SweepShare& share) {
   const auto runs = sweep_runs(spec, dir);
+  if (share.size > 1) {
+    std::vector<std::size_t> order(runs.size());
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    const auto cost = [&](std::size_t i) {
+      return static_cast<double>(runs[i].config.particles.count) * runs[i].config.run.duration;
+    };
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return cost(a) > cost(b); });
+    std::vector<EnsembleRun> mine;
+    for (std::size_t k = static_cast<std::size_t>(share.rank); k < order.size(); k += static_cast<std::size_t>(share.size))
+      mine.push_back(runs[order[k]]);
+    EnsembleOptions o = options;
+    o.tag = fmt::format("rank {}/{}: ", share.rank, share.size);
+    const auto outcomes = run_ensemble(mine, o);
+    SweepResult r;
+    r.runs = mine.size();
+    for (const auto& out : outcomes) r.failed += out.error.empty() ? 0 : 1;
+    if (share.barrier) share.barrier();
+    if (share.rank != 0) return r;
+  }
   std::filesystem::create_directories(dir);
   if (const auto text = read_whole_file(sweep_file)) write_file_atomic(dir / "sweep.toml", *text);
   nlohmann::json points = nlohmann::json::array();
@@ -183,10 +203,15 @@ SweepResult run_sweep(const SweepSpec& spec, const std::filesystem::path& sweep_
   }
   write_file_atomic(dir / "points.json", points.dump(2) + "\n");
 
-  const auto outcomes = run_ensemble(runs, options);
+  EnsembleOptions gather = options;
+  gather.reuse_only = share.size > 1;  // the ranks have run everything; rank 0 only reads it back
+  const auto outcomes = run_ensemble(runs, gather);
 
   std::string header = "point";
-  for (const auto& k : spec.keys) header += "," + csv_field(k);
+  for (const auto& k : spec.keys) {
+    header += ',';  // two appends: GCC 12 warns falsely (-Wrestrict) on "," + string
+    header += csv_field(k);
+  }
   std::string results = header + ",seed,eps,tau,segregated,still_changing,wall_time_s\n";
   std::string summary = header + ",runs,eps_mean,eps_stderr,tau_mean,tau_stderr,tau_runs,segregated_fraction\n";
   SweepResult r;
@@ -194,7 +219,10 @@ SweepResult run_sweep(const SweepSpec& spec, const std::filesystem::path& sweep_
   std::size_t k = 0;
   for (const auto& point : spec.points) {
     std::string values;
-    for (const auto& v : point.values) values += "," + csv_field(v);
+    for (const auto& v : point.values) {
+      values += ',';
+      values += csv_field(v);
+    }
     std::vector<double> eps, tau;
     std::size_t segregated = 0, done = 0;
     for (const auto seed : spec.seeds) {

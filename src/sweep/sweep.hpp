@@ -18,6 +18,7 @@
 // points.json (the values of each point). A repeated sweep reuses finished runs.
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -49,9 +50,18 @@ struct SweepResult {
   std::size_t runs = 0, failed = 0;
 };
 
-// Runs the sweep and writes results.csv and points.csv. Failed runs are left out of them and
-// counted; the caller reports them.
+// How the runs are shared between the processes of an MPI job: rank `rank` of `size` takes
+// every size-th run in order of cost (particles x duration, longest first) and runs it with
+// its own workers; after `barrier`, rank 0 reads every run back from DIR (a file system all
+// ranks share) and writes the tables. A single process is rank 0 of 1.
+struct SweepShare {
+  int rank = 0, size = 1;
+  std::function<void()> barrier;
+};
+
+// Runs the sweep and writes results.csv and points.csv (rank 0). Failed runs are left out of
+// them and counted; the caller reports them.
 SweepResult run_sweep(const SweepSpec& spec, const std::filesystem::path& sweep_file, const std::filesystem::path& dir,
-                      const EnsembleOptions& options);
+                      const EnsembleOptions& options, const SweepShare& share = {});
 
 }  // namespace granseg
