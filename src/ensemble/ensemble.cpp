@@ -41,6 +41,14 @@ double cost_of(const Config& c) { return static_cast<double>(c.particles.count) 
 
 }  // namespace
 
+std::vector<std::size_t> longest_first(const std::vector<EnsembleRun>& runs) {
+  std::vector<std::size_t> order(runs.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return cost_of(runs[a].config) > cost_of(runs[b].config); });
+  return order;
+}
+
 int ensemble_workers(const EnsembleOptions& options, std::size_t runs) {
   int w = options.workers;
   if (w <= 0) w = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -49,10 +57,7 @@ int ensemble_workers(const EnsembleOptions& options, std::size_t runs) {
 
 std::vector<EnsembleOutcome> run_ensemble(const std::vector<EnsembleRun>& runs, const EnsembleOptions& options) {
   std::vector<EnsembleOutcome> outcomes(runs.size());
-  std::vector<std::size_t> order(runs.size());
-  std::iota(order.begin(), order.end(), std::size_t{0});
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t a, std::size_t b) { return cost_of(runs[a].config) > cost_of(runs[b].config); });
+  const std::vector<std::size_t> order = longest_first(runs);
 
   double total_cost = 0.0;
   for (const auto& r : runs) total_cost += cost_of(r.config);

@@ -40,6 +40,10 @@ struct EnsembleOptions {
 // biggest run.
 std::vector<EnsembleOutcome> run_ensemble(const std::vector<EnsembleRun>& runs, const EnsembleOptions& options = {});
 
+// The indices of `runs`, longest first (particles x duration): the order runs are started in,
+// and the order MPI ranks deal them out.
+std::vector<std::size_t> longest_first(const std::vector<EnsembleRun>& runs);
+
 // Worker count the options give for `runs` runs on this machine.
 int ensemble_workers(const EnsembleOptions& options, std::size_t runs);
 

@@ -175,10 +175,7 @@ std::optional<FluxFunction::Peak> FluxFunction::first_maximum() const {
   for (int i = 1; i < cells; ++i) {
     const double prev = (*this)((i - 1) * h), here = (*this)(i * h), next = (*this)((i + 1) * h);
     if (!(here >= prev && here > next)) continue;
-    const auto r =
-        boost::math::tools::brent_find_minima([this](double x) { return -(*this)(x); }, (i - 1) * h, (i + 1) * h, 40);
-    if (-r.second >= here) return Peak{r.first, -r.second};
-    return Peak{i * h, here};
+    return refine_maximum((i - 1) * h, (i + 1) * h, i * h);
   }
   return std::nullopt;
 }
@@ -192,11 +189,15 @@ FluxFunction::Peak FluxFunction::peak() const {
   for (int i = 1; i <= cells; ++i) {
     if ((*this)(i * h) > (*this)(best * h)) best = i;
   }
-  const double lo = std::max(0.0, (best - 1) * h), hi = std::min(n_max_, (best + 1) * h);
+  return refine_maximum(std::max(0.0, (best - 1) * h), std::min(n_max_, (best + 1) * h), best * h);
+}
+
+FluxFunction::Peak FluxFunction::refine_maximum(double lo, double hi, double grid_n) const {
+  // Brent's method within the scan cells around the grid's best node; the node itself if Brent
+  // does no better (a maximum at the edge of the range).
   const auto r = boost::math::tools::brent_find_minima([this](double x) { return -(*this)(x); }, lo, hi, 40);
-  const double n_brent = r.first, f_brent = -r.second;
-  if (f_brent >= (*this)(best * h)) return {n_brent, f_brent};
-  return {best * h, (*this)(best * h)};
+  if (-r.second >= (*this)(grid_n)) return {r.first, -r.second};
+  return {grid_n, (*this)(grid_n)};
 }
 
 }  // namespace granseg

@@ -65,6 +65,7 @@ class FluxFunction {
   double chi2_per_dof() const { return chi2_per_dof_; }
 
  private:
+  Peak refine_maximum(double lo, double hi, double grid_n) const;  // the maximum in [lo, hi] near grid_n
   double log_fit(double u) const;        // c0 + c1 u + c2 u^2 + c3 u^3
   double log_fit_slope(double u) const;  // d/du of it
 

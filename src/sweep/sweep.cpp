@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <numeric>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -175,12 +174,7 @@ SweepResult run_sweep(const SweepSpec& spec, const std::filesystem::path& sweep_
                       const EnsembleOptions& options, const SweepShare& share) {
   const auto runs = sweep_runs(spec, dir);
   if (share.size > 1) {
-    std::vector<std::size_t> order(runs.size());
-    std::iota(order.begin(), order.end(), std::size_t{0});
-    const auto cost = [&](std::size_t i) {
-      return static_cast<double>(runs[i].config.particles.count) * runs[i].config.run.duration;
-    };
-    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return cost(a) > cost(b); });
+    const std::vector<std::size_t> order = longest_first(runs);
     std::vector<EnsembleRun> mine;
     for (std::size_t k = static_cast<std::size_t>(share.rank); k < order.size(); k += static_cast<std::size_t>(share.size))
       mine.push_back(runs[order[k]]);
