@@ -31,7 +31,7 @@ System::System(SystemSetup s)
 void System::refresh() {
   wall_contact_bits_.assign(p_.size(), 0u);
   rebuild_lists();
-  compute_forces();
+  compute_forces(ForceStart::kFill);
   onsets_.clear();  // contacts present in the initial state are not collisions of the run
 }
 
@@ -126,16 +126,21 @@ namespace {
 
 // [v += hm F, w += hi T: the previous step's closing half kick, when still pending]
 // v += hm F, x += dt v, w += hi T; returns the largest squared displacement from the
-// reference positions (x0, y0, z0). Both half kicks are done as two separate additions, so
+// reference positions (x0, y0, z0). It also starts the next force evaluation in the arrays
+// that held the one before last (nF = m g, nT = 0), which saves compute_forces a pass over
+// memory. Both half kicks are done as two separate additions, so
 // the result is bitwise the same as running kick_kernel first. GCC vectorizes a max
 // reduction of doubles only when told it may (the omp simd reduction clause).
 template <bool kPendingKick>
-double kick_drift_kernel(std::size_t lo, std::size_t hi_end, double dt, double hm, double hi, double* __restrict x,
+double kick_drift_kernel(std::size_t lo, std::size_t hi_end, double dt, double hm, double hi, double gx, double gy,
+                         double gz, double* __restrict x,
                          double* __restrict y, double* __restrict z, double* __restrict vx, double* __restrict vy,
                          double* __restrict vz, double* __restrict wx, double* __restrict wy, double* __restrict wz,
                          const double* __restrict fx, const double* __restrict fy, const double* __restrict fz,
                          const double* __restrict tx, const double* __restrict ty, const double* __restrict tz,
-                         const double* __restrict x0, const double* __restrict y0, const double* __restrict z0) {
+                         const double* __restrict x0, const double* __restrict y0, const double* __restrict z0,
+                         double* __restrict nfx, double* __restrict nfy, double* __restrict nfz,
+                         double* __restrict ntx, double* __restrict nty, double* __restrict ntz) {
   double max2 = 0.0;
 #pragma omp simd reduction(max : max2)
   for (std::size_t i = lo; i < hi_end; ++i) {
@@ -159,6 +164,14 @@ double kick_drift_kernel(std::size_t lo, std::size_t hi_end, double dt, double h
     const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
     const double d2 = dx * dx + dy * dy + dz * dz;
     max2 = d2 > max2 ? d2 : max2;
+  }
+  for (std::size_t i = lo; i < hi_end; ++i) {
+    nfx[i] = gx;
+    nfy[i] = gy;
+    nfz[i] = gz;
+    ntx[i] = 0.0;
+    nty[i] = 0.0;
+    ntz[i] = 0.0;
   }
   return max2;
 }
@@ -210,7 +223,7 @@ void System::step() {
   ++step_;
   // The list stays valid while no particle has moved more than skin/2 since it was built.
   if (list_.needs_rebuild(max_displacement2)) rebuild_lists();
-  compute_forces();
+  compute_forces(ForceStart::kDoneByDrift);
   // The closing half kick v(t+dt) = v(t+dt/2) + dt/2 F(t+dt)/m is left pending: the next
   // step's drift loop does it (one pass over memory instead of two), or particles() does it
   // when someone looks at the velocities first. Same arithmetic either way.
@@ -224,7 +237,9 @@ void System::complete_pending_kick() const {
 }
 
 double System::kick_drift() {
+  constexpr std::size_t kChunk = 256;  // the force starts of a chunk are written while it is in L1
   const double hm = 0.5 * dt_ / p_.mass, hi = 0.5 * dt_ / p_.inertia;
+  const double gx = p_.mass * gravity_.x, gy = p_.mass * gravity_.y, gz = p_.mass * gravity_.z;
   const auto& ref = list_.reference_positions();
   auto* kernel = kick_pending_ ? &kick_drift_kernel<true> : &kick_drift_kernel<false>;
   kick_pending_ = false;
@@ -232,10 +247,14 @@ double System::kick_drift() {
   on_threads(threads_, [&](int t, int nt) {
     std::size_t lo, hi_end;
     block_of(p_.size(), t, nt, lo, hi_end);
-    partial[static_cast<std::size_t>(t)] =
-        kernel(lo, hi_end, dt_, hm, hi, p_.x.data(), p_.y.data(), p_.z.data(), p_.vx.data(), p_.vy.data(),
+    double m = 0.0;
+    for (std::size_t c = lo; c < hi_end; c += kChunk)
+      m = std::max(m, kernel(c, std::min(c + kChunk, hi_end), dt_, hm, hi, gx, gy, gz, p_.x.data(), p_.y.data(), p_.z.data(), p_.vx.data(), p_.vy.data(),
                p_.vz.data(), p_.wx.data(), p_.wy.data(), p_.wz.data(), p_.fx.data(), p_.fy.data(), p_.fz.data(),
-               p_.tx.data(), p_.ty.data(), p_.tz.data(), ref[0].data(), ref[1].data(), ref[2].data());
+               p_.tx.data(), p_.ty.data(), p_.tz.data(), ref[0].data(), ref[1].data(), ref[2].data(),
+               p_.fx_prev.data(), p_.fy_prev.data(), p_.fz_prev.data(), p_.tx_prev.data(), p_.ty_prev.data(),
+               p_.tz_prev.data()));
+    partial[static_cast<std::size_t>(t)] = m;
   });
   return *std::max_element(partial.begin(), partial.begin() + threads_);
 }
@@ -257,7 +276,7 @@ void System::advance(std::uint64_t nsteps, std::span<Observer* const> observers)
   }
 }
 
-void System::compute_forces() {
+void System::compute_forces(ForceStart start) {
   // The forces of the previous evaluation become *_prev (the ledger uses them); O(1) swaps.
   std::swap(p_.fx, p_.fx_prev); std::swap(p_.fy, p_.fy_prev); std::swap(p_.fz, p_.fz_prev);
   std::swap(p_.tx, p_.tx_prev); std::swap(p_.ty, p_.ty_prev); std::swap(p_.tz, p_.tz_prev);
@@ -268,13 +287,15 @@ void System::compute_forces() {
   // order as a serial pass, so the result does not depend on the thread count.
   on_threads(threads_, [&](int t, int nt) {
     std::size_t lo, hi;
-    block_of(n, t, nt, lo, hi);
-    std::fill(p_.fx.begin() + lo, p_.fx.begin() + hi, gx);
-    std::fill(p_.fy.begin() + lo, p_.fy.begin() + hi, gy);
-    std::fill(p_.fz.begin() + lo, p_.fz.begin() + hi, gz);
-    std::fill(p_.tx.begin() + lo, p_.tx.begin() + hi, 0.0);
-    std::fill(p_.ty.begin() + lo, p_.ty.begin() + hi, 0.0);
-    std::fill(p_.tz.begin() + lo, p_.tz.begin() + hi, 0.0);
+    if (start == ForceStart::kFill) {
+      block_of(n, t, nt, lo, hi);
+      std::fill(p_.fx.begin() + lo, p_.fx.begin() + hi, gx);
+      std::fill(p_.fy.begin() + lo, p_.fy.begin() + hi, gy);
+      std::fill(p_.fz.begin() + lo, p_.fz.begin() + hi, gz);
+      std::fill(p_.tx.begin() + lo, p_.tx.begin() + hi, 0.0);
+      std::fill(p_.ty.begin() + lo, p_.ty.begin() + hi, 0.0);
+      std::fill(p_.tz.begin() + lo, p_.tz.begin() + hi, 0.0);
+    }
     ScanBuffer& out = scan_[static_cast<std::size_t>(t)];
     out.contacts.clear();
     out.releases.clear();

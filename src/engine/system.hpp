@@ -106,7 +106,10 @@ class System {
   void kick() const;  // v += F dt/2m, w += T dt/2I (on the mutable store)
   void complete_pending_kick() const;
   void rebuild_lists();
-  void compute_forces();
+  // Where the new evaluation starts from m g and zero torque: filled here, or already written
+  // by the drift loop into the arrays the swap brings forward.
+  enum class ForceStart { kFill, kDoneByDrift };
+  void compute_forces(ForceStart start);
   // A contact found by the force scan; applied to the particles afterwards, in scan order.
   static constexpr std::uint32_t kWall = 0xffffffffu;
   struct ContactRecord {
