@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <type_traits>
 #include <utility>
 
 #ifdef _OPENMP
@@ -82,7 +83,28 @@ void System::checkpoint(StateArchive& a) {
   }
 }
 
+void System::sort_by_cell() {
+  list_.cell_order(p_, order_);
+  const std::size_t n = p_.size();
+  auto gather = [&](auto& v) {
+    auto& tmp = [&]() -> auto& {
+      if constexpr (std::is_same_v<std::decay_t<decltype(v)>, std::vector<double>>) return sort_scratch_;
+      else return sort_scratch_u32_;
+    }();
+    tmp.resize(n);
+    for (std::size_t k = 0; k < n; ++k) tmp[k] = v[order_[k]];
+    std::swap(v, tmp);
+  };
+  p_.for_each_array([&](const char*, std::vector<double>& v) { gather(v); });
+  gather(p_.id);
+  gather(wall_contact_bits_);
+}
+
 void System::rebuild_lists() {
+  // Particles are stored in cell order, renumbered at every rebuild, so that the pairs and the
+  // blocks of the threads touch compact stretches of memory. Observers that keep per-particle
+  // state key it by id, which follows the particle.
+  sort_by_cell();
   list_.build(p_);
   const std::size_t n = p_.size();
   const double reach = p_.radius + list_.skin();

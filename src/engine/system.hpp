@@ -60,10 +60,12 @@ class System {
 
   // Positions at the current time, without completing the pending half kick: for observers
   // that run every step and need no velocities.
+  // Particles are renumbered (sorted by cell) at every list rebuild; id follows a particle.
   struct Positions {
     std::span<const double> x, y, z;
+    std::span<const std::uint32_t> id;
   };
-  Positions positions() const { return {p_.x, p_.y, p_.z}; }
+  Positions positions() const { return {p_.x, p_.y, p_.z, p_.id}; }
 
   // The state at the current time, velocities at full step.
   const ParticleStore& particles() const {
@@ -106,6 +108,7 @@ class System {
   void kick() const;  // v += F dt/2m, w += T dt/2I (on the mutable store)
   void complete_pending_kick() const;
   void rebuild_lists();
+  void sort_by_cell();
   // Where the new evaluation starts from m g and zero torque: filled here, or already written
   // by the drift loop into the arrays the swap brings forward.
   enum class ForceStart { kFill, kDoneByDrift };
@@ -149,7 +152,9 @@ class System {
   std::vector<std::uint32_t> wall_entry_wall_, wall_entry_particle_;
   int threads_ = 1;
   std::vector<ScanBuffer> scan_;
-  std::vector<double> thread_max_;  // per-thread largest displacement of the drift
+  std::vector<double> thread_max_;
+  std::vector<std::uint32_t> order_, sort_scratch_u32_;  // scratch of sort_by_cell
+  std::vector<double> sort_scratch_;  // per-thread largest displacement of the drift
   std::vector<std::uint32_t> wall_contact_bits_, wall_contact_bits_scratch_;
   std::vector<WallContactOnset> onsets_;
   EnergyLedger ledger_;

@@ -17,9 +17,10 @@ void CompartmentCounter::start(const System& s) {
   n_ = y.size();
   in_second_.resize(n_);
   n1_ = 0;
+  const auto id = s.positions().id;
   for (std::size_t i = 0; i < n_; ++i) {
-    in_second_[i] = y[i] >= y0_ ? 1 : 0;
-    n1_ += in_second_[i] ? 0 : 1;
+    in_second_[id[i]] = y[i] >= y0_ ? 1 : 0;
+    n1_ += in_second_[id[i]] ? 0 : 1;
   }
   n1_initial_ = n1_;
   t_row_ = s.time();
@@ -28,17 +29,18 @@ void CompartmentCounter::start(const System& s) {
 void CompartmentCounter::after_step(const System& s) {
   const auto pos = s.positions();
   const double* y = pos.y.data();
-  std::uint8_t* side = in_second_.data();
+  const std::uint32_t* id = pos.id.data();
+  std::uint8_t* side = in_second_.data();  // by particle id: the store is renumbered at rebuilds
   for (std::size_t i = 0; i < n_; ++i) {
     const std::uint8_t now = y[i] >= y0_ ? 1 : 0;
-    if (now == side[i]) continue;
-    side[i] = now;
+    if (now == side[id[i]]) continue;
+    side[id[i]] = now;
     const double x = pos.x[i], z = pos.z[i];
     if (x < opening_.x_lo - tol_ || x > opening_.x_hi + tol_ || z < opening_.z_lo - tol_ || z > opening_.z_hi + tol_)
       throw ContainmentError(fmt::format(
           "particle {} crossed the divider outside the window at t = {:.6g} s: centre ({:.6g}, {:.6g}, {:.6g}) m, "
           "window x in [{:g}, {:g}], z in [{:g}, {:g}] m",
-          s.particles().id[i], s.time(), x, y[i], z, opening_.x_lo, opening_.x_hi, opening_.z_lo, opening_.z_hi));
+          id[i], s.time(), x, y[i], z, opening_.x_lo, opening_.x_hi, opening_.z_lo, opening_.z_hi));
     if (now) {
       ++c12_;
       --n1_;

@@ -29,14 +29,9 @@ int VerletList::cell_of(double x, double y, double z) const {
   return (idx[2] * nc_[1] + idx[1]) * nc_[0] + idx[0];
 }
 
-void VerletList::build(const ParticleStore& p) {
+// Counting sort of particles into cells.
+void VerletList::count_into_cells(const ParticleStore& p) {
   const std::size_t n = p.size();
-  ref_[0] = p.x;
-  ref_[1] = p.y;
-  ref_[2] = p.z;
-  ++builds_;
-
-  // Counting sort of particles into cells.
   particle_cell_.resize(n);
   std::fill(cell_start_.begin(), cell_start_.end(), 0u);
   for (std::size_t i = 0; i < n; ++i) {
@@ -47,6 +42,20 @@ void VerletList::build(const ParticleStore& p) {
   cell_items_.resize(n);
   cell_fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
   for (std::size_t i = 0; i < n; ++i) cell_items_[cell_fill_[particle_cell_[i]]++] = static_cast<std::uint32_t>(i);
+}
+
+void VerletList::cell_order(const ParticleStore& p, std::vector<std::uint32_t>& order) {
+  count_into_cells(p);
+  order = cell_items_;
+}
+
+void VerletList::build(const ParticleStore& p) {
+  const std::size_t n = p.size();
+  ref_[0] = p.x;
+  ref_[1] = p.y;
+  ref_[2] = p.z;
+  ++builds_;
+  count_into_cells(p);
 
   const double rc = cutoff_ + skin_;
   const double rc2 = rc * rc;

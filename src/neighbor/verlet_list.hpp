@@ -30,6 +30,9 @@ class VerletList {
   // exceeds (skin/2)^2.
   bool needs_rebuild(double max_displacement2) const { return max_displacement2 > 0.25 * skin_ * skin_; }
   void build(const ParticleStore& p);
+  // The particles in cell order (a stable counting sort by cell index): order[k] is the store
+  // index of the k-th particle. Storing them in this order keeps neighbours close in memory.
+  void cell_order(const ParticleStore& p, std::vector<std::uint32_t>& order);
   // Positions at the last build (x, y, z arrays).
   const std::array<std::vector<double>, 3>& reference_positions() const { return ref_; }
 
@@ -45,6 +48,7 @@ class VerletList {
 
  private:
   int cell_of(double x, double y, double z) const;
+  void count_into_cells(const ParticleStore& p);  // fills particle_cell_, cell_start_, cell_items_
 
   double cutoff_, skin_;
   Box domain_;
