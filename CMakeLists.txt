@@ -15,8 +15,16 @@ option(GRANSEG_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSaniti
 option(GRANSEG_BUILD_TESTS "Build the test suite" ON)
 option(GRANSEG_BUILD_BENCH "Build the benchmarks" ON)
 option(GRANSEG_MPI "granseg sweep over the ranks of an MPI job (Open MPI), when MPI is found" ON)
+option(GRANSEG_KERNEL_CLONES "Compile the particle kernels for AVX-512, AVX2 and baseline x86-64, chosen at load time" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow)
+# No fused multiply-adds from contraction: every ISA (baseline, AVX2, AVX-512 kernel clones,
+# -march=native) then rounds the same operations the same way, and a run gives bitwise the
+# same trajectory on any x86-64 machine.
+add_compile_options(-ffp-contract=off)
+if(GRANSEG_KERNEL_CLONES AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  add_compile_definitions(GRANSEG_KERNEL_CLONES=1)
+endif()
 if(GRANSEG_WERROR)
   add_compile_options(-Werror)
 endif()

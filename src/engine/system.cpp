@@ -32,7 +32,7 @@ System::System(SystemSetup s)
 void System::refresh() {
   wall_contact_bits_.assign(p_.size(), 0u);
   rebuild_lists();
-  compute_forces(ForceStart::kFill);
+  compute_forces();
   onsets_.clear();  // contacts present in the initial state are not collisions of the run
 }
 
@@ -142,6 +142,16 @@ void System::rebuild_lists() {
 
 namespace {
 
+// The drift streams 33 arrays and is bound by instruction throughput with baseline SSE2 (two
+// doubles per operation): clones for wider vectors, picked at load time for the CPU at hand,
+// make it about 1.5x faster without tying the binary to one ISA. No contraction into FMAs
+// (-ffp-contract=off), so every clone computes bitwise the same numbers.
+#if defined(GRANSEG_KERNEL_CLONES) && !defined(__SANITIZE_ADDRESS__)
+#define GRANSEG_KERNEL __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define GRANSEG_KERNEL
+#endif
+
 // Kernels over the particle arrays. The pointers are restrict-qualified parameters because
 // GCC honours restrict there (not on local variables): without it the 12-18 streams defeat
 // its alias checks and the loops stay scalar.
@@ -154,7 +164,7 @@ namespace {
 // the result is bitwise the same as running kick_kernel first. GCC vectorizes a max
 // reduction of doubles only when told it may (the omp simd reduction clause).
 template <bool kPendingKick>
-double kick_drift_kernel(std::size_t lo, std::size_t hi_end, double dt, double hm, double hi, double gx, double gy,
+GRANSEG_KERNEL double kick_drift_kernel(std::size_t lo, std::size_t hi_end, double dt, double hm, double hi, double gx, double gy,
                          double gz, double* __restrict x,
                          double* __restrict y, double* __restrict z, double* __restrict vx, double* __restrict vy,
                          double* __restrict vz, double* __restrict wx, double* __restrict wy, double* __restrict wz,
@@ -240,16 +250,43 @@ void block_of(std::size_t count, int t, int nt, std::size_t& lo, std::size_t& hi
 
 }  // namespace
 
+// One step in one parallel region (a region costs about 1 us to open, a barrier 0.3 us). Each
+// thread owns a contiguous block of particles, spatially compact since the store is in cell
+// order, and is the only one to write them: it drifts them, scans its share of the pair and
+// wall lists, and after a barrier adds every recorded contact force to the particles it owns,
+// in record order. Every particle therefore receives the same additions in the same order for
+// any thread count, and no cache line of particle data travels between cores but at the
+// block boundary.
 void System::step() {
-  const double max_displacement2 = kick_drift();
-  ++step_;
-  // The list stays valid while no particle has moved more than skin/2 since it was built.
-  if (list_.needs_rebuild(max_displacement2)) rebuild_lists();
-  compute_forces(ForceStart::kDoneByDrift);
+  // The forces just computed become *_prev (the drift kicks with them, the ledger's velocity
+  // estimate uses them); the drift starts the new evaluation in the other arrays.
+  swap_force_arrays();
+  const bool pending = kick_pending_;
+  kick_pending_ = false;
+  ++step_;  // the forces are evaluated at the new time (moving walls)
+  on_threads(threads_, [&](int t, int nt) {
+    thread_max_[static_cast<std::size_t>(t)] = kick_drift(t, nt, pending);
+#pragma omp barrier
+    // Every thread reaches the same decision from the same maxima.
+    const double max2 = *std::max_element(thread_max_.begin(), thread_max_.begin() + nt);
+    // The list stays valid while no particle has moved more than skin/2 since it was built.
+    if (list_.needs_rebuild(max2)) {
+      if (t == 0) rebuild_lists();
+#pragma omp barrier
+    }
+    scan_contacts(t, nt);
+#pragma omp barrier
+    apply_contacts(t, nt);
+  });
   // The closing half kick v(t+dt) = v(t+dt/2) + dt/2 F(t+dt)/m is left pending: the next
   // step's drift loop does it (one pass over memory instead of two), or particles() does it
   // when someone looks at the velocities first. Same arithmetic either way.
   kick_pending_ = true;
+}
+
+void System::swap_force_arrays() {
+  std::swap(p_.fx, p_.fx_prev); std::swap(p_.fy, p_.fy_prev); std::swap(p_.fz, p_.fz_prev);
+  std::swap(p_.tx, p_.tx_prev); std::swap(p_.ty, p_.ty_prev); std::swap(p_.tz, p_.tz_prev);
 }
 
 void System::complete_pending_kick() const {
@@ -258,27 +295,22 @@ void System::complete_pending_kick() const {
   kick_pending_ = false;
 }
 
-double System::kick_drift() {
+double System::kick_drift(int t, int nt, bool pending) {
   constexpr std::size_t kChunk = 256;  // the force starts of a chunk are written while it is in L1
   const double hm = 0.5 * dt_ / p_.mass, hi = 0.5 * dt_ / p_.inertia;
   const double gx = p_.mass * gravity_.x, gy = p_.mass * gravity_.y, gz = p_.mass * gravity_.z;
   const auto& ref = list_.reference_positions();
-  auto* kernel = kick_pending_ ? &kick_drift_kernel<true> : &kick_drift_kernel<false>;
-  kick_pending_ = false;
-  std::vector<double>& partial = thread_max_;
-  on_threads(threads_, [&](int t, int nt) {
-    std::size_t lo, hi_end;
-    block_of(p_.size(), t, nt, lo, hi_end);
-    double m = 0.0;
-    for (std::size_t c = lo; c < hi_end; c += kChunk)
-      m = std::max(m, kernel(c, std::min(c + kChunk, hi_end), dt_, hm, hi, gx, gy, gz, p_.x.data(), p_.y.data(), p_.z.data(), p_.vx.data(), p_.vy.data(),
-               p_.vz.data(), p_.wx.data(), p_.wy.data(), p_.wz.data(), p_.fx.data(), p_.fy.data(), p_.fz.data(),
-               p_.tx.data(), p_.ty.data(), p_.tz.data(), ref[0].data(), ref[1].data(), ref[2].data(),
-               p_.fx_prev.data(), p_.fy_prev.data(), p_.fz_prev.data(), p_.tx_prev.data(), p_.ty_prev.data(),
-               p_.tz_prev.data()));
-    partial[static_cast<std::size_t>(t)] = m;
-  });
-  return *std::max_element(partial.begin(), partial.begin() + threads_);
+  auto* kernel = pending ? &kick_drift_kernel<true> : &kick_drift_kernel<false>;
+  std::size_t lo, hi_end;
+  block_of(p_.size(), t, nt, lo, hi_end);
+  double m = 0.0;
+  for (std::size_t c = lo; c < hi_end; c += kChunk)
+    m = std::max(m, kernel(c, std::min(c + kChunk, hi_end), dt_, hm, hi, gx, gy, gz, p_.x.data(), p_.y.data(),
+                           p_.z.data(), p_.vx.data(), p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(),
+                           p_.wz.data(), p_.fx_prev.data(), p_.fy_prev.data(), p_.fz_prev.data(), p_.tx_prev.data(),
+                           p_.ty_prev.data(), p_.tz_prev.data(), ref[0].data(), ref[1].data(), ref[2].data(),
+                           p_.fx.data(), p_.fy.data(), p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data()));
+  return m;
 }
 
 void System::kick() const {
@@ -298,53 +330,67 @@ void System::advance(std::uint64_t nsteps, std::span<Observer* const> observers)
   }
 }
 
-void System::compute_forces(ForceStart start) {
-  // The forces of the previous evaluation become *_prev (the ledger uses them); O(1) swaps.
-  std::swap(p_.fx, p_.fx_prev); std::swap(p_.fy, p_.fy_prev); std::swap(p_.fz, p_.fz_prev);
-  std::swap(p_.tx, p_.tx_prev); std::swap(p_.ty, p_.ty_prev); std::swap(p_.tz, p_.tz_prev);
+void System::compute_forces() {
+  swap_force_arrays();
   const double gx = p_.mass * gravity_.x, gy = p_.mass * gravity_.y, gz = p_.mass * gravity_.z;
-  const std::size_t n = p_.size(), npairs = list_.pairs(), nwall = wall_entry_particle_.size();
-  // Scan in parallel (read-only on the shared state: each thread records what it finds in
-  // its own block), then apply the records in block order: the same additions in the same
-  // order as a serial pass, so the result does not depend on the thread count.
-  on_threads(threads_, [&](int t, int nt) {
-    std::size_t lo, hi;
-    if (start == ForceStart::kFill) {
-      block_of(n, t, nt, lo, hi);
-      std::fill(p_.fx.begin() + lo, p_.fx.begin() + hi, gx);
-      std::fill(p_.fy.begin() + lo, p_.fy.begin() + hi, gy);
-      std::fill(p_.fz.begin() + lo, p_.fz.begin() + hi, gz);
-      std::fill(p_.tx.begin() + lo, p_.tx.begin() + hi, 0.0);
-      std::fill(p_.ty.begin() + lo, p_.ty.begin() + hi, 0.0);
-      std::fill(p_.tz.begin() + lo, p_.tz.begin() + hi, 0.0);
-    }
-    ScanBuffer& out = scan_[static_cast<std::size_t>(t)];
-    out.contacts.clear();
-    out.releases.clear();
-    block_of(npairs, t, nt, lo, hi);
-    scan_pairs(lo, hi, out);
-    block_of(nwall, t, nt, lo, hi);
-    scan_walls(lo, hi, out);
-  });
-  apply_contacts();
+  std::fill(p_.fx.begin(), p_.fx.end(), gx);
+  std::fill(p_.fy.begin(), p_.fy.end(), gy);
+  std::fill(p_.fz.begin(), p_.fz.end(), gz);
+  std::fill(p_.tx.begin(), p_.tx.end(), 0.0);
+  std::fill(p_.ty.begin(), p_.ty.end(), 0.0);
+  std::fill(p_.tz.begin(), p_.tz.end(), 0.0);
+  for (int t = 0; t < threads_; ++t) scan_contacts(t, threads_);
+  apply_contacts(0, 1);
 }
 
-void System::apply_contacts() {
+// Read-only on the shared state: thread t records the contacts of its share of the lists.
+void System::scan_contacts(int t, int nt) {
+  ScanBuffer& out = scan_[static_cast<std::size_t>(t)];
+  out.contacts.clear();
+  out.releases.clear();
+  std::size_t lo, hi;
+  block_of(list_.pairs(), t, nt, lo, hi);
+  scan_pairs(lo, hi, out);
+  block_of(wall_entry_particle_.size(), t, nt, lo, hi);
+  scan_walls(lo, hi, out);
+}
+
+// Thread t of nt adds the recorded forces to the particles of its block, walking all records
+// in scan order; thread 0 also keeps the books (ledger, wall contact flags, onsets), which
+// involve no particle arrays.
+void System::apply_contacts(int t, int nt) {
+  std::size_t lo_, hi_;
+  block_of(p_.size(), t, nt, lo_, hi_);
+  const auto lo = static_cast<std::uint32_t>(lo_), hi = static_cast<std::uint32_t>(hi_);
+  double* __restrict fx = p_.fx.data();
+  double* __restrict fy = p_.fy.data();
+  double* __restrict fz = p_.fz.data();
+  double* __restrict tx = p_.tx.data();
+  double* __restrict ty = p_.ty.data();
+  double* __restrict tz = p_.tz.data();
+  for (const ScanBuffer& buf : scan_) {
+    for (const ContactRecord& c : buf.contacts) {
+      const std::uint32_t i = c.i, j = c.j;
+      if (i >= lo && i < hi) {
+        fx[i] += c.fx; fy[i] += c.fy; fz[i] += c.fz;
+        tx[i] += c.tx; ty[i] += c.ty; tz[i] += c.tz;
+      }
+      if (j != kWall && j >= lo && j < hi) {
+        fx[j] -= c.fx; fy[j] -= c.fy; fz[j] -= c.fz;
+        tx[j] += c.tx; ty[j] += c.ty; tz[j] += c.tz;  // T = -a n x F_t for both
+      }
+    }
+  }
+  if (t == 0) keep_contact_books();
+}
+
+void System::keep_contact_books() {
   onsets_.clear();
   double elastic = 0.0, max_overlap = 0.0, dissipation = 0.0, wall_power = 0.0;
   std::uint64_t contacts = 0;
   for (ScanBuffer& buf : scan_) {
     for (const ContactRecord& c : buf.contacts) {
-      const std::uint32_t i = c.i;
-      p_.fx[i] += c.fx; p_.fy[i] += c.fy; p_.fz[i] += c.fz;
-      p_.tx[i] += c.tx; p_.ty[i] += c.ty; p_.tz[i] += c.tz;
-      if (c.j != kWall) {
-        const std::uint32_t j = c.j;
-        p_.fx[j] -= c.fx; p_.fy[j] -= c.fy; p_.fz[j] -= c.fz;
-        p_.tx[j] += c.tx; p_.ty[j] += c.ty; p_.tz[j] += c.tz;  // T = -a n x F_t for both
-      } else if (c.onset) {
-        note_wall_contact(i, c.wall, c.px, c.py, c.pz);
-      }
+      if (c.j == kWall && c.onset) note_wall_contact(c.i, c.wall, c.px, c.py, c.pz);
       elastic += c.elastic;
       max_overlap = std::max(max_overlap, c.delta);
       dissipation += c.dissipation;

@@ -104,15 +104,16 @@ class System {
   void checkpoint(StateArchive& archive);
 
  private:
-  double kick_drift();  // v += F dt/2m, x += v dt, w += T dt/2I; returns max squared displacement
+  // Thread t of nt: v += F dt/2m, x += v dt, w += T dt/2I on its block (F, T in the *_prev
+  // arrays after the swap); returns the block's largest squared displacement.
+  double kick_drift(int t, int nt, bool pending);
+  void swap_force_arrays();
   void kick() const;  // v += F dt/2m, w += T dt/2I (on the mutable store)
   void complete_pending_kick() const;
   void rebuild_lists();
   void sort_by_cell();
-  // Where the new evaluation starts from m g and zero torque: filled here, or already written
-  // by the drift loop into the arrays the swap brings forward.
-  enum class ForceStart { kFill, kDoneByDrift };
-  void compute_forces(ForceStart start);
+  void compute_forces();  // a whole evaluation outside step() (initial state)
+  void scan_contacts(int t, int nt);
   // A contact found by the force scan; applied to the particles afterwards, in scan order.
   static constexpr std::uint32_t kWall = 0xffffffffu;
   struct ContactRecord {
@@ -135,7 +136,8 @@ class System {
                                        double ny, double nz, double delta, const ContactForce& c, double k);
   void scan_pairs(std::size_t begin, std::size_t end, ScanBuffer& out) const;
   void scan_walls(std::size_t begin, std::size_t end, ScanBuffer& out) const;
-  void apply_contacts();
+  void apply_contacts(int t, int nt);
+  void keep_contact_books();
   void note_wall_contact(std::uint32_t i, std::uint32_t wall, double px, double py, double pz);
 
   // Mutable: the pending half kick is completed on first access (a cache, not a state change).
