@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The test suite: a Release build with warnings as errors, then the same tests under
-# AddressSanitizer + UndefinedBehaviorSanitizer, then the input readers' fuzz targets for a
+# AddressSanitizer + UndefinedBehaviorSanitizer and a check that both builds compute the same
+# trajectory, then the input readers' fuzz targets for a
 # bounded time (clang's libFuzzer; skipped with a message where clang is missing).
 # Exit status non-zero on any failure.
 set -euo pipefail
@@ -14,6 +15,7 @@ if [ "${GRANSEG_SKIP_SANITIZERS:-0}" != "1" ]; then
         -DGRANSEG_BUILD_BENCH=OFF > /dev/null
   cmake --build build-sanitize -j"$jobs"
   ctest --test-dir build-sanitize -j"$jobs" --output-on-failure
+  tests/cross_build_identity.sh build/granseg build-sanitize/granseg
 fi
 if [ "${GRANSEG_SKIP_FUZZ:-0}" != "1" ]; then
   if command -v clang++ > /dev/null && CC=clang CXX=clang++ cmake -S fuzz -B build-fuzz > /dev/null 2>&1; then
