@@ -92,7 +92,8 @@ target_link_libraries(granseg_lib PUBLIC tomlplusplus::tomlplusplus fmt::fmt nlo
 target_compile_definitions(granseg_lib PUBLIC GRANSEG_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                               GRANSEG_VERSION="${PROJECT_VERSION}")
 
-add_executable(granseg src/cli/main.cpp src/cli/flux_command.cpp src/cli/model_command.cpp src/cli/sweep_command.cpp)
+add_executable(granseg src/cli/main.cpp src/cli/flux_command.cpp src/cli/model_command.cpp src/cli/sweep_command.cpp
+                       src/cli/reproduce_command.cpp src/cli/tool_paths.cpp)
 target_link_libraries(granseg PRIVATE granseg_lib CLI11::CLI11)
 # MPI only in the executable: the library and the tests stay free of it.
 if(GRANSEG_MPI)

@@ -32,3 +32,9 @@ if(GRANSEG_WITH_MPI AND MPIEXEC_EXECUTABLE)
   # Open MPI keeps allocations until exit, which LeakSanitizer would report as leaks.
   set_tests_properties(SweepSerialWorkersAndMpiAgree PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0" TIMEOUT 600)
 endif()
+
+# granseg reproduce end to end on two tiny studies (python3-matplotlib draws the report's figures).
+add_test(NAME ReproduceQuickTinyStudies
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/reproduce_test.sh $<TARGET_FILE:granseg> ${CMAKE_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/reproduce_test)
+set_tests_properties(ReproduceQuickTinyStudies PROPERTIES TIMEOUT 600)

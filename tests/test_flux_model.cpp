@@ -269,3 +269,28 @@ TEST(FluxFunction, CriticalNComesFromTheFirstMaximumNotTheHighest) {
   const FluxFunction rising({{100, 1, 0}, {200, 2, 0}, {300, 3, 0}, {400, 4, 0}}, FluxSmoothing::pchip);
   EXPECT_FALSE(rising.first_maximum().has_value());
 }
+
+// Seeds of one count together: the mean rate, and as its error the larger of the scatter
+// between seeds and the combined block errors (computed here by hand).
+TEST(FluxTable, FromRunsAveragesSeedsWithTheLargerOfScatterAndBlockErrors) {
+  const auto summary = [](double a, double ea, double b, double eb) {
+    return nlohmann::json{{"virtual_windows",
+                           {{{"name", "w1"}, {"rate", a}, {"rate_stderr", ea}}, {{"name", "w2"}, {"rate", b}, {"rate_stderr", eb}}}}};
+  };
+  // N = 100: two seeds far apart (scatter wins); N = 200: equal rates (block errors win);
+  // N = 50: one seed (its own block error).
+  const FluxTable t = flux_table_from_runs({{100, {summary(10.0, 0.1, 5.0, 0.3), summary(14.0, 0.1, 5.0, 0.4)}},
+                                            {200, {summary(20.0, 0.3, 8.0, 0.6), summary(20.0, 0.4, 8.0, 0.8)}},
+                                            {50, {summary(3.0, 0.2, 1.0, 0.1)}}});
+  ASSERT_EQ(t.windows, (std::vector<std::string>{"w1", "w2"}));
+  const auto& w1 = t.of("w1");
+  ASSERT_EQ(w1.size(), 3u);
+  EXPECT_EQ(w1[0].n, 50);  // sorted by N
+  EXPECT_DOUBLE_EQ(w1[0].rate, 3.0);
+  EXPECT_DOUBLE_EQ(w1[0].rate_stderr, 0.2);
+  EXPECT_DOUBLE_EQ(w1[1].rate, 12.0);
+  EXPECT_NEAR(w1[1].rate_stderr, 2.0, 1e-12);  // sd 2 sqrt(2), / sqrt(2)
+  EXPECT_DOUBLE_EQ(w1[2].rate, 20.0);
+  EXPECT_NEAR(w1[2].rate_stderr, 0.25, 1e-12);  // sqrt(0.09 + 0.16) / 2
+  EXPECT_NEAR(t.of("w2")[1].rate_stderr, 0.25, 1e-12);  // sqrt(0.09 + 0.16) / 2, no scatter
+}

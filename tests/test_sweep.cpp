@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "config/config.hpp"
+#include "scenario/scenario.hpp"
 #include "sweep/sweep.hpp"
 
 using namespace granseg;
@@ -136,4 +137,60 @@ TEST(Sweep, PointsHoldTheMeanAndStandardErrorOfTheirRuns) {
     EXPECT_NEAR(std::stod(points[r][3]), mean, 1e-8 * std::max(1.0, mean));
     EXPECT_NEAR(std::stod(points[r][4]), std::sqrt(var / 3.0), 1e-8);
   }
+}
+
+TEST(Sweep, QuickTableReplacesSeedsSetAndAxisListsOnlyInQuickMode) {
+  const auto file = write_sweep(fs::temp_directory_path() / "granseg_sweep_quick",
+                                "seeds = 3\n[set]\n\"run.duration\" = 300.0\n[grid]\n\"particles.count\" = [800, 900, 1000]\n"
+                                "\"drive.frequency\" = [7.0, 20.0]\n"
+                                "[quick]\nseeds = 1\nset = { \"run.duration\" = 30.0, \"run.dt_fraction\" = 0.05 }\n"
+                                "grid = { \"particles.count\" = [850] }\n");
+  const SweepSpec full = read_sweep(file);
+  EXPECT_EQ(full.points.size(), 6u);
+  EXPECT_EQ(full.seeds.size(), 3u);
+  const SweepSpec quick = read_sweep(file, SweepMode::kQuick);
+  ASSERT_EQ(quick.points.size(), 2u);  // the frequency axis stays, the count axis is replaced
+  EXPECT_EQ(quick.seeds, (std::vector<std::int64_t>{1}));
+  const auto runs = sweep_runs(quick, fs::temp_directory_path() / "granseg_sweep_quick" / "out");
+  ASSERT_EQ(runs.size(), 2u);
+  EXPECT_EQ(runs[0].config.particles.count, 850);
+  EXPECT_EQ(runs[0].config.run.duration, 30.0);
+  EXPECT_EQ(runs[0].config.run.dt_fraction, 0.05);
+  EXPECT_EQ(runs[1].config.drive.frequency, 20.0);
+  EXPECT_EQ(sweep_runs(full, fs::temp_directory_path() / "granseg_sweep_quick" / "out")[0].config.run.duration, 300.0);
+}
+
+TEST(Sweep, QuickTableMayOnlyChangeKeysTheSweepHas) {
+  const fs::path dir = fs::temp_directory_path() / "granseg_sweep_quick_bad";
+  const std::string head = "[grid]\n\"particles.count\" = [800]\n";
+  for (const auto& [body, key] :
+       std::vector<std::pair<std::string, std::string>>{{"[quick]\ngrid = { \"drive.frequency\" = [7.0] }\n", "quick.grid.drive.frequency"},
+                                                        {"[quick]\nzip = { \"window.center\" = [0.01] }\n", "quick.zip"},
+                                                        {"[quick]\nduration = 3.0\n", "quick.duration"}}) {
+    const auto file = write_sweep(dir, head + body);
+    try {
+      read_sweep(file, SweepMode::kQuick);
+      ADD_FAILURE() << "accepted: " << body;
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(e.key(), key) << body;
+    }
+  }
+}
+
+// Every shipped study is a valid sweep in both modes: its file parses and every run's config
+// loads and passes the checks (particles fit the cell, dt below t_c/5, ...).
+TEST(Sweep, EveryShippedStudyLoadsInBothModes) {
+  std::size_t studies = 0;
+  for (const auto& e : fs::directory_iterator(fs::path(GRANSEG_TEST_SOURCE_DIR) / "studies")) {
+    if (e.path().extension() != ".toml") continue;
+    ++studies;
+    for (const SweepMode mode : {SweepMode::kFull, SweepMode::kQuick}) {
+      SCOPED_TRACE(e.path().string() + (mode == SweepMode::kQuick ? " (quick)" : " (full)"));
+      const SweepSpec spec = read_sweep(e.path(), mode);
+      const auto runs = sweep_runs(spec, fs::temp_directory_path() / "granseg_studies_check");
+      EXPECT_FALSE(runs.empty());
+      for (const auto& r : runs) EXPECT_NO_THROW(resolve_config(r.config));
+    }
+  }
+  EXPECT_GE(studies, 8u);
 }

@@ -8,5 +8,6 @@ namespace granseg::cli {
 void add_flux_command(CLI::App& app);
 void add_model_command(CLI::App& app);
 void add_sweep_command(CLI::App& app);
+void add_reproduce_command(CLI::App& app);
 
 }  // namespace granseg::cli

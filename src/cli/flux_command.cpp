@@ -97,20 +97,16 @@ void run_flux(const FluxOptions& o) {
   eo.workers = o.jobs;
   const auto outcomes = run_ensemble(runs, eo);
 
-  FluxTable table;
+  std::vector<std::pair<std::int64_t, std::vector<nlohmann::json>>> finished;
   std::vector<std::string> failures;
   for (std::size_t i = 0; i < runs.size(); ++i) {
     if (!outcomes[i].error.empty()) {
       failures.push_back(runs[i].label + ": " + outcomes[i].error);
       continue;
     }
-    for (const auto& w : outcomes[i].summary.at("virtual_windows")) {
-      const std::string name = w.at("name").get<std::string>();
-      auto& list = table.points[name];
-      if (list.empty()) table.windows.push_back(name);
-      list.push_back({counts[i], w.at("rate").get<double>(), w.at("rate_stderr").get<double>()});
-    }
+    finished.push_back({counts[i], {outcomes[i].summary}});
   }
+  const FluxTable table = flux_table_from_runs(finished);
   if (!table.windows.empty()) write_file_atomic(out / "flux.csv", flux_csv_text(table));
   if (const int sig = stop_signal()) {
     throw RunInterrupted(sig, fmt::format("flux scan interrupted ({} of {} runs finished; flux.csv holds them). Run the "

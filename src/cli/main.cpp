@@ -1,5 +1,5 @@
 // granseg command line: run a scenario, sweep a grid of them, measure the flux function, solve the
-// flux model, plot a run directory, print the config reference.
+// flux model, reproduce the paper's studies, plot a run directory, print the config reference.
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "cli/commands.hpp"
+#include "cli/tool_paths.hpp"
 #include "config/config.hpp"
 #include "core/build_info.hpp"
 #include "flux/flux_table.hpp"
@@ -17,32 +18,9 @@
 #include "run/run.hpp"
 #include "run/stop_signal.hpp"
 
-namespace {
-
-std::filesystem::path python_dir() {
-  // Next to the binary's source tree (build/granseg -> python/), or where the build came from.
-  std::error_code ec;
-  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    const auto candidate = exe.parent_path().parent_path() / "python";
-    if (std::filesystem::exists(candidate / "granseg_plot.py")) return candidate;
-  }
-  return std::filesystem::path(GRANSEG_SOURCE_DIR) / "python";
-}
-
-std::string python_interpreter() {
-  // Debian's python3 has python3-matplotlib; a python3 earlier on PATH (pyenv) may not.
-  if (std::filesystem::exists("/usr/bin/python3")) return "/usr/bin/python3";
-  return "python3";
-}
-
-std::string shell_quote(const std::string& s) {
-  std::string out = "'";
-  for (char ch : s) out += (ch == '\'') ? std::string("'\\''") : std::string(1, ch);
-  return out + "'";
-}
-
-}  // namespace
+using granseg::cli::python_dir;
+using granseg::cli::python_interpreter;
+using granseg::cli::shell_quote;
 
 int main(int argc, char** argv) {
   CLI::App app{"granseg: DEM simulation of vibrated granular gases in compartmentalized cells"};
@@ -78,6 +56,7 @@ int main(int argc, char** argv) {
   granseg::cli::add_flux_command(app);
   granseg::cli::add_model_command(app);
   granseg::cli::add_sweep_command(app);
+  granseg::cli::add_reproduce_command(app);
 
   try {
     try {

@@ -18,12 +18,13 @@ namespace {
 struct SweepOptions {
   std::string sweep_file, out_dir;
   int jobs = 0;
+  bool quick = false;
 };
 
 void run_sweep_command(const SweepOptions& o) {
   install_stop_handlers();
   const RankSession ranks;
-  const SweepSpec spec = read_sweep(o.sweep_file);
+  const SweepSpec spec = read_sweep(o.sweep_file, o.quick ? SweepMode::kQuick : SweepMode::kFull);
   EnsembleOptions eo;
   // Under mpirun every rank is a process of its own: one run at a time each unless told more.
   eo.workers = o.jobs > 0 ? o.jobs : (ranks.size() > 1 ? 1 : 0);
@@ -64,6 +65,7 @@ void add_sweep_command(CLI::App& app) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--out,-o", o->out_dir, "output directory: runs/<point>/<seed>/, results.csv, points.csv")->required();
   cmd->add_option("--jobs,-j", o->jobs, "runs at the same time (default: one per core)")->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--quick", o->quick, "apply the sweep file's [quick] table (shorter runs, fewer points or seeds)");
   cmd->callback([o]() { run_sweep_command(*o); });
 }
 

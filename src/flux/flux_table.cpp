@@ -120,4 +120,38 @@ std::string flux_csv_text(const FluxTable& table) {
   return out;
 }
 
+FluxTable flux_table_from_runs(const std::vector<std::pair<std::int64_t, std::vector<nlohmann::json>>>& runs) {
+  FluxTable table;
+  for (const auto& [n, summaries] : runs) {
+    std::map<std::string, std::vector<std::pair<double, double>>> per_window;  // (rate, stderr) per run
+    for (const auto& s : summaries) {
+      for (const auto& w : s.at("virtual_windows")) {
+        const std::string name = w.at("name").get<std::string>();
+        if (!table.points.count(name)) table.windows.push_back(name);
+        table.points[name];
+        per_window[name].emplace_back(w.at("rate").get<double>(), w.at("rate_stderr").get<double>());
+      }
+    }
+    for (auto& [name, values] : per_window) {
+      const double k = static_cast<double>(values.size());
+      double mean = 0.0, se2 = 0.0;
+      for (const auto& [r, e] : values) {
+        mean += r;
+        se2 += e * e;
+      }
+      mean /= k;
+      double error = std::sqrt(se2) / k;
+      if (values.size() >= 2) {
+        double ss = 0.0;
+        for (const auto& [r, e] : values) ss += (r - mean) * (r - mean);
+        error = std::max(error, std::sqrt(ss / (k - 1.0) / k));
+      }
+      table.points[name].push_back({n, mean, error});
+    }
+  }
+  for (auto& [name, list] : table.points)
+    std::sort(list.begin(), list.end(), [](const FluxPoint& a, const FluxPoint& b) { return a.n < b.n; });
+  return table;
+}
+
 }  // namespace granseg

@@ -7,7 +7,10 @@
 #include <map>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 namespace granseg {
 
@@ -33,5 +36,11 @@ class FluxTableError : public std::runtime_error {
 FluxTable read_flux_csv(const std::filesystem::path& file);
 FluxTable parse_flux_csv(const std::string& text, const std::string& source_name);
 std::string flux_csv_text(const FluxTable& table);
+
+// The table from finished single-cell runs: per particle count, the summary.json of each of its
+// runs (seeds). The rate is the mean over the runs; its standard error is the larger of the
+// scatter between runs (standard error of the mean, two runs or more) and the runs' own block
+// errors combined (sqrt(sum se^2) / n), so that one seed still gets an error bar.
+FluxTable flux_table_from_runs(const std::vector<std::pair<std::int64_t, std::vector<nlohmann::json>>>& runs);
 
 }  // namespace granseg

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <toml++/toml.h>
 
+#include "flux/flux_table.hpp"
 #include "io/atomic_file.hpp"
 
 namespace granseg {
@@ -54,9 +55,38 @@ std::string csv_field(const std::string& s) {
   return q + "\"";
 }
 
+// Applies the [quick] table to the file's own tables: seeds replaced, set entries added or
+// replaced, grid and zip lists replaced (only for keys the file sweeps).
+void apply_quick(toml::table& t) {
+  const toml::node* q = t.get("quick");
+  if (!q) return;
+  if (!q->is_table()) throw ConfigError("quick", "expected a table (seeds, set, grid, zip)");
+  for (const auto& [k, v] : *q->as_table()) {
+    const std::string key(k.str());
+    if (key == "seeds") {
+      t.insert_or_assign("seeds", v);
+      continue;
+    }
+    if (key != "set" && key != "grid" && key != "zip") {
+      throw ConfigError("quick." + key, "unknown key (expected seeds, set, grid, zip)");
+    }
+    if (!v.is_table()) throw ConfigError("quick." + key, "expected a table of \"key\" = value");
+    if (key == "set" && !t.contains("set")) t.insert("set", toml::table{});
+    toml::table* target = t.get(key) ? t.get(key)->as_table() : nullptr;
+    if (!target) throw ConfigError("quick." + key, "the sweep has no [" + key + "] to change");
+    for (const auto& [kk, vv] : *v.as_table()) {
+      const std::string name(kk.str());
+      if (key != "set" && !target->contains(name)) {
+        throw ConfigError("quick." + key + "." + name, "not a key of the sweep's [" + key + "]");
+      }
+      target->insert_or_assign(name, vv);
+    }
+  }
+}
+
 }  // namespace
 
-SweepSpec read_sweep(const std::filesystem::path& file) {
+SweepSpec read_sweep(const std::filesystem::path& file, SweepMode mode) {
   toml::table t;
   try {
     t = toml::parse_file(file.string());
@@ -66,11 +96,27 @@ SweepSpec read_sweep(const std::filesystem::path& file) {
   }
   for (const auto& [k, v] : t) {
     const std::string key(k.str());
-    if (key != "base" && key != "seeds" && key != "set" && key != "grid" && key != "zip") {
-      throw ConfigError(key, "unknown sweep key (expected base, seeds, [set], [grid], [zip])");
+    if (key != "base" && key != "seeds" && key != "set" && key != "grid" && key != "zip" && key != "quick" &&
+        key != "analysis") {
+      throw ConfigError(key, "unknown sweep key (expected base, seeds, [set], [grid], [zip], [quick], [analysis])");
     }
   }
+  if (mode == SweepMode::kQuick) apply_quick(t);
   SweepSpec spec;
+  spec.mode = mode;
+  if (const toml::node* a = t.get("analysis")) {
+    if (!a->is_table()) throw ConfigError("analysis", "expected a table (flux_table, model_window)");
+    for (const auto& [k, v] : *a->as_table()) {
+      const std::string key(k.str());
+      if (key == "flux_table" && v.is_boolean()) {
+        spec.analysis.flux_table = v.value<bool>().value_or(false);
+      } else if (key == "model_window" && v.is_string()) {
+        spec.analysis.model_window = v.value<std::string>().value_or("");
+      } else {
+        throw ConfigError("analysis." + key, "expected flux_table = true/false or model_window = \"name\"");
+      }
+    }
+  }
   const auto base = t["base"].value<std::string>();
   if (!base) throw ConfigError("base", "the sweep needs base = \"scenario.toml\"");
   spec.base = std::filesystem::path(*base).is_absolute() ? std::filesystem::path(*base) : file.parent_path() / *base;
@@ -170,6 +216,28 @@ std::vector<EnsembleRun> sweep_runs(const SweepSpec& spec, const std::filesystem
   return runs;
 }
 
+namespace {
+
+// flux.csv of a sweep over particles.count: each point's seeds together.
+void write_sweep_flux_table(const SweepSpec& spec, const std::vector<EnsembleRun>& runs,
+                            const std::vector<EnsembleOutcome>& outcomes, const std::filesystem::path& dir) {
+  if (spec.keys.size() != 1 || spec.keys.front() != "particles.count") {
+    throw ConfigError("analysis.flux_table", "needs a sweep over particles.count alone");
+  }
+  std::vector<std::pair<std::int64_t, std::vector<nlohmann::json>>> by_count;
+  std::size_t k = 0;
+  for (std::size_t p = 0; p < spec.points.size(); ++p) {
+    std::vector<nlohmann::json> done;
+    for (std::size_t s = 0; s < spec.seeds.size(); ++s, ++k)
+      if (outcomes[k].error.empty()) done.push_back(outcomes[k].summary);
+    if (!done.empty()) by_count.push_back({runs[k - 1].config.particles.count, std::move(done)});
+  }
+  const FluxTable table = flux_table_from_runs(by_count);
+  if (!table.windows.empty()) write_file_atomic(dir / "flux.csv", flux_csv_text(table));
+}
+
+}  // namespace
+
 SweepResult run_sweep(const SweepSpec& spec, const std::filesystem::path& sweep_file, const std::filesystem::path& dir,
                       const EnsembleOptions& options, const SweepShare& share) {
   const auto runs = sweep_runs(spec, dir);
@@ -264,6 +332,7 @@ SweepResult run_sweep(const SweepSpec& spec, const std::filesystem::path& sweep_
   }
   write_file_atomic(dir / "results.csv", results);
   write_file_atomic(dir / "points.csv", summary);
+  if (spec.analysis.flux_table) write_sweep_flux_table(spec, runs, outcomes, dir);
   return r;
 }
 

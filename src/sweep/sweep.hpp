@@ -11,6 +11,14 @@
 //   [zip]                             # these lists go together, element by element (one more axis)
 //   "cell.length" = [0.07, 0.08]
 //   "window.center" = [0.01, 0.02]
+//   [quick]                           # optional: what `--quick` changes (shorter, fewer points/seeds)
+//   seeds = 1                         #   replaces seeds
+//   set = { "run.duration" = 40.0 }   #   added to / replacing [set]
+//   grid = { "particles.count" = [800, 1200] }  # replaces the lists of these grid keys
+//   zip = { ... }                     #   replaces the zip lists (all zip keys, equal lengths)
+//   [analysis]                        # optional
+//   flux_table = true                 #   write flux.csv from the runs (grid over particles.count)
+//   model_window = "x20mm"            #   granseg reproduce: the flux model from this window
 //
 // Outputs in DIR: runs/<point>/<seed>/ (each run's usual outputs), results.csv (one row per run:
 // point, swept values, seed, eps, tau, segregated, still_changing, wall time), points.csv (per
@@ -32,7 +40,16 @@ struct SweepPoint {
   std::vector<std::string> values;     // TOML text of each swept key's value, in SweepSpec::keys order
 };
 
+enum class SweepMode { kFull, kQuick };
+
+struct SweepAnalysis {
+  bool flux_table = false;   // DIR/flux.csv from the runs' virtual-window rates
+  std::string model_window;  // the window the flux model uses (granseg reproduce)
+};
+
 struct SweepSpec {
+  SweepMode mode = SweepMode::kFull;
+  SweepAnalysis analysis;
   std::filesystem::path base;          // scenario file
   std::vector<std::string> fixed;      // "key=value" overrides for every run
   std::vector<std::string> keys;       // swept keys: grid keys in file order, then zip keys
@@ -40,8 +57,9 @@ struct SweepSpec {
   std::vector<std::int64_t> seeds;
 };
 
-// Reads and checks a sweep file. Throws ConfigError naming the key.
-SweepSpec read_sweep(const std::filesystem::path& file);
+// Reads and checks a sweep file, with its [quick] changes in SweepMode::kQuick. Throws
+// ConfigError naming the key.
+SweepSpec read_sweep(const std::filesystem::path& file, SweepMode mode = SweepMode::kFull);
 
 // The runs of a sweep (configs loaded and checked) into dir/runs/<point>/s<seed>/.
 std::vector<EnsembleRun> sweep_runs(const SweepSpec& spec, const std::filesystem::path& dir);
@@ -59,7 +77,8 @@ struct SweepShare {
   std::function<void()> barrier;
 };
 
-// Runs the sweep and writes results.csv and points.csv (rank 0). Failed runs are left out of
+// Runs the sweep and writes results.csv and points.csv (rank 0), and flux.csv when the
+// analysis asks for it. Failed runs are left out of
 // them and counted; the caller reports them.
 SweepResult run_sweep(const SweepSpec& spec, const std::filesystem::path& sweep_file, const std::filesystem::path& dir,
                       const EnsembleOptions& options, const SweepShare& share = {});

@@ -1,0 +1,165 @@
+// granseg reproduce: every study of studies/ (one sweep file per figure of the paper) in one
+// pooled ensemble, longest runs first across all studies so no core idles at a study's tail;
+// then each study's tables, the flux model from the flux study, and the report
+// (python/granseg_report.py: figures, and per result of the paper the value granseg measured
+// and a verdict). --quick applies each study's [quick] table; --full runs the files as written.
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "cli/commands.hpp"
+#include "cli/tool_paths.hpp"
+#include "core/build_info.hpp"
+#include "io/atomic_file.hpp"
+#include "run/run.hpp"
+#include "run/stop_signal.hpp"
+#include "sweep/sweep.hpp"
+
+namespace granseg::cli {
+namespace {
+
+struct ReproduceOptions {
+  bool quick = false, full = false, no_report = false;
+  std::string out_dir, studies_dir;
+  std::vector<std::string> only;
+  int jobs = 0;
+};
+
+struct Study {
+  std::string name;  // file stem, e.g. fig9_eps_vs_N
+  std::filesystem::path file, dir;
+  SweepSpec spec;
+};
+
+std::vector<Study> find_studies(const ReproduceOptions& o, SweepMode mode, const std::filesystem::path& out) {
+  const std::filesystem::path dir =
+      o.studies_dir.empty() ? source_subdir("studies", "fig9_eps_vs_N.toml") : std::filesystem::path(o.studies_dir);
+  if (!std::filesystem::is_directory(dir)) throw ConfigError("--studies", dir.string() + " is not a directory");
+  std::vector<std::filesystem::path> files;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    if (e.is_regular_file() && e.path().extension() == ".toml") files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  std::vector<Study> studies;
+  for (const auto& f : files) {
+    const std::string name = f.stem().string();
+    const bool wanted = o.only.empty() || std::any_of(o.only.begin(), o.only.end(), [&](const std::string& prefix) {
+                          return name.rfind(prefix, 0) == 0;
+                        });
+    if (!wanted) continue;
+    try {
+      studies.push_back({name, f, out / name, read_sweep(f, mode)});
+    } catch (const ConfigError& e) {
+      throw ConfigError(e.key(), fmt::format("{} (study {})", e.message(), f.string()));
+    }
+  }
+  if (studies.empty()) {
+    throw ConfigError("--only", fmt::format("no study file in {} matches", dir.string()));
+  }
+  return studies;
+}
+
+int run_subprocess(const std::string& what, const std::string& cmd) {
+  fmt::print(stderr, "granseg: {}\n", what);
+  const int rc = std::system(cmd.c_str());
+  if (rc != 0) fmt::print(stderr, "granseg: {} failed (exit status {})\n", what, rc);
+  return rc;
+}
+
+void run_reproduce(const ReproduceOptions& o) {
+  install_stop_handlers();
+  const SweepMode mode = o.quick ? SweepMode::kQuick : SweepMode::kFull;
+  const std::string mode_name = o.quick ? "quick" : "full";
+  const std::filesystem::path out = o.out_dir;
+  std::vector<Study> studies = find_studies(o, mode, out);
+
+  // Every run of every study, checked before the first starts.
+  std::vector<EnsembleRun> pool;
+  double particle_seconds = 0.0;
+  nlohmann::json manifest = {{"mode", mode_name}, {"build", build_version()}, {"studies", nlohmann::json::array()}};
+  for (const auto& s : studies) {
+    auto runs = sweep_runs(s.spec, s.dir);
+    for (auto& r : runs) {
+      particle_seconds += static_cast<double>(r.config.particles.count) * r.config.run.duration;
+      r.label = s.name + "/" + r.label;
+    }
+    manifest["studies"].push_back({{"name", s.name}, {"file", s.file.string()}, {"runs", runs.size()},
+                                   {"points", s.spec.points.size()}, {"seeds", s.spec.seeds.size()}});
+    pool.insert(pool.end(), runs.begin(), runs.end());
+  }
+  std::filesystem::create_directories(out);
+  write_file_atomic(out / "reproduce.json", manifest.dump(2) + "\n");
+  fmt::print(stderr, "granseg: reproduce --{}: {} studies, {} runs, {:.3g} particle-seconds simulated\n", mode_name,
+             studies.size(), pool.size(), particle_seconds);
+
+  EnsembleOptions eo;
+  eo.workers = o.jobs;
+  const auto outcomes = run_ensemble(pool, eo);
+  if (const int sig = stop_signal()) {
+    throw RunInterrupted(sig, "reproduce interrupted. Run the same command again to go on: finished runs are reused, "
+                              "interrupted ones resume from their checkpoints.");
+  }
+  std::size_t failed = 0;
+  for (const auto& r : outcomes) failed += r.error.empty() ? 0 : 1;
+
+  // The tables of each study, read back from the finished runs.
+  EnsembleOptions gather;
+  gather.reuse_only = true;
+  gather.quiet = true;
+  for (const auto& s : studies) run_sweep(s.spec, s.file, s.dir, gather);
+
+  int step_failures = 0;
+  for (const auto& s : studies) {
+    if (s.spec.analysis.model_window.empty()) continue;
+    if (!std::filesystem::exists(s.dir / "flux.csv")) {
+      fmt::print(stderr, "granseg: {}: no flux.csv, so no flux model\n", s.name);
+      ++step_failures;
+      continue;
+    }
+    const std::string cmd = shell_quote(self_executable().string()) + " model --flux " +
+                            shell_quote((s.dir / "flux.csv").string()) + " --window " +
+                            shell_quote(s.spec.analysis.model_window) + " --bifurcation --out " +
+                            shell_quote((s.dir / "model").string()) + " > /dev/null";
+    if (run_subprocess(fmt::format("{}: flux model (window {})", s.name, s.spec.analysis.model_window), cmd) != 0)
+      ++step_failures;
+  }
+  if (!o.no_report) {
+    const std::string cmd = python_interpreter() + " " + shell_quote((python_dir() / "granseg_report.py").string()) +
+                            " " + shell_quote(out.string());
+    if (run_subprocess("report (figures and report.md)", cmd) != 0) ++step_failures;
+  }
+  if (failed || step_failures) {
+    throw std::runtime_error(fmt::format("{} of {} runs failed and {} analysis steps failed (see above); the report "
+                                         "covers what finished",
+                                         failed, pool.size(), step_failures));
+  }
+  fmt::print(stderr, "granseg: wrote {}\n", (out / "report.md").string());
+}
+
+}  // namespace
+
+void add_reproduce_command(CLI::App& app) {
+  auto o = std::make_shared<ReproduceOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "reproduce", "run every study of studies/ (the paper's figures), the flux model and write DIR/report.md");
+  auto* quick = cmd->add_flag("--quick", o->quick, "shorter runs, fewer points and seeds (each study's [quick] table)");
+  auto* full = cmd->add_flag("--full", o->full, "the studies as written: the paper's durations, several seeds");
+  quick->excludes(full);
+  cmd->add_option("--out,-o", o->out_dir, "output directory: one subdirectory per study, report.md, figures/")
+      ->required();
+  cmd->add_option("--jobs,-j", o->jobs, "runs at the same time (default: one per core)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--studies", o->studies_dir, "directory of study files (default: the source tree's studies/)");
+  cmd->add_option("--only", o->only, "only the studies whose names start with these (e.g. fig9,fig10)")->delimiter(',');
+  cmd->add_flag("--no-report", o->no_report, "run and tabulate, but do not call the report script");
+  cmd->callback([o]() {
+    if (!o->quick && !o->full) throw CLI::RequiredError("reproduce needs --quick or --full");
+    run_reproduce(*o);
+  });
+}
+
+}  // namespace granseg::cli

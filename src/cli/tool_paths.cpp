@@ -1,0 +1,34 @@
+#include "cli/tool_paths.hpp"
+
+namespace granseg::cli {
+
+std::filesystem::path source_subdir(const std::string& name, const std::string& marker_file) {
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const auto candidate = exe.parent_path().parent_path() / name;
+    if (std::filesystem::exists(candidate / marker_file)) return candidate;
+  }
+  return std::filesystem::path(GRANSEG_SOURCE_DIR) / name;
+}
+
+std::filesystem::path python_dir() { return source_subdir("python", "granseg_plot.py"); }
+
+std::string python_interpreter() {
+  if (std::filesystem::exists("/usr/bin/python3")) return "/usr/bin/python3";
+  return "python3";
+}
+
+std::filesystem::path self_executable() {
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::filesystem::path("granseg") : exe;
+}
+
+std::string shell_quote(const std::string& s) {
+  std::string out = "'";
+  for (char ch : s) out += (ch == '\'') ? std::string("'\\''") : std::string(1, ch);
+  return out + "'";
+}
+
+}  // namespace granseg::cli

@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# granseg reproduce on two tiny studies (tests/data/tiny_studies, named like the Fig. 6 and Fig. 9 studies so the report treats them as those): quick mode runs each study's
+# [quick] variant, writes the study tables, flux.csv and the flux model from the flux study, and
+# report.md with a row per result of the paper (studies not run say so); a second invocation
+# reuses every run. Needs python3-matplotlib for the report.
+#   tests/reproduce_test.sh GRANSEG_BINARY SOURCE_DIR WORK_DIR
+set -euo pipefail
+granseg="$1"; src="$2"; work="$3"
+rm -rf "$work"
+fail() { echo "reproduce_test: $*"; exit 1; }
+"$granseg" reproduce --quick --studies "$src/tests/data/tiny_studies" --out "$work" --jobs 2 > "$work.log" 2>&1 ||
+  { cat "$work.log"; fail "reproduce failed"; }
+for f in reproduce.json report.md fig6_tiny_flux/results.csv fig6_tiny_flux/flux.csv fig6_tiny_flux/model/bifurcation.csv \
+         fig9_tiny_double/results.csv fig9_tiny_double/points.csv figures/fig6a_flux.png; do
+  [ -s "$work/$f" ] || fail "$f missing or empty"
+done
+# Quick mode: 5 counts x 1 seed and 2 points x 1 seed.
+[ "$(($(wc -l < "$work/fig6_tiny_flux/results.csv") - 1))" = 5 ] || fail "fig6_tiny_flux should have 5 quick runs"
+[ "$(($(wc -l < "$work/fig9_tiny_double/results.csv") - 1))" = 2 ] || fail "fig9_tiny_double should have 2 quick runs"
+grep -q '"mode": "quick"' "$work/reproduce.json" || fail "reproduce.json does not record the mode"
+grep -q "0.6" "$work/fig6_tiny_flux/runs/p000/s1/config.toml" || fail "the quick duration did not reach the runs"
+grep -q "| Fig. 6a | F(N) is non-monotonic |" "$work/report.md" || fail "report.md lacks the Fig. 6a row"
+grep -q "| Fig. 4 | N = 500: near-uniform profile | – | \*\*not run\*\*" "$work/report.md" || fail "a study not run must say so"
+# A second invocation reuses every run.
+stamp="$(stat -c %Y "$work/fig6_tiny_flux/runs/p000/s1/summary.json")"
+sleep 1
+"$granseg" reproduce --quick --studies "$src/tests/data/tiny_studies" --out "$work" --jobs 2 > "$work.log" 2>&1 ||
+  { cat "$work.log"; fail "second reproduce failed"; }
+[ "$(stat -c %Y "$work/fig6_tiny_flux/runs/p000/s1/summary.json")" = "$stamp" ] || fail "a finished run was rerun"
+echo "reproduce_test: passed"
