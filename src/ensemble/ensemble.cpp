@@ -37,7 +37,18 @@ nlohmann::json finished_summary(const EnsembleRun& run) {
   }
 }
 
-double cost_of(const Config& c) { return static_cast<double>(c.particles.count) * c.run.duration; }
+// Particle-steps: N x duration / dt, since dt (from t_c, so from the stiffness) varies between
+// runs of a study as much as N does.
+double cost_of(const Config& c) {
+  const double particle_seconds = static_cast<double>(c.particles.count) * c.run.duration;
+  try {
+    const Config r = resolve_config(c);
+    if (r.run.dt && *r.run.dt > 0.0) return particle_seconds / *r.run.dt;
+  } catch (const ConfigError&) {
+    // The run itself will report the error; order it by what is known.
+  }
+  return particle_seconds;
+}
 
 }  // namespace
 
