@@ -458,27 +458,27 @@ class Report:
         claims = [("Fig. 10", "zero g: eps does not depend on Gamma"),
                   ("Fig. 10", "zero g: 1/tau about linear in Gamma at low Gamma, saturating; tau ~ 100 s for Gamma < 1, never below ~10 s"),
                   ("Fig. 10b", "with gravity: eps zero at low Gamma, nonzero at intermediate Gamma, zero again at high Gamma")]
-        st = self.study("fig10")
-        if not st:
+        st, stg = self.study("fig10_"), self.study("fig10b")
+        if not st and not stg:
             for c in claims:
                 self.result(*c, "–", NOT_RUN)
             return
-        def gamma(p):
-            return st.runs[p][0]["summary"]["drive"]["Gamma"]
-        def has_g(p):
-            g = st.values(p)["gravity.vector"]
-            return any(abs(float(x)) > 0 for x in g.strip("[]").split(","))
-        zero = sorted([p["point"] for p in st.points if not has_g(p["point"]) and p["point"] in st.runs], key=gamma)
-        grav = sorted([p["point"] for p in st.points if has_g(p["point"]) and p["point"] in st.runs], key=gamma)
+
+        def gamma(s, p):
+            return s.runs[p][0]["summary"]["drive"]["Gamma"]
+
+        zero = sorted(st.runs, key=lambda p: gamma(st, p)) if st else []
+        grav = sorted(stg.runs, key=lambda p: gamma(stg, p)) if stg else []
         fig, (a, b, c) = plt.subplots(1, 3, figsize=(15, 4.5))
-        self.eps_panel(a, st, zero, lambda p: f"Γ = {gamma(p):.2g}", "(a) zero g: $|\\varepsilon_1(t)|$")
-        for pts, color, label in ((zero, COLORS[0], "zero g"), (grav, COLORS[1], "gravity")):
+        if st:
+            self.eps_panel(a, st, zero, lambda p: f"Γ = {gamma(st, p):.2g}", "(a) zero g: $|\\varepsilon_1(t)|$")
+        for s_, pts, color, label in ((st, zero, COLORS[0], "zero g"), (stg, grav, COLORS[1], "gravity")):
             if not pts:
                 continue
-            g = [gamma(p) for p in pts]
-            e = [st.eps(p) for p in pts]
+            g = [gamma(s_, p) for p in pts]
+            e = [s_.eps(p) for p in pts]
             b.errorbar(g, [x[0] for x in e], yerr=[x[1] or 0 for x in e], marker="o", capsize=3, color=color, label=label)
-            t = [st.tau(p) for p in pts]
+            t = [s_.tau(p) for p in pts]
             tg = [(gg, 1.0 / tt[0], (tt[1] or 0) / tt[0] ** 2) for gg, tt in zip(g, t) if tt[0]]
             if tg:
                 c.errorbar([x[0] for x in tg], [x[1] for x in tg], yerr=[x[2] for x in tg], marker="o", capsize=3,
@@ -499,11 +499,13 @@ class Report:
         fig.tight_layout()
         self.figures.append(("Fig. 10: eps and tau versus Gamma", save(fig, self.root, "fig10_gamma.png")))
 
-        ze = [(gamma(p),) + st.eps(p) for p in zero]
+        ze = [(gamma(st, p),) + st.eps(p) for p in zero]
         text = ", ".join(f"Γ = {g:.2g}: {fmt(e, err)}{' (rising)' if ch and seg else ''}" for g, e, err, seg, ch, k in ze)
         seg_e = [(e, err or 0) for g, e, err, seg, ch, k in ze if seg and seg >= 0.5]
         changing = any(ch and seg for g, e, err, seg, ch, k in ze)
-        if len(seg_e) < 2:
+        if not st:
+            self.result(*claims[0], "–", NOT_RUN)
+        elif len(seg_e) < 2:
             self.result(*claims[0], text, UNRESOLVED, self.short(st, 200) or "fewer than two segregated Gamma values")
         else:
             spread = max(e for e, _ in seg_e) - min(e for e, _ in seg_e)
@@ -511,7 +513,7 @@ class Report:
             v = AGREES if spread <= tol else (UNRESOLVED if changing else DIFFERS)
             self.result(*claims[0], f"{text}; spread {spread:.3f}", v,
                         "" if v == AGREES else ("eps still rising in some runs" if changing else "eps varies with Gamma"))
-        taus = [(gamma(p),) + st.tau(p) for p in zero]
+        taus = [(gamma(st, p),) + st.tau(p) for p in zero]
         taus = [(g, t, e) for g, t, e, n in taus if t]
         if len(taus) >= 2:
             slope, _, _ = linear_fit([math.log(g) for g, _, _ in taus], [-math.log(t) for _, t, _ in taus])
@@ -519,18 +521,18 @@ class Report:
             text += f"; 1/tau ∝ Γ^{slope:.2f} (paper: ~Γ^1 at low Γ; zero-g scaling of the equations, brief §7: Γ^0.5)"
             low = [t for g, t, _ in taus if g < 1]
             ok = min(t for _, t, _ in taus) >= 5 and (not low or all(30 <= t <= 300 for t in low))
-            reason = self.short(st, 200) if changing else ""
+            reason = (self.short(st, 200) or "eps still rising") if changing else ""
             self.result(*claims[1], text, UNRESOLVED if reason else (AGREES if ok else DIFFERS), reason)
         else:
-            self.result(*claims[1], "fewer than two Gamma values with a waiting time", UNRESOLVED,
-                        self.short(st, 200) or "not enough segregated runs")
-        ge = [(gamma(p),) + st.eps(p) for p in grav]
+            self.result(*claims[1], "fewer than two Gamma values with a waiting time", UNRESOLVED if st else NOT_RUN,
+                        (self.short(st, 200) or "not enough segregated runs") if st else "")
+        ge = [(gamma(stg, p),) + stg.eps(p) for p in grav]
         if ge:
             text = ", ".join(f"Γ = {g:.2g}: {fmt(e, err)}{'' if seg else ' (none)'}" for g, e, err, seg, ch, k in ge)
             flags = [bool(seg and seg >= 0.5) for g, e, err, seg, ch, k in ge]
             pattern = len(flags) >= 3 and not flags[0] and not flags[-1] and any(flags[1:-1])
             if len(flags) < 3:
-                self.result(*claims[2], text, UNRESOLVED, "fewer than three Gamma values with gravity (quick mode)")
+                self.result(*claims[2], text, UNRESOLVED, "fewer than three Gamma values with gravity")
             else:
                 self.result(*claims[2], text, AGREES if pattern else DIFFERS,
                             "" if pattern else "segregation not confined to intermediate Gamma")
@@ -641,7 +643,7 @@ class Report:
                + ", ".join(f"{s['name']} ({s['points']} points × {s['seeds']} seeds)" for s in self.manifest["studies"])
                + ". Each study's file in studies/ states the paper's parameters and granseg's choices.", ""]
         if self.quick:
-            out += ["**Quick mode**: runs of 12-40 s and one seed, to check the whole chain in under 30 minutes on",
+            out += ["**Quick mode**: runs of 10-30 s and one seed, to check the whole chain in under 30 minutes on",
                     "2 cores. Most of the paper's results concern waiting times of 50-300 s and need `--full`;",
                     "those rows say *not resolved* rather than guess. Error bars with one seed are the run's own",
                     "fluctuation (eps) or block errors (profiles, rates).", ""]
