@@ -569,6 +569,7 @@ class Report:
                 bt.errorbar([x[0] for x in cv], [x[6] for x in cv], yerr=[x[7] or 0 for x in cv], marker="^",
                             capsize=3, color="#ff7f0e", label="τ, zero g")
                 bt.set_ylabel("τ [s]")
+                bt.set_ylim(bottom=0)
                 bt.legend(loc="upper right", fontsize="small")
         b.set_xlabel("window position x_l [mm] (L = x_l + 60 mm)")
         b.set_ylabel("steady $\\varepsilon$")
@@ -631,7 +632,7 @@ class Report:
             e, err, seg, ch, k = st.eps(p["point"])
             tau, _, _ = st.tau(p["point"])
             lines.append(f"k = {float(v['contact.particle.stiffness']):.0e} N/m, dt = t_c × {v['run.dt_fraction']}: "
-                         f"eps {fmt(e, err)}{' (rising)' if ch and seg else ''}, tau {fmt(tau)} s")
+                         f"eps {fmt(e, err)}{' (rising)' if ch and seg else ''}, " + (f"tau {fmt(tau)} s" if tau else "no tau"))
         self.result("Sensitivity", "eps and tau of the SJ-10 case against the contact stiffness and dt (not in the paper)",
                     "; ".join(lines), UNRESOLVED if self.short(st, 200) else INFO, self.short(st, 200))
 
