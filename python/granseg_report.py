@@ -643,6 +643,10 @@ class Report:
                f"Build: {self.manifest['build']}. Studies: "
                + ", ".join(f"{s['name']} ({s['points']} points × {s['seeds']} seeds)" for s in self.manifest["studies"])
                + ". Each study's file in studies/ states the paper's parameters and granseg's choices.", ""]
+        if "wall_time_s" in self.manifest:
+            w = self.manifest["wall_time_s"]
+            out += [f"Wall time of the runs: {int(w // 60)} min {w % 60:.0f} s on {self.manifest.get('workers', '?')} "
+                    f"workers ({self.manifest.get('runs_reused', 0)} runs reused from an earlier invocation).", ""]
         if self.quick:
             out += ["**Quick mode**: runs of 10-30 s and one seed, to check the whole chain in under 30 minutes on",
                     "2 cores. Most of the paper's results concern waiting times of 50-300 s and need `--full`;",

@@ -4,6 +4,7 @@
 // (python/granseg_report.py: figures, and per result of the paper the value granseg measured
 // and a verdict). --quick applies each study's [quick] table; --full runs the files as written.
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
@@ -99,7 +100,15 @@ void run_reproduce(const ReproduceOptions& o) {
 
   EnsembleOptions eo;
   eo.workers = o.jobs;
+  const auto started = std::chrono::steady_clock::now();
   const auto outcomes = run_ensemble(pool, eo);
+  // The runs' wall time (reused runs count zero), for the report.
+  manifest["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  manifest["workers"] = ensemble_workers(eo, pool.size());
+  std::size_t reused = 0;
+  for (const auto& r : outcomes) reused += r.reused ? 1 : 0;
+  manifest["runs_reused"] = reused;
+  write_file_atomic(out / "reproduce.json", manifest.dump(2) + "\n");
   if (const int sig = stop_signal()) {
     throw RunInterrupted(sig, "reproduce interrupted. Run the same command again to go on: finished runs are reused, "
                               "interrupted ones resume from their checkpoints.");

@@ -21,8 +21,14 @@ std::string python_interpreter() {
 
 std::filesystem::path self_executable() {
   std::error_code ec;
-  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  return ec ? std::filesystem::path("granseg") : exe;
+  std::string exe = std::filesystem::read_symlink("/proc/self/exe", ec).string();
+  if (ec) return "granseg";
+  // Rebuilt while running (a long reproduce): the link names the unlinked file; the new one
+  // at the same path is what the user wants run.
+  const std::string deleted = " (deleted)";
+  if (exe.size() > deleted.size() && exe.compare(exe.size() - deleted.size(), deleted.size(), deleted) == 0)
+    exe.resize(exe.size() - deleted.size());
+  return exe;
 }
 
 std::string shell_quote(const std::string& s) {
