@@ -157,22 +157,22 @@ namespace {
 // its alias checks and the loops stay scalar.
 
 // [v += hm F, w += hi T: the previous step's closing half kick, when still pending]
-// v += hm F, x += dt v, w += hi T; returns the largest squared displacement from the
-// reference positions (x0, y0, z0). It also starts the next force evaluation in the arrays
-// that held the one before last (nF = m g, nT = 0), which saves compute_forces a pass over
-// memory. Both half kicks are done as two separate additions, so
-// the result is bitwise the same as running kick_kernel first. GCC vectorizes a max
-// reduction of doubles only when told it may (the omp simd reduction clause).
+// v += hm F, x += dt v, w += hi T, with F, T the last evaluation; returns the largest squared
+// displacement from the reference positions (x0, y0, z0). It also starts the next evaluation
+// in nF, nT (= m g, 0), in a second loop over the same chunk while it is in L1, which saves a
+// separate pass over memory. Both half kicks are done as two separate additions, so the result
+// is bitwise the same as running kick_kernel first. GCC vectorizes a max reduction of doubles
+// only when told it may (the omp simd reduction clause).
 template <bool kPendingKick>
-GRANSEG_KERNEL double kick_drift_kernel(std::size_t lo, std::size_t hi_end, double dt, double hm, double hi, double gx, double gy,
-                         double gz, double* __restrict x,
-                         double* __restrict y, double* __restrict z, double* __restrict vx, double* __restrict vy,
-                         double* __restrict vz, double* __restrict wx, double* __restrict wy, double* __restrict wz,
-                         const double* __restrict fx, const double* __restrict fy, const double* __restrict fz,
-                         const double* __restrict tx, const double* __restrict ty, const double* __restrict tz,
-                         const double* __restrict x0, const double* __restrict y0, const double* __restrict z0,
-                         double* __restrict nfx, double* __restrict nfy, double* __restrict nfz,
-                         double* __restrict ntx, double* __restrict nty, double* __restrict ntz) {
+GRANSEG_KERNEL double kick_drift_kernel(std::size_t lo, std::size_t hi_end, double dt, double hm, double hi,
+                                        double gx, double gy, double gz, double* __restrict x, double* __restrict y,
+                                        double* __restrict z, double* __restrict vx, double* __restrict vy,
+                                        double* __restrict vz, double* __restrict wx, double* __restrict wy, double* __restrict wz,
+                                        const double* __restrict fx, const double* __restrict fy, const double* __restrict fz,
+                                        const double* __restrict tx, const double* __restrict ty, const double* __restrict tz,
+                                        const double* __restrict x0, const double* __restrict y0, const double* __restrict z0,
+                                        double* __restrict nfx, double* __restrict nfy, double* __restrict nfz,
+                                        double* __restrict ntx, double* __restrict nty, double* __restrict ntz) {
   double max2 = 0.0;
 #pragma omp simd reduction(max : max2)
   for (std::size_t i = lo; i < hi_end; ++i) {
