@@ -548,6 +548,9 @@ class Report:
         if not zero:
             self.result(*claims[0], "–", NOT_RUN)
             self.result(*claims[1], "–", NOT_RUN)
+        if not zero and not grav:
+            self.result(*claims[2], "–", NOT_RUN)
+            return
         def curve(st):
             pts = sorted(st.runs, key=lambda p: st.value(p, "window.center"))
             return [(1e3 * st.value(p, "window.center"),) + st.eps(p) + st.tau(p) for p in pts]
@@ -578,10 +581,7 @@ class Report:
         b.set_title("(b) $\\varepsilon$ and τ vs x_l (Fig. 11b, 12)", fontsize="medium")
         fig.suptitle("Double cell, N = 2400, f = 20 Hz, A = 3 mm (Γ = 4.83)")
         fig.tight_layout()
-        if zero or grav:
-            self.figures.append(("Fig. 11-12: window position", save(fig, self.root, "fig11_12_window.png")))
-        else:
-            plt.close(fig)
+        self.figures.append(("Fig. 11-12: window position", save(fig, self.root, "fig11_12_window.png")))
         if zero:
             cv = curve(zero)
             text = ", ".join(f"x_l = {x:.0f} mm: {fmt(e, err)}{' (rising)' if ch and seg else ''}"
