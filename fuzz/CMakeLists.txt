@@ -30,6 +30,7 @@ add_library(fuzz_readers STATIC
   ${GRANSEG_ROOT}/src/core/build_info.cpp
   ${GRANSEG_ROOT}/src/io/particle_csv.cpp
   ${GRANSEG_ROOT}/src/flux/flux_table.cpp
+  ${GRANSEG_ROOT}/src/analysis/block_average.cpp
   ${GRANSEG_ROOT}/src/io/atomic_file.cpp)
 add_dependencies(fuzz_readers fuzz_build_info)
 target_include_directories(fuzz_readers PUBLIC ${GRANSEG_ROOT}/src PRIVATE ${CMAKE_BINARY_DIR}/generated)

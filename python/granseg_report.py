@@ -163,6 +163,10 @@ class Report:
     def result(self, figure, claim, measured, verdict, reason=""):
         self.rows.append((figure, claim, measured, verdict, reason))
 
+    def not_run(self, claims):
+        for c in claims:
+            self.result(*c, "–", NOT_RUN)
+
     def study(self, prefix):
         for s in self.manifest["studies"]:
             if s["name"].startswith(prefix):
@@ -184,8 +188,7 @@ class Report:
                   ("Fig. 4", "N = 2000: about 40 % of the particles in the 5 % of the volume at the cool end")]
         st = self.study("fig4")
         if not st:
-            for c in claims:
-                self.result(*c, "–", NOT_RUN)
+            self.not_run(claims)
             return
         profiles = {}
         for p in st.points:
@@ -253,8 +256,7 @@ class Report:
         st = self.study("fig6")
         flux_path = os.path.join(st.dir, "flux.csv") if st else None
         if not st or not os.path.exists(flux_path):
-            for c in claims:
-                self.result(*c, "–", NOT_RUN)
+            self.not_run(claims)
             return None
         rows = read_rows(flux_path)
         windows = {}
@@ -324,9 +326,9 @@ class Report:
         ax.set_title(title, fontsize="medium")
         ax.legend(fontsize="x-small")
 
-    def model_eps_at(self, model_dir, n):
-        """The model's largest stable eps at total n (nearest tabulated total)."""
-        rows = read_rows(os.path.join(model_dir, "bifurcation.csv"))
+    @staticmethod
+    def model_eps_at(rows, n):
+        """The model's largest stable eps at total n (nearest tabulated total of bifurcation.csv's rows)."""
         totals = sorted({float(r["total_N"]) for r in rows})
         nearest = min(totals, key=lambda t: abs(t - n))
         if abs(nearest - n) > 0.02 * n:
@@ -339,8 +341,7 @@ class Report:
                   ("Fig. 6b", "the flux model's steady eps agrees with the double-cell DEM")]
         st = self.study("fig9")
         if not st:
-            for c in claims:
-                self.result(*c, "–", NOT_RUN)
+            self.not_run(claims)
             return
         pts = sorted((p["point"] for p in st.points), key=lambda p: st.value(p, "particles.count"))
         fig, (a, b) = plt.subplots(1, 2, figsize=(12, 4.5))
@@ -353,8 +354,8 @@ class Report:
             xs.append(n), ys.append(e), es.append(err or 0.0)
             rows.append((n, e, err, seg, changing))
         b.errorbar(xs, ys, yerr=es, marker="o", capsize=3, color=COLORS[0], label="DEM (mean ± s.e. over seeds)")
+        brow = read_rows(os.path.join(model_dir, "bifurcation.csv")) if model_dir else []
         if model_dir:
-            brow = read_rows(os.path.join(model_dir, "bifurcation.csv"))
             for kind, color in (("stable", "0.2"), ("unstable", "0.65")):
                 mp = sorted((float(r["total_N"]), float(r["eps"])) for r in brow if r["stability"] == kind)
                 b.plot([q[0] for q in mp], [q[1] for q in mp], ls="none", marker=".", ms=2, color=color,
@@ -395,7 +396,7 @@ class Report:
             nc = msum.get("critical_total_N")
             diffs = []
             for n, e, err, seg, ch in rows:
-                m = self.model_eps_at(model_dir, n)
+                m = self.model_eps_at(brow, n)
                 if m is not None and e is not None:
                     diffs.append((n, m, e, err or 0.0, ch and seg))
             text = f"model N_c = {fmt(nc)}; " + ", ".join(f"N = {n:.0f}: model {m:.3f}, DEM {fmt(e, err)}" for n, m, e, err, _ in diffs)
@@ -460,8 +461,7 @@ class Report:
                   ("Fig. 10b", "with gravity: eps zero at low Gamma, nonzero at intermediate Gamma, zero again at high Gamma")]
         st, stg = self.study("fig10_"), self.study("fig10b")
         if not st and not stg:
-            for c in claims:
-                self.result(*c, "–", NOT_RUN)
+            self.not_run(claims)
             return
 
         def gamma(s, p):

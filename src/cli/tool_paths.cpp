@@ -3,12 +3,8 @@
 namespace granseg::cli {
 
 std::filesystem::path source_subdir(const std::string& name, const std::string& marker_file) {
-  std::error_code ec;
-  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    const auto candidate = exe.parent_path().parent_path() / name;
-    if (std::filesystem::exists(candidate / marker_file)) return candidate;
-  }
+  const auto candidate = self_executable().parent_path().parent_path() / name;
+  if (std::filesystem::exists(candidate / marker_file)) return candidate;
   return std::filesystem::path(GRANSEG_SOURCE_DIR) / name;
 }
 

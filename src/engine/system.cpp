@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
-#include <type_traits>
 #include <utility>
 
 #ifdef _OPENMP
@@ -86,18 +85,14 @@ void System::checkpoint(StateArchive& a) {
 void System::sort_by_cell() {
   list_.cell_order(p_, order_);
   const std::size_t n = p_.size();
-  auto gather = [&](auto& v) {
-    auto& tmp = [&]() -> auto& {
-      if constexpr (std::is_same_v<std::decay_t<decltype(v)>, std::vector<double>>) return sort_scratch_;
-      else return sort_scratch_u32_;
-    }();
-    tmp.resize(n);
-    for (std::size_t k = 0; k < n; ++k) tmp[k] = v[order_[k]];
-    std::swap(v, tmp);
+  auto gather = [&](auto& v, auto& scratch) {  // v[k] = v[order_[k]], through a reused buffer
+    scratch.resize(n);
+    for (std::size_t k = 0; k < n; ++k) scratch[k] = v[order_[k]];
+    std::swap(v, scratch);
   };
-  p_.for_each_array([&](const char*, std::vector<double>& v) { gather(v); });
-  gather(p_.id);
-  gather(wall_contact_bits_);
+  p_.for_each_array([&](const char*, std::vector<double>& v) { gather(v, sort_scratch_); });
+  gather(p_.id, sort_scratch_u32_);
+  gather(wall_contact_bits_, sort_scratch_u32_);
 }
 
 void System::rebuild_lists() {
@@ -105,7 +100,7 @@ void System::rebuild_lists() {
   // blocks of the threads touch compact stretches of memory. Observers that keep per-particle
   // state key it by id, which follows the particle.
   sort_by_cell();
-  list_.build(p_);
+  list_.build_in_cell_order(p_);
   const std::size_t n = p_.size();
   const double reach = p_.radius + list_.skin();
   // A particle is a wall candidate if, anywhere in the wall's stroke, it could come within

@@ -154,9 +154,9 @@ class System {
   std::vector<std::uint32_t> wall_entry_wall_, wall_entry_particle_;
   int threads_ = 1;
   std::vector<ScanBuffer> scan_;
-  std::vector<double> thread_max_;
+  std::vector<double> thread_max_;  // per-thread largest displacement of the drift
   std::vector<std::uint32_t> order_, sort_scratch_u32_;  // scratch of sort_by_cell
-  std::vector<double> sort_scratch_;  // per-thread largest displacement of the drift
+  std::vector<double> sort_scratch_;
   std::vector<std::uint32_t> wall_contact_bits_, wall_contact_bits_scratch_;
   std::vector<WallContactOnset> onsets_;
   EnergyLedger ledger_;

@@ -50,15 +50,24 @@ double cost_of(const Config& c) {
   return particle_seconds;
 }
 
-}  // namespace
+std::vector<double> run_costs(const std::vector<EnsembleRun>& runs) {
+  std::vector<double> costs;
+  costs.reserve(runs.size());
+  for (const auto& r : runs) costs.push_back(cost_of(r.config));
+  return costs;
+}
 
-std::vector<std::size_t> longest_first(const std::vector<EnsembleRun>& runs) {
-  std::vector<std::size_t> order(runs.size());
+// Longest first by the given costs, ties in input order.
+std::vector<std::size_t> longest_first(const std::vector<double>& costs) {
+  std::vector<std::size_t> order(costs.size());
   std::iota(order.begin(), order.end(), std::size_t{0});
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t a, std::size_t b) { return cost_of(runs[a].config) > cost_of(runs[b].config); });
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return costs[a] > costs[b]; });
   return order;
 }
+
+}  // namespace
+
+std::vector<std::size_t> longest_first(const std::vector<EnsembleRun>& runs) { return longest_first(run_costs(runs)); }
 
 int ensemble_workers(const EnsembleOptions& options, std::size_t runs) {
   int w = options.workers;
@@ -68,10 +77,11 @@ int ensemble_workers(const EnsembleOptions& options, std::size_t runs) {
 
 std::vector<EnsembleOutcome> run_ensemble(const std::vector<EnsembleRun>& runs, const EnsembleOptions& options) {
   std::vector<EnsembleOutcome> outcomes(runs.size());
-  const std::vector<std::size_t> order = longest_first(runs);
+  const std::vector<double> costs = run_costs(runs);  // resolving a config is not free: once per run
+  const std::vector<std::size_t> order = longest_first(costs);
 
   double total_cost = 0.0;
-  for (const auto& r : runs) total_cost += cost_of(r.config);
+  for (double c : costs) total_cost += c;
 
   std::mutex mutex;
   std::condition_variable changed;
@@ -136,10 +146,10 @@ std::vector<EnsembleOutcome> run_ensemble(const std::vector<EnsembleRun>& runs, 
       std::lock_guard lock(mutex);
       running.erase(std::find(running.begin(), running.end(), run.label));
       ++finished;
-      done_cost += cost_of(run.config);
+      done_cost += costs[i];
       if (out.reused) {
         ++reused;
-        reused_cost += cost_of(run.config);
+        reused_cost += costs[i];
       }
       if (!out.error.empty()) ++failed;
       const std::string event = !out.error.empty() ? fmt::format("{} FAILED: {}", run.label, out.error)

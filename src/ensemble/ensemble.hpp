@@ -36,12 +36,12 @@ struct EnsembleOptions {
 };
 
 // Runs every run (failures do not stop the others) and returns the outcomes in input order.
-// Longer runs (particles x duration) start first, so the last worker is not left with the
+// Longer runs (particle-steps) start first, so the last worker is not left with the
 // biggest run.
 std::vector<EnsembleOutcome> run_ensemble(const std::vector<EnsembleRun>& runs, const EnsembleOptions& options = {});
 
-// The indices of `runs`, longest first (particles x duration): the order runs are started in,
-// and the order MPI ranks deal them out.
+// The indices of `runs`, longest first (particle-steps: N x duration / dt): the order runs are
+// started in, and the order MPI ranks deal them out.
 std::vector<std::size_t> longest_first(const std::vector<EnsembleRun>& runs);
 
 // Worker count the options give for `runs` runs on this machine.

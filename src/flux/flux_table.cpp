@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include "analysis/block_average.hpp"
 #include "io/atomic_file.hpp"
 
 namespace granseg {
@@ -133,20 +134,15 @@ FluxTable flux_table_from_runs(const std::vector<std::pair<std::int64_t, std::ve
       }
     }
     for (auto& [name, values] : per_window) {
-      const double k = static_cast<double>(values.size());
-      double mean = 0.0, se2 = 0.0;
+      std::vector<double> rates;
+      double se2 = 0.0;
       for (const auto& [r, e] : values) {
-        mean += r;
+        rates.push_back(r);
         se2 += e * e;
       }
-      mean /= k;
-      double error = std::sqrt(se2) / k;
-      if (values.size() >= 2) {
-        double ss = 0.0;
-        for (const auto& [r, e] : values) ss += (r - mean) * (r - mean);
-        error = std::max(error, std::sqrt(ss / (k - 1.0) / k));
-      }
-      table.points[name].push_back({n, mean, error});
+      const MeanWithError between = block_mean(rates);  // standard error 0 for one run
+      const double within = std::sqrt(se2) / static_cast<double>(rates.size());
+      table.points[name].push_back({n, between.mean, std::max(within, between.standard_error)});
     }
   }
   for (auto& [name, list] : table.points)

@@ -50,12 +50,28 @@ void VerletList::cell_order(const ParticleStore& p, std::vector<std::uint32_t>& 
 }
 
 void VerletList::build(const ParticleStore& p) {
+  count_into_cells(p);
+  build_pairs(p);
+}
+
+void VerletList::build_in_cell_order(const ParticleStore& p) {
+  // After the reorder, the k-th particle is the one cell_items_[k] was: its cell is known, and
+  // a stable counting sort of the renumbered store lists the particles in store order.
+  const std::size_t n = p.size();
+  if (cell_items_.size() != n) throw std::logic_error("VerletList::build_in_cell_order without cell_order");
+  scratch_cell_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) scratch_cell_[k] = particle_cell_[cell_items_[k]];
+  std::swap(particle_cell_, scratch_cell_);
+  for (std::size_t k = 0; k < n; ++k) cell_items_[k] = static_cast<std::uint32_t>(k);
+  build_pairs(p);
+}
+
+void VerletList::build_pairs(const ParticleStore& p) {
   const std::size_t n = p.size();
   ref_[0] = p.x;
   ref_[1] = p.y;
   ref_[2] = p.z;
   ++builds_;
-  count_into_cells(p);
 
   const double rc = cutoff_ + skin_;
   const double rc2 = rc * rc;

@@ -33,6 +33,9 @@ class VerletList {
   // The particles in cell order (a stable counting sort by cell index): order[k] is the store
   // index of the k-th particle. Storing them in this order keeps neighbours close in memory.
   void cell_order(const ParticleStore& p, std::vector<std::uint32_t>& order);
+  // build() for a store just reordered by cell_order() (same positions, permuted): the cell
+  // sort of cell_order() is reused, renumbered, instead of counted again.
+  void build_in_cell_order(const ParticleStore& p);
   // Positions at the last build (x, y, z arrays).
   const std::array<std::vector<double>, 3>& reference_positions() const { return ref_; }
 
@@ -49,12 +52,13 @@ class VerletList {
  private:
   int cell_of(double x, double y, double z) const;
   void count_into_cells(const ParticleStore& p);  // fills particle_cell_, cell_start_, cell_items_
+  void build_pairs(const ParticleStore& p);       // from the cell sort and the current positions
 
   double cutoff_, skin_;
   Box domain_;
   int nc_[3];
   double inv_cell_[3];
-  std::vector<std::uint32_t> cell_start_, cell_fill_, cell_items_, particle_cell_;
+  std::vector<std::uint32_t> cell_start_, cell_fill_, cell_items_, particle_cell_, scratch_cell_;
   std::vector<std::uint32_t> first_, second_;
   std::array<std::vector<double>, 3> ref_;
   std::uint64_t builds_ = 0;

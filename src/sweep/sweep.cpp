@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <toml++/toml.h>
 
+#include "analysis/block_average.hpp"
 #include "flux/flux_table.hpp"
 #include "io/atomic_file.hpp"
 
@@ -311,17 +312,12 @@ SweepResult run_sweep(const SweepSpec& spec, const std::filesystem::path& sweep_
       results += fmt::format("{}{},{},{},{},{},{},{:.3f}\n", point.name, values, seed, e, t, g, c,
                              s.value("wall_time_s", 0.0));
     }
-    // Mean and standard error of the mean (sample standard deviation / sqrt(n)) over the seeds.
+    // Mean and standard error of the mean (sample standard deviation / sqrt(n)) over the seeds:
+    // the seeds are independent samples, as block_mean's blocks are.
     const auto stats = [](const std::vector<double>& v) -> std::pair<std::string, std::string> {
       if (v.empty()) return {"", ""};
-      double m = 0.0;
-      for (double x : v) m += x;
-      m /= static_cast<double>(v.size());
-      if (v.size() < 2) return {fmt::format("{:.9g}", m), ""};
-      double ss = 0.0;
-      for (double x : v) ss += (x - m) * (x - m);
-      const double se = std::sqrt(ss / static_cast<double>(v.size() - 1) / static_cast<double>(v.size()));
-      return {fmt::format("{:.9g}", m), fmt::format("{:.9g}", se)};
+      const MeanWithError m = block_mean(v);
+      return {fmt::format("{:.9g}", m.mean), v.size() < 2 ? "" : fmt::format("{:.9g}", m.standard_error)};
     };
     const auto [em, es] = stats(eps);
     const auto [tm, ts] = stats(tau);

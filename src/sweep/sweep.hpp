@@ -69,7 +69,7 @@ struct SweepResult {
 };
 
 // How the runs are shared between the processes of an MPI job: rank `rank` of `size` takes
-// every size-th run in order of cost (particles x duration, longest first) and runs it with
+// every size-th run in order of cost (particle-steps, longest first) and runs it with
 // its own workers; after `barrier`, rank 0 reads every run back from DIR (a file system all
 // ranks share) and writes the tables. A single process is rank 0 of 1.
 struct SweepShare {
