@@ -19,9 +19,11 @@ struct ParticleStore {
   std::vector<double> x, y, z;     // position [m]
   std::vector<double> vx, vy, vz;  // velocity [m/s]
   std::vector<double> wx, wy, wz;  // angular velocity [rad/s]
-  std::vector<double> fx, fy, fz;  // force of the last evaluation [N]
-  std::vector<double> tx, ty, tz;  // torque of the last evaluation [N m]
-  // Force and torque of the evaluation before (kept for the energy ledger's velocity estimate).
+  // Sum of the contact forces and torques of the last evaluation [N, N m]; gravity (the same
+  // m g for all) is not included. Zero for a particle without contacts.
+  std::vector<double> fx, fy, fz;
+  std::vector<double> tx, ty, tz;
+  // The same for the evaluation before (the energy ledger's velocity estimate reads it).
   std::vector<double> fx_prev, fy_prev, fz_prev, tx_prev, ty_prev, tz_prev;
   std::vector<std::uint32_t> id;   // input order, kept when the store is reordered
 
@@ -47,13 +49,18 @@ struct ParticleStore {
     f("tx_prev", tx_prev); f("ty_prev", ty_prev); f("tz_prev", tz_prev);
   }
 
+  // The force and torque arrays, both evaluations.
+  template <class F>
+  void for_each_force_array(F&& f) {
+    for (auto* a : {&fx, &fy, &fz, &tx, &ty, &tz, &fx_prev, &fy_prev, &fz_prev, &tx_prev, &ty_prev, &tz_prev}) f(*a);
+  }
+
   void add(const Vec3& pos, const Vec3& vel, const Vec3& omega) {
     id.push_back(static_cast<std::uint32_t>(x.size()));
     x.push_back(pos.x); y.push_back(pos.y); z.push_back(pos.z);
     vx.push_back(vel.x); vy.push_back(vel.y); vz.push_back(vel.z);
     wx.push_back(omega.x); wy.push_back(omega.y); wz.push_back(omega.z);
-    for (auto* a : {&fx, &fy, &fz, &tx, &ty, &tz, &fx_prev, &fy_prev, &fz_prev, &tx_prev, &ty_prev, &tz_prev})
-      a->push_back(0.0);
+    for_each_force_array([](std::vector<double>& a) { a.push_back(0.0); });
   }
 
   Vec3 position(std::size_t i) const { return {x[i], y[i], z[i]}; }

@@ -11,6 +11,16 @@
 
 namespace granseg {
 
+namespace {
+
+// The block [lo, hi) of `count` items that block b of nb takes: contiguous, in order.
+void block_of(std::size_t count, int b, int nb, std::size_t& lo, std::size_t& hi) {
+  lo = count * static_cast<std::size_t>(b) / static_cast<std::size_t>(nb);
+  hi = count * static_cast<std::size_t>(b + 1) / static_cast<std::size_t>(nb);
+}
+
+}  // namespace
+
 System::System(SystemSetup s)
     : p_(std::move(s.particles)),
       walls_(std::move(s.walls)),
@@ -23,13 +33,24 @@ System::System(SystemSetup s)
   if (walls_.size() + plates_.size() > kMaxWalls) throw std::invalid_argument("System: more than 32 walls");
   if (!(dt_ > 0.0)) throw std::invalid_argument("System: dt must be > 0");
   threads_ = std::max(1, s.threads);
-  scan_.resize(static_cast<std::size_t>(threads_));
-  thread_max_.resize(static_cast<std::size_t>(threads_));
+  blocks_ = threads_;
+  scan_.resize(static_cast<std::size_t>(blocks_));
+  block_max_.resize(static_cast<std::size_t>(blocks_));
+  // Room for every particle of a block: the apply loop appends without a capacity check.
+  for (BlockBuffers& b : scan_) {
+    b.touched.resize(p_.size() + 1);
+    b.touched_prev.resize(p_.size() + 1);
+  }
   refresh();
 }
 
 void System::refresh() {
+  // Nothing stale survives a change of the particle state made from outside: both force
+  // buffers and all contact flags start cleared.
   wall_contact_bits_.assign(p_.size(), 0u);
+  p_.for_each_force_array([](std::vector<double>& v) { std::fill(v.begin(), v.end(), 0.0); });
+  in_contact_.assign(p_.size(), 0);
+  in_contact_prev_.assign(p_.size(), 0);
   rebuild_lists();
   compute_forces();
   onsets_.clear();  // contacts present in the initial state are not collisions of the run
@@ -55,13 +76,15 @@ void System::checkpoint(StateArchive& a) {
   a.field("walls.entry_wall", wall_entry_wall_);
   a.field("walls.entry_particle", wall_entry_particle_);
   a.field("walls.contact_bits", wall_contact_bits_);
+  a.field("contacts.in_contact", in_contact_);
+  a.field("contacts.in_contact_prev", in_contact_prev_);
   a.field("ledger", ledger_);
   a.field("ledger.last_dissipation_rate", last_dissipation_rate_);
   a.field("ledger.last_wall_power", last_wall_power_);
   if (a.reading()) {
     // Every index must be in range and every array the right length: a checkpoint is input.
-    bool sizes_ok = p_.id.size() == n && wall_contact_bits_.size() == n &&
-                    wall_entry_wall_.size() == wall_entry_particle_.size();
+    bool sizes_ok = p_.id.size() == n && wall_contact_bits_.size() == n && in_contact_.size() == n &&
+                    in_contact_prev_.size() == n && wall_entry_wall_.size() == wall_entry_particle_.size();
     p_.for_each_array([&](const char*, std::vector<double>& v) { sizes_ok = sizes_ok && v.size() == n; });
     for (const auto& r : list_.reference_positions()) sizes_ok = sizes_ok && r.size() == n;
     if (!sizes_ok) throw CheckpointError("checkpoint: particle arrays of inconsistent length");
@@ -78,7 +101,28 @@ void System::checkpoint(StateArchive& a) {
                      [&](std::uint32_t b) { return (b & ~wall_mask) == 0; })) {
       throw CheckpointError("checkpoint: contact flags for walls that do not exist");
     }
+    const auto is_flag = [](const std::vector<std::uint8_t>& v) {
+      return std::all_of(v.begin(), v.end(), [](std::uint8_t f) { return f <= 1; });
+    };
+    if (!is_flag(in_contact_) || !is_flag(in_contact_prev_)) throw CheckpointError("checkpoint: contact flags not 0 or 1");
+    touched_lists_from_flags();
     onsets_.clear();  // the onsets of the saved step were seen by the observers before the save
+  }
+}
+
+// The touched lists say where the sparse contact sums are nonzero; they are exactly the
+// particles flagged, listed block by block (their order within a block does not matter: each
+// entry is handled on its own).
+void System::touched_lists_from_flags() {
+  for (int b = 0; b < blocks_; ++b) {
+    std::size_t lo, hi;
+    block_of(p_.size(), b, blocks_, lo, hi);
+    BlockBuffers& buf = scan_[static_cast<std::size_t>(b)];
+    buf.touched_count = buf.touched_prev_count = 0;
+    for (std::size_t i = lo; i < hi; ++i) {
+      if (in_contact_[i]) buf.touched[buf.touched_count++] = static_cast<std::uint32_t>(i);
+      if (in_contact_prev_[i]) buf.touched_prev[buf.touched_prev_count++] = static_cast<std::uint32_t>(i);
+    }
   }
 }
 
@@ -93,6 +137,9 @@ void System::sort_by_cell() {
   p_.for_each_array([&](const char*, std::vector<double>& v) { gather(v, sort_scratch_); });
   gather(p_.id, sort_scratch_u32_);
   gather(wall_contact_bits_, sort_scratch_u32_);
+  gather(in_contact_, sort_scratch_u8_);
+  gather(in_contact_prev_, sort_scratch_u8_);
+  touched_lists_from_flags();
 }
 
 void System::rebuild_lists() {
@@ -137,9 +184,10 @@ void System::rebuild_lists() {
 
 namespace {
 
-// The drift streams 33 arrays and is bound by instruction throughput with baseline SSE2 (two
-// doubles per operation): clones for wider vectors, picked at load time for the CPU at hand,
-// make it about 1.5x faster without tying the binary to one ISA. No contraction into FMAs
+// The drift streams positions, velocities and the reference positions of the list; with
+// baseline SSE2 (two doubles per operation) such loops are bound by
+// instruction throughput: clones for wider vectors, picked at load time for the CPU at hand,
+// make them faster without tying the binary to one ISA. No contraction into FMAs
 // (-ffp-contract=off), so every clone computes bitwise the same numbers.
 #if defined(GRANSEG_KERNEL_CLONES) && !defined(__SANITIZE_ADDRESS__)
 #define GRANSEG_KERNEL __attribute__((target_clones("avx512f", "avx2", "default")))
@@ -148,73 +196,78 @@ namespace {
 #endif
 
 // Kernels over the particle arrays. The pointers are restrict-qualified parameters because
-// GCC honours restrict there (not on local variables): without it the 12-18 streams defeat
-// its alias checks and the loops stay scalar.
+// GCC honours restrict there (not on local variables): without it the streams defeat its
+// alias checks and the loops stay scalar.
 
-// [v += hm F, w += hi T: the previous step's closing half kick, when still pending]
-// v += hm F, x += dt v, w += hi T, with F, T the last evaluation; returns the largest squared
-// displacement from the reference positions (x0, y0, z0). It also starts the next evaluation
-// in nF, nT (= m g, 0), in a second loop over the same chunk while it is in L1, which saves a
-// separate pass over memory. Both half kicks are done as two separate additions, so the result
-// is bitwise the same as running kick_kernel first. GCC vectorizes a max reduction of doubles
-// only when told it may (the omp simd reduction clause).
-template <bool kPendingKick>
-GRANSEG_KERNEL double kick_drift_kernel(std::size_t lo, std::size_t hi_end, double dt, double hm, double hi,
-                                        double gx, double gy, double gz, double* __restrict x, double* __restrict y,
-                                        double* __restrict z, double* __restrict vx, double* __restrict vy,
-                                        double* __restrict vz, double* __restrict wx, double* __restrict wy, double* __restrict wz,
-                                        const double* __restrict fx, const double* __restrict fy, const double* __restrict fz,
-                                        const double* __restrict tx, const double* __restrict ty, const double* __restrict tz,
-                                        const double* __restrict x0, const double* __restrict y0, const double* __restrict z0,
-                                        double* __restrict nfx, double* __restrict nfy, double* __restrict nfz,
-                                        double* __restrict ntx, double* __restrict nty, double* __restrict ntz) {
+// The translation kick is split by where the contact sums are: the particles with a contact
+// are kicked from their list (contact_kick) with a = hm (m g + F), all others here with
+// a = hm m g, which is what a = hm (m g + 0) would be. Each particle so receives the same
+// increments as one dense kick would give it, whichever path it takes.
+//
+// [v += a: the previous step's closing half kick, when still pending] v += a, x += dt v, for
+// the particles not flagged in_contact (the others' kicks are already done); returns the
+// largest squared displacement from the reference positions (x0, y0, z0). Without gravity a
+// is zero and v is only read. The two half kicks are two separate additions, so the result is
+// bitwise the same as a separate kick first. GCC vectorizes a max reduction of doubles only
+// when told it may (the omp simd reduction clause).
+template <bool kPendingKick, bool kGravity>
+GRANSEG_KERNEL double kick_drift_kernel(std::size_t lo, std::size_t hi_end, double dt, double ax, double ay, double az,
+                                        const std::uint8_t* __restrict in_contact, double* __restrict x,
+                                        double* __restrict y, double* __restrict z, double* __restrict vx,
+                                        double* __restrict vy, double* __restrict vz, const double* __restrict x0,
+                                        const double* __restrict y0, const double* __restrict z0) {
   double max2 = 0.0;
 #pragma omp simd reduction(max : max2)
   for (std::size_t i = lo; i < hi_end; ++i) {
-    if constexpr (kPendingKick) {
-      vx[i] += hm * fx[i];
-      vy[i] += hm * fy[i];
-      vz[i] += hm * fz[i];
-      wx[i] += hi * tx[i];
-      wy[i] += hi * ty[i];
-      wz[i] += hi * tz[i];
+    if constexpr (kGravity) {
+      if (!in_contact[i]) {
+        if constexpr (kPendingKick) {
+          vx[i] += ax;
+          vy[i] += ay;
+          vz[i] += az;
+        }
+        vx[i] += ax;
+        vy[i] += ay;
+        vz[i] += az;
+      }
     }
-    vx[i] += hm * fx[i];
-    vy[i] += hm * fy[i];
-    vz[i] += hm * fz[i];
     x[i] += dt * vx[i];
     y[i] += dt * vy[i];
     z[i] += dt * vz[i];
-    wx[i] += hi * tx[i];
-    wy[i] += hi * ty[i];
-    wz[i] += hi * tz[i];
     const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
     const double d2 = dx * dx + dy * dy + dz * dz;
     max2 = d2 > max2 ? d2 : max2;
   }
-  for (std::size_t i = lo; i < hi_end; ++i) {
-    nfx[i] = gx;
-    nfy[i] = gy;
-    nfz[i] = gz;
-    ntx[i] = 0.0;
-    nty[i] = 0.0;
-    ntz[i] = 0.0;
-  }
   return max2;
 }
 
-// v += hm F, w += hi T.
-void kick_kernel(std::size_t lo, std::size_t hi_end, double hm, double hi, double* __restrict vx, double* __restrict vy,
-                 double* __restrict vz, double* __restrict wx, double* __restrict wy, double* __restrict wz,
-                 const double* __restrict fx, const double* __restrict fy, const double* __restrict fz,
-                 const double* __restrict tx, const double* __restrict ty, const double* __restrict tz) {
+// v += a for the particles not flagged in_contact (the gravity kick of kick_drift_kernel).
+GRANSEG_KERNEL void gravity_kick_kernel(std::size_t lo, std::size_t hi_end, double ax, double ay, double az,
+                                        const std::uint8_t* __restrict in_contact, double* __restrict vx,
+                                        double* __restrict vy, double* __restrict vz) {
   for (std::size_t i = lo; i < hi_end; ++i) {
-    vx[i] += hm * fx[i];
-    vy[i] += hm * fy[i];
-    vz[i] += hm * fz[i];
-    wx[i] += hi * tx[i];
-    wy[i] += hi * ty[i];
-    wz[i] += hi * tz[i];
+    if (!in_contact[i]) {
+      vx[i] += ax;
+      vy[i] += ay;
+      vz[i] += az;
+    }
+  }
+}
+
+// For the listed particles (those with a contact): `times` half kicks v += hm (m g + F) and
+// w += hi T.
+void contact_kick(const std::uint32_t* list, std::size_t count, int times, double hm, double hi, const Vec3& mg,
+                  ParticleStore& p, const std::vector<double>& fx, const std::vector<double>& fy,
+                  const std::vector<double>& fz, const std::vector<double>& tx, const std::vector<double>& ty,
+                  const std::vector<double>& tz) {
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::uint32_t i = list[k];
+    const double ax = hm * (mg.x + fx[i]), ay = hm * (mg.y + fy[i]), az = hm * (mg.z + fz[i]);
+    const double bx = hi * tx[i], by = hi * ty[i], bz = hi * tz[i];
+    for (int n = 0; n < times; ++n) {
+      p.vx[i] += ax; p.vy[i] += ay; p.vz[i] += az;
+      p.wx[i] += bx; p.wy[i] += by; p.wz[i] += bz;
+    }
   }
 }
 
@@ -237,41 +290,35 @@ void on_threads(int threads, Body&& body) {
   }
 }
 
-// The block [lo, hi) of `count` items that thread t of nt takes: contiguous, in order.
-void block_of(std::size_t count, int t, int nt, std::size_t& lo, std::size_t& hi) {
-  lo = count * static_cast<std::size_t>(t) / static_cast<std::size_t>(nt);
-  hi = count * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(nt);
-}
-
 }  // namespace
 
 // One step in one parallel region (a region costs about 1 us to open, a barrier 0.3 us). Each
-// thread owns a contiguous block of particles, spatially compact since the store is in cell
-// order, and is the only one to write them: it drifts them, scans its share of the pair and
-// wall lists, and after a barrier adds every recorded contact force to the particles it owns,
-// in record order. Every particle therefore receives the same additions in the same order for
-// any thread count, and no cache line of particle data travels between cores but at the
-// block boundary.
+// block of particles, spatially compact since the store is in cell order, is written by one
+// thread only: it drifts them, scans the block's share of the pair and wall lists, and after a
+// barrier adds every recorded contact force to the particles of the block, in record order.
+// Every particle therefore receives the same additions in the same order for any thread
+// count, and no cache line of particle data travels between cores but at block boundaries.
 void System::step() {
   // The forces just computed become *_prev (the drift kicks with them, the ledger's velocity
-  // estimate uses them); the drift starts the new evaluation in the other arrays.
+  // estimate uses them); the arrays of the evaluation before receive the new sums.
   swap_force_arrays();
   const bool pending = kick_pending_;
   kick_pending_ = false;
   ++step_;  // the forces are evaluated at the new time (moving walls)
   on_threads(threads_, [&](int t, int nt) {
-    thread_max_[static_cast<std::size_t>(t)] = kick_drift(t, nt, pending);
+    for (int b = t; b < blocks_; b += nt) block_max_[static_cast<std::size_t>(b)] = kick_drift(b, pending);
 #pragma omp barrier
     // Every thread reaches the same decision from the same maxima.
-    const double max2 = *std::max_element(thread_max_.begin(), thread_max_.begin() + nt);
+    const double max2 = *std::max_element(block_max_.begin(), block_max_.end());
     // The list stays valid while no particle has moved more than skin/2 since it was built.
     if (list_.needs_rebuild(max2)) {
       if (t == 0) rebuild_lists();
 #pragma omp barrier
     }
-    scan_contacts(t, nt);
+    for (int b = t; b < blocks_; b += nt) scan_contacts(b);
 #pragma omp barrier
-    apply_contacts(t, nt);
+    for (int b = t; b < blocks_; b += nt) apply_contacts(b);
+    if (t == 0) keep_contact_books();  // no particle arrays: may overlap the other threads' apply
   });
   // The closing half kick v(t+dt) = v(t+dt/2) + dt/2 F(t+dt)/m is left pending: the next
   // step's drift loop does it (one pass over memory instead of two), or particles() does it
@@ -282,6 +329,11 @@ void System::step() {
 void System::swap_force_arrays() {
   std::swap(p_.fx, p_.fx_prev); std::swap(p_.fy, p_.fy_prev); std::swap(p_.fz, p_.fz_prev);
   std::swap(p_.tx, p_.tx_prev); std::swap(p_.ty, p_.ty_prev); std::swap(p_.tz, p_.tz_prev);
+  std::swap(in_contact_, in_contact_prev_);
+  for (BlockBuffers& b : scan_) {
+    std::swap(b.touched, b.touched_prev);
+    std::swap(b.touched_count, b.touched_prev_count);
+  }
 }
 
 void System::complete_pending_kick() const {
@@ -290,32 +342,42 @@ void System::complete_pending_kick() const {
   kick_pending_ = false;
 }
 
-double System::kick_drift(int t, int nt, bool pending) {
-  constexpr std::size_t kChunk = 256;  // the force starts of a chunk are written while it is in L1
+double System::kick_drift(int b, bool pending) {
   const double hm = 0.5 * dt_ / p_.mass, hi = 0.5 * dt_ / p_.inertia;
-  const double gx = p_.mass * gravity_.x, gy = p_.mass * gravity_.y, gz = p_.mass * gravity_.z;
-  const auto& ref = list_.reference_positions();
-  auto* kernel = pending ? &kick_drift_kernel<true> : &kick_drift_kernel<false>;
+  const Vec3 mg = p_.mass * gravity_;
   std::size_t lo, hi_end;
-  block_of(p_.size(), t, nt, lo, hi_end);
-  double m = 0.0;
-  for (std::size_t c = lo; c < hi_end; c += kChunk)
-    m = std::max(m, kernel(c, std::min(c + kChunk, hi_end), dt_, hm, hi, gx, gy, gz, p_.x.data(), p_.y.data(),
-                           p_.z.data(), p_.vx.data(), p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(),
-                           p_.wz.data(), p_.fx_prev.data(), p_.fy_prev.data(), p_.fz_prev.data(), p_.tx_prev.data(),
-                           p_.ty_prev.data(), p_.tz_prev.data(), ref[0].data(), ref[1].data(), ref[2].data(),
-                           p_.fx.data(), p_.fy.data(), p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data()));
-  return m;
+  block_of(p_.size(), b, blocks_, lo, hi_end);
+  // Kicks first (the drift moves with the kicked velocities): the particles with a contact
+  // from their list, with their torques (rotation moves nothing, and torques are sparse).
+  BlockBuffers& buf = scan_[static_cast<std::size_t>(b)];
+  contact_kick(buf.touched_prev.data(), buf.touched_prev_count, pending ? 2 : 1, hm, hi, mg, p_, p_.fx_prev,
+               p_.fy_prev, p_.fz_prev, p_.tx_prev, p_.ty_prev, p_.tz_prev);
+  const bool gravity = mg.x != 0.0 || mg.y != 0.0 || mg.z != 0.0;
+  auto* kernel = pending ? (gravity ? &kick_drift_kernel<true, true> : &kick_drift_kernel<true, false>)
+                         : (gravity ? &kick_drift_kernel<false, true> : &kick_drift_kernel<false, false>);
+  const auto& ref = list_.reference_positions();
+  const double max2 = kernel(lo, hi_end, dt_, hm * mg.x, hm * mg.y, hm * mg.z, in_contact_prev_.data(), p_.x.data(),
+                             p_.y.data(), p_.z.data(), p_.vx.data(), p_.vy.data(), p_.vz.data(), ref[0].data(),
+                             ref[1].data(), ref[2].data());
+  // The sums of the evaluation before are cleared where they are nonzero, for the next one.
+  for (std::size_t k = 0; k < buf.touched_count; ++k) {
+    const std::uint32_t i = buf.touched[k];
+    p_.fx[i] = p_.fy[i] = p_.fz[i] = 0.0;
+    p_.tx[i] = p_.ty[i] = p_.tz[i] = 0.0;
+    in_contact_[i] = 0;
+  }
+  buf.touched_count = 0;
+  return max2;
 }
 
 void System::kick() const {
   const double hm = 0.5 * dt_ / p_.mass, hi = 0.5 * dt_ / p_.inertia;
-  on_threads(threads_, [&](int t, int nt) {
-    std::size_t lo, hi_end;
-    block_of(p_.size(), t, nt, lo, hi_end);
-    kick_kernel(lo, hi_end, hm, hi, p_.vx.data(), p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(),
-                p_.wz.data(), p_.fx.data(), p_.fy.data(), p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data());
-  });
+  const Vec3 mg = p_.mass * gravity_;
+  for (const BlockBuffers& buf : scan_)
+    contact_kick(buf.touched.data(), buf.touched_count, 1, hm, hi, mg, p_, p_.fx, p_.fy, p_.fz, p_.tx, p_.ty, p_.tz);
+  if (mg.x != 0.0 || mg.y != 0.0 || mg.z != 0.0)
+    gravity_kick_kernel(0, p_.size(), hm * mg.x, hm * mg.y, hm * mg.z, in_contact_.data(), p_.vx.data(), p_.vy.data(),
+                        p_.vz.data());
 }
 
 void System::advance(std::uint64_t nsteps, std::span<Observer* const> observers) {
@@ -326,36 +388,31 @@ void System::advance(std::uint64_t nsteps, std::span<Observer* const> observers)
 }
 
 void System::compute_forces() {
-  swap_force_arrays();
-  const double gx = p_.mass * gravity_.x, gy = p_.mass * gravity_.y, gz = p_.mass * gravity_.z;
-  std::fill(p_.fx.begin(), p_.fx.end(), gx);
-  std::fill(p_.fy.begin(), p_.fy.end(), gy);
-  std::fill(p_.fz.begin(), p_.fz.end(), gz);
-  std::fill(p_.tx.begin(), p_.tx.end(), 0.0);
-  std::fill(p_.ty.begin(), p_.ty.end(), 0.0);
-  std::fill(p_.tz.begin(), p_.tz.end(), 0.0);
-  for (int t = 0; t < threads_; ++t) scan_contacts(t, threads_);
-  apply_contacts(0, 1);
+  for (int b = 0; b < blocks_; ++b) scan_contacts(b);
+  for (int b = 0; b < blocks_; ++b) apply_contacts(b);
+  keep_contact_books();
 }
 
-// Read-only on the shared state: thread t records the contacts of its share of the lists.
-void System::scan_contacts(int t, int nt) {
-  ScanBuffer& out = scan_[static_cast<std::size_t>(t)];
-  out.contacts.clear();
+// Read-only on the shared state: the contacts of share b of the pair and wall lists.
+void System::scan_contacts(int b) {
+  BlockBuffers& out = scan_[static_cast<std::size_t>(b)];
+  out.forces.clear();
+  out.books.clear();
+  out.onsets.clear();
   out.releases.clear();
   std::size_t lo, hi;
-  block_of(list_.pairs(), t, nt, lo, hi);
+  block_of(list_.pairs(), b, blocks_, lo, hi);
   scan_pairs(lo, hi, out);
-  block_of(wall_entry_particle_.size(), t, nt, lo, hi);
+  block_of(wall_entry_particle_.size(), b, blocks_, lo, hi);
   scan_walls(lo, hi, out);
 }
 
-// Thread t of nt adds the recorded forces to the particles of its block, walking all records
-// in scan order; thread 0 also keeps the books (ledger, wall contact flags, onsets), which
-// involve no particle arrays.
-void System::apply_contacts(int t, int nt) {
+// Adds the recorded forces to the particles of block b, walking all records in scan order,
+// and lists each particle touched once (branch-free: the slot is written every time, the
+// count advances only for a particle not yet flagged).
+void System::apply_contacts(int b) {
   std::size_t lo_, hi_;
-  block_of(p_.size(), t, nt, lo_, hi_);
+  block_of(p_.size(), b, blocks_, lo_, hi_);
   const auto lo = static_cast<std::uint32_t>(lo_), hi = static_cast<std::uint32_t>(hi_);
   double* __restrict fx = p_.fx.data();
   double* __restrict fy = p_.fy.data();
@@ -363,35 +420,46 @@ void System::apply_contacts(int t, int nt) {
   double* __restrict tx = p_.tx.data();
   double* __restrict ty = p_.ty.data();
   double* __restrict tz = p_.tz.data();
-  for (const ScanBuffer& buf : scan_) {
-    for (const ContactRecord& c : buf.contacts) {
+  std::uint8_t* __restrict flag = in_contact_.data();
+  BlockBuffers& own = scan_[static_cast<std::size_t>(b)];
+  std::uint32_t* __restrict touched = own.touched.data();
+  std::size_t count = own.touched_count;
+  for (const BlockBuffers& buf : scan_) {
+    for (const ContactForceRecord& c : buf.forces) {
       const std::uint32_t i = c.i, j = c.j;
       if (i >= lo && i < hi) {
         fx[i] += c.fx; fy[i] += c.fy; fz[i] += c.fz;
         tx[i] += c.tx; ty[i] += c.ty; tz[i] += c.tz;
+        touched[count] = i;
+        count += flag[i] ^ 1u;
+        flag[i] = 1;
       }
       if (j != kWall && j >= lo && j < hi) {
         fx[j] -= c.fx; fy[j] -= c.fy; fz[j] -= c.fz;
         tx[j] += c.tx; ty[j] += c.ty; tz[j] += c.tz;  // T = -a n x F_t for both
+        touched[count] = j;
+        count += flag[j] ^ 1u;
+        flag[j] = 1;
       }
     }
   }
-  if (t == 0) keep_contact_books();
+  own.touched_count = count;
 }
 
+// The energy ledger, wall contact flags and onsets; reads no particle arrays.
 void System::keep_contact_books() {
   onsets_.clear();
   double elastic = 0.0, max_overlap = 0.0, dissipation = 0.0, wall_power = 0.0;
   std::uint64_t contacts = 0;
-  for (ScanBuffer& buf : scan_) {
-    for (const ContactRecord& c : buf.contacts) {
-      if (c.j == kWall && c.onset) note_wall_contact(c.i, c.wall, c.px, c.py, c.pz);
+  for (const BlockBuffers& buf : scan_) {
+    for (const ContactBookRecord& c : buf.books) {
       elastic += c.elastic;
       max_overlap = std::max(max_overlap, c.delta);
       dissipation += c.dissipation;
       wall_power += c.wall_power;
-      ++contacts;
     }
+    contacts += buf.books.size();
+    for (const WallContactOnset& o : buf.onsets) note_wall_contact(o);
     for (const ContactRelease& r : buf.releases) wall_contact_bits_[r.i] &= ~(1u << r.wall);
   }
   // Trapezoidal integration of the power terms over the step that led here.
@@ -406,25 +474,15 @@ void System::keep_contact_books() {
   ledger_.contacts = contacts;
 }
 
-System::ContactRecord& System::record_contact(ScanBuffer& out, std::uint32_t i, std::uint32_t j, double arm,
-                                              double nx, double ny, double nz, double delta, const ContactForce& c,
-                                              double k) {
-  ContactRecord& rec = out.contacts.emplace_back();
-  rec.i = i;
-  rec.j = j;
-  rec.fx = c.fx; rec.fy = c.fy; rec.fz = c.fz;
+void System::record_contact(BlockBuffers& out, std::uint32_t i, std::uint32_t j, double arm, double nx, double ny,
+                            double nz, double delta, const ContactForce& c, double k, double wall_power) {
   // T = -a n x F_t (Eq. 2 with the lever arm a to the contact point).
-  rec.tx = -arm * (ny * c.ftz - nz * c.fty);
-  rec.ty = -arm * (nz * c.ftx - nx * c.ftz);
-  rec.tz = -arm * (nx * c.fty - ny * c.ftx);
-  rec.elastic = 0.5 * k * delta * delta;
-  rec.delta = delta;
-  rec.dissipation = c.dissipation;
-  rec.wall_power = 0.0;
-  return rec;
+  out.forces.push_back({i, j, c.fx, c.fy, c.fz, -arm * (ny * c.ftz - nz * c.fty), -arm * (nz * c.ftx - nx * c.ftz),
+                        -arm * (nx * c.fty - ny * c.ftx)});
+  out.books.push_back({0.5 * k * delta * delta, delta, c.dissipation, wall_power});
 }
 
-void System::scan_pairs(std::size_t begin, std::size_t end, ScanBuffer& out) const {
+void System::scan_pairs(std::size_t begin, std::size_t end, BlockBuffers& out) const {
   const double d0 = 2.0 * p_.radius, d02 = d0 * d0;
   const std::uint32_t* __restrict first = list_.first().data();
   const std::uint32_t* __restrict second = list_.second().data();
@@ -448,7 +506,8 @@ void System::scan_pairs(std::size_t begin, std::size_t end, ScanBuffer& out) con
     const double arm = 0.5 * r;
     const RelativeMotion now{p_.vx[i] - p_.vx[j], p_.vy[i] - p_.vy[j], p_.vz[i] - p_.vz[j],
                              arm * (p_.wx[i] + p_.wx[j]), arm * (p_.wy[i] + p_.wy[j]), arm * (p_.wz[i] + p_.wz[j])};
-    // Full-step estimate v(t+dt) ~ v(t+dt/2) + F(t) dt / 2m, for the dissipated power only.
+    // Full-step estimate v(t+dt) ~ v(t+dt/2) + F(t) dt / 2m, for the dissipated power only
+    // (gravity, the same for both, drops out of the difference).
     const RelativeMotion full{now.vx + hm * (p_.fx_prev[i] - p_.fx_prev[j]),
                               now.vy + hm * (p_.fy_prev[i] - p_.fy_prev[j]),
                               now.vz + hm * (p_.fz_prev[i] - p_.fz_prev[j]),
@@ -456,16 +515,17 @@ void System::scan_pairs(std::size_t begin, std::size_t end, ScanBuffer& out) con
                               now.sy + arm * hi * (p_.ty_prev[i] + p_.ty_prev[j]),
                               now.sz + arm * hi * (p_.tz_prev[i] + p_.tz_prev[j])};
     const ContactForce c = evaluate(law, nx, ny, nz, delta, now, full);
-    record_contact(out, i, j, arm, nx, ny, nz, delta, c, law.k);
+    record_contact(out, i, j, arm, nx, ny, nz, delta, c, law.k, 0.0);
   }
 }
 
-void System::scan_walls(std::size_t begin, std::size_t end, ScanBuffer& out) const {
+void System::scan_walls(std::size_t begin, std::size_t end, BlockBuffers& out) const {
   const double R = p_.radius;
   const double t = time();
   const double* pos[3] = {p_.x.data(), p_.y.data(), p_.z.data()};
   const SpringDashpot law = wall_law_;
   const double hm = 0.5 * dt_ / p_.mass, hi = 0.5 * dt_ / p_.inertia;
+  const double gx = p_.mass * gravity_.x, gy = p_.mass * gravity_.y, gz = p_.mass * gravity_.z;
   const std::uint32_t nplanes = static_cast<std::uint32_t>(walls_.size());
   std::uint32_t cached = kWall;  // planes: position and velocity at t, computed once per run of entries
   double plane = 0.0, wall_v = 0.0;
@@ -518,22 +578,21 @@ void System::scan_walls(std::size_t begin, std::size_t end, ScanBuffer& out) con
     // Lever arm: the contact point lies on the wall, `dist` from the centre.
     const RelativeMotion now{p_.vx[i] - vw[0], p_.vy[i] - vw[1], p_.vz[i] - vw[2],
                              dist * p_.wx[i], dist * p_.wy[i], dist * p_.wz[i]};
-    const RelativeMotion full{now.vx + hm * p_.fx_prev[i], now.vy + hm * p_.fy_prev[i],
-                              now.vz + hm * p_.fz_prev[i], now.sx + dist * hi * p_.tx_prev[i],
+    const RelativeMotion full{now.vx + hm * (gx + p_.fx_prev[i]), now.vy + hm * (gy + p_.fy_prev[i]),
+                              now.vz + hm * (gz + p_.fz_prev[i]), now.sx + dist * hi * p_.tx_prev[i],
                               now.sy + dist * hi * p_.ty_prev[i], now.sz + dist * hi * p_.tz_prev[i]};
     const ContactForce c = evaluate(law, nx, ny, nz, delta, now, full);
-    ContactRecord& rec = record_contact(out, i, kWall, dist, nx, ny, nz, delta, c, law.k);
-    rec.wall = k;
-    rec.onset = !was_touching;
     // Work done by a moving wall: the force on the particle against the wall's velocity.
-    rec.wall_power = normal_axis >= 0 ? (normal_axis == 0 ? c.fx : (normal_axis == 1 ? c.fy : c.fz)) * vw[normal_axis] : 0.0;
-    rec.px = px; rec.py = py; rec.pz = pz;
+    const double wall_power =
+        normal_axis >= 0 ? (normal_axis == 0 ? c.fx : (normal_axis == 1 ? c.fy : c.fz)) * vw[normal_axis] : 0.0;
+    record_contact(out, i, kWall, dist, nx, ny, nz, delta, c, law.k, wall_power);
+    if (!was_touching) out.onsets.push_back({i, k, px, py, pz});
   }
 }
 
-void System::note_wall_contact(std::uint32_t i, std::uint32_t wall, double px, double py, double pz) {
-  wall_contact_bits_[i] |= 1u << wall;
-  onsets_.push_back({i, wall, px, py, pz});
+void System::note_wall_contact(const WallContactOnset& o) {
+  wall_contact_bits_[o.particle] |= 1u << o.wall;
+  onsets_.push_back(o);
 }
 
 double System::kinetic_translational() const {

@@ -104,41 +104,53 @@ class System {
   void checkpoint(StateArchive& archive);
 
  private:
-  // Thread t of nt: v += F dt/2m, x += v dt, w += T dt/2I on its block (F, T in the *_prev
-  // arrays after the swap); returns the block's largest squared displacement.
-  double kick_drift(int t, int nt, bool pending);
+  // The particles are split into blocks_ contiguous blocks, the unit of parallel work: a
+  // thread takes whole blocks, and results depend on the blocks only, never on the threads.
+  // On block b: v += (m g + F) dt/2m, x += v dt, w += T dt/2I (F, T: the contact sums in the
+  // *_prev arrays after the swap), and clears the sums of the evaluation before for the next
+  // one; returns the block's largest squared displacement.
+  double kick_drift(int b, bool pending);
   void swap_force_arrays();
   void kick() const;  // v += F dt/2m, w += T dt/2I (on the mutable store)
   void complete_pending_kick() const;
   void rebuild_lists();
   void sort_by_cell();
-  void compute_forces();  // a whole evaluation outside step() (initial state)
-  void scan_contacts(int t, int nt);
-  // A contact found by the force scan; applied to the particles afterwards, in scan order.
+  void compute_forces();  // a whole evaluation outside step(), into cleared buffers (refresh)
+  void scan_contacts(int b);
+  // A contact found by the force scan, split by who reads it: the force and torque on i
+  // (j gets -F and the same torque), read by every thread to apply them, and the values only
+  // the books read. Onsets (rare) and releases of wall contacts are listed apart.
   static constexpr std::uint32_t kWall = 0xffffffffu;
-  struct ContactRecord {
+  struct ContactForceRecord {
     std::uint32_t i, j;  // j = kWall for a wall or plate contact
-    std::uint32_t wall;  // wall index (wall contacts)
-    bool onset;          // a wall contact that did not exist the step before
     double fx, fy, fz;   // force on i; j gets the opposite
     double tx, ty, tz;   // torque on i, and on j
+  };
+  struct ContactBookRecord {
     double elastic, delta, dissipation, wall_power;
-    double px, py, pz;   // contact point (wall contacts)
   };
   struct ContactRelease {
     std::uint32_t i, wall;
   };
-  struct alignas(64) ScanBuffer {  // one per thread, reused every step; own cache lines (no false sharing)
-    std::vector<ContactRecord> contacts;
+  // One per block, reused every step, on its own cache lines (no false sharing).
+  struct alignas(64) BlockBuffers {
+    std::vector<ContactForceRecord> forces;  // the block's share of the scan, in scan order
+    std::vector<ContactBookRecord> books;    // books[k] belongs to forces[k]
+    std::vector<WallContactOnset> onsets;
     std::vector<ContactRelease> releases;
+    // The particles of the block with a contact in the last evaluation (touched) and
+    // in the one before (touched_prev), each once: where the sparse contact sums are nonzero.
+    std::vector<std::uint32_t> touched, touched_prev;
+    std::size_t touched_count = 0, touched_prev_count = 0;
   };
-  static ContactRecord& record_contact(ScanBuffer& out, std::uint32_t i, std::uint32_t j, double arm, double nx,
-                                       double ny, double nz, double delta, const ContactForce& c, double k);
-  void scan_pairs(std::size_t begin, std::size_t end, ScanBuffer& out) const;
-  void scan_walls(std::size_t begin, std::size_t end, ScanBuffer& out) const;
-  void apply_contacts(int t, int nt);
+  static void record_contact(BlockBuffers& out, std::uint32_t i, std::uint32_t j, double arm, double nx, double ny,
+                             double nz, double delta, const ContactForce& c, double k, double wall_power);
+  void scan_pairs(std::size_t begin, std::size_t end, BlockBuffers& out) const;
+  void scan_walls(std::size_t begin, std::size_t end, BlockBuffers& out) const;
+  void apply_contacts(int b);
   void keep_contact_books();
-  void note_wall_contact(std::uint32_t i, std::uint32_t wall, double px, double py, double pz);
+  void touched_lists_from_flags();
+  void note_wall_contact(const WallContactOnset& onset);
 
   // Mutable: the pending half kick is completed on first access (a cache, not a state change).
   mutable ParticleStore p_;
@@ -153,10 +165,15 @@ class System {
   // Wall candidates: (wall, particle) entries, planes then plates, rebuilt with the list.
   std::vector<std::uint32_t> wall_entry_wall_, wall_entry_particle_;
   int threads_ = 1;
-  std::vector<ScanBuffer> scan_;
-  std::vector<double> thread_max_;  // per-thread largest displacement of the drift
+  int blocks_ = 1;  // = threads_
+  std::vector<BlockBuffers> scan_;  // one per block
+  // 1 for the particles with a contact in the last evaluation (in_contact_) and the one
+  // before (in_contact_prev_); swapped with the force arrays.
+  std::vector<std::uint8_t> in_contact_, in_contact_prev_;
+  std::vector<double> block_max_;  // per-block largest displacement of the drift
   std::vector<std::uint32_t> order_, sort_scratch_u32_;  // scratch of sort_by_cell
   std::vector<double> sort_scratch_;
+  std::vector<std::uint8_t> sort_scratch_u8_;
   std::vector<std::uint32_t> wall_contact_bits_, wall_contact_bits_scratch_;
   std::vector<WallContactOnset> onsets_;
   EnergyLedger ledger_;
