@@ -32,6 +32,7 @@ Config case_config(const std::string& name) {
                                                                                           : "/scenarios/single_cell.toml"));
   c.run.progress_interval = 0;
   c.run.snapshot_interval = 0;
+  if (const char* s = std::getenv("BENCH_SKIN")) c.neighbor.skin = std::atof(s);
   if (name == "single1000") c.particles.count = 1000;
   else if (name == "single2000" || name == "floor2000") c.particles.count = 2000;
   else if (name == "double2400") c.particles.count = 2400;
@@ -95,6 +96,10 @@ int main(int argc, char** argv) {
     const auto t0 = std::chrono::steady_clock::now();
     sc.system->advance(steps, obs);
     wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (std::getenv("BENCH_STATS"))
+      std::printf("pairs %zu contacts %llu builds %llu\n", sc.system->neighbor_list().pairs(),
+                  static_cast<unsigned long long>(sc.system->ledger().contacts),
+                  static_cast<unsigned long long>(sc.system->neighbor_list().builds()));
   }
   const double ps = static_cast<double>(n) * static_cast<double>(steps);
   const long rss = peak_rss_kib();

@@ -249,14 +249,14 @@ TEST(Checkpoint, IndicesOutOfRangeAreRefusedNotFollowed) {
     StateArchive in = StateArchive::for_reading(out.bytes(), "test");
     EXPECT_NO_THROW(b.checkpoint(in));
   }
-  for (const std::string tag : {"neighbors.first", "walls.entry_wall", "walls.entry_particle"}) {
+  for (const std::string tag : {"neighbors.first", "walls.entry_start", "walls.entry_particle"}) {
     std::string bytes = out.bytes();
     const auto at = bytes.find(tag);
     ASSERT_NE(at, std::string::npos) << tag;
     std::uint64_t count = 0;
     std::memcpy(&count, bytes.data() + at + tag.size() + 4, sizeof count);
     ASSERT_GT(count, 0u) << tag << " is empty; the test needs an entry";
-    const std::uint32_t bad = 40;  // neither a particle (2) nor a wall (2)
+    const std::uint32_t bad = 40;  // not a particle (2), nor the start (0) of the wall entry runs
     std::memcpy(bytes.data() + at + tag.size() + 12, &bad, sizeof bad);
     System b = make();
     StateArchive in = StateArchive::for_reading(bytes, "test");

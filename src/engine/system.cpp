@@ -73,7 +73,7 @@ void System::checkpoint(StateArchive& a) {
   p_.for_each_array([&](const char* name, std::vector<double>& v) { a.field(std::string("particles.") + name, v); });
   a.field("particles.id", p_.id);
   list_.checkpoint(a);
-  a.field("walls.entry_wall", wall_entry_wall_);
+  a.field("walls.entry_start", wall_entry_start_);
   a.field("walls.entry_particle", wall_entry_particle_);
   a.field("walls.contact_bits", wall_contact_bits_);
   a.field("contacts.in_contact", in_contact_);
@@ -84,7 +84,7 @@ void System::checkpoint(StateArchive& a) {
   if (a.reading()) {
     // Every index must be in range and every array the right length: a checkpoint is input.
     bool sizes_ok = p_.id.size() == n && wall_contact_bits_.size() == n && in_contact_.size() == n &&
-                    in_contact_prev_.size() == n && wall_entry_wall_.size() == wall_entry_particle_.size();
+                    in_contact_prev_.size() == n;
     p_.for_each_array([&](const char*, std::vector<double>& v) { sizes_ok = sizes_ok && v.size() == n; });
     for (const auto& r : list_.reference_positions()) sizes_ok = sizes_ok && r.size() == n;
     if (!sizes_ok) throw CheckpointError("checkpoint: particle arrays of inconsistent length");
@@ -92,10 +92,16 @@ void System::checkpoint(StateArchive& a) {
       return std::all_of(v.begin(), v.end(), [&](std::uint32_t k) { return k < limit; });
     };
     const std::uint64_t nwalls = walls_.size() + plates_.size();
-    if (!below(list_.first(), n) || !below(list_.second(), n) || !below(wall_entry_particle_, n) ||
-        !below(wall_entry_wall_, nwalls) || !below(p_.id, n)) {
+    if (!below(list_.first(), n) || !below(list_.second(), n) || !below(wall_entry_particle_, n) || !below(p_.id, n)) {
       throw CheckpointError("checkpoint: a particle or wall index out of range");
     }
+    // One run of wall entries per wall, in order, covering the entry list.
+    if (wall_entry_start_.size() != nwalls + 1 || wall_entry_start_.front() != 0 ||
+        wall_entry_start_.back() != wall_entry_particle_.size() ||
+        !std::is_sorted(wall_entry_start_.begin(), wall_entry_start_.end())) {
+      throw CheckpointError("checkpoint: wall entry runs inconsistent with the entry list");
+    }
+    for (BlockBuffers& b : scan_) b.wall_hits.resize(wall_entry_particle_.size());
     const std::uint32_t wall_mask = nwalls >= 32 ? 0xffffffffu : ((1u << nwalls) - 1u);
     if (!std::all_of(wall_contact_bits_.begin(), wall_contact_bits_.end(),
                      [&](std::uint32_t b) { return (b & ~wall_mask) == 0; })) {
@@ -155,20 +161,20 @@ void System::rebuild_lists() {
   // Candidates go straight into the flat (wall, particle) list the force scan walks, wall by
   // wall; a contact flag survives only for a particle that is still a candidate of its wall.
   wall_contact_bits_scratch_.assign(n, 0u);
-  wall_entry_wall_.clear();
   wall_entry_particle_.clear();
   auto add = [&](std::size_t wall, std::size_t i) {
-    wall_entry_wall_.push_back(static_cast<std::uint32_t>(wall));
     wall_entry_particle_.push_back(static_cast<std::uint32_t>(i));
     wall_contact_bits_scratch_[i] |= wall_contact_bits_[i] & (1u << wall);
   };
   const double* pos[3] = {p_.x.data(), p_.y.data(), p_.z.data()};
+  wall_entry_start_.assign(1, 0u);
   for (std::size_t k = 0; k < walls_.size(); ++k) {
     const PlaneWall& w = walls_[k];
     const double plane = w.reach();
     const int t0 = w.tangent_axis(0), t1 = w.tangent_axis(1);
     for (std::size_t i = 0; i < n; ++i)
       if (w.side * (pos[w.axis][i] - plane) < reach && w.covers(pos[t0][i], pos[t1][i], reach)) add(k, i);
+    wall_entry_start_.push_back(static_cast<std::uint32_t>(wall_entry_particle_.size()));
   }
   for (std::size_t k = 0; k < plates_.size(); ++k) {
     const DividerPlate& d = plates_[k];
@@ -178,8 +184,10 @@ void System::rebuild_lists() {
       if (p_.z[i] < d.plate.z_lo - reach || p_.z[i] > d.plate.z_hi + reach) continue;
       add(walls_.size() + k, i);
     }
+    wall_entry_start_.push_back(static_cast<std::uint32_t>(wall_entry_particle_.size()));
   }
   std::swap(wall_contact_bits_, wall_contact_bits_scratch_);
+  for (BlockBuffers& b : scan_) b.wall_hits.resize(wall_entry_particle_.size());
 }
 
 namespace {
@@ -519,6 +527,9 @@ void System::scan_pairs(std::size_t begin, std::size_t end, BlockBuffers& out) c
   }
 }
 
+// Wall entries are scanned wall by wall in two passes: a tight filter keeps the entries whose
+// particle is within R of the wall's plane or was touching it the step before (a release to
+// record), and only those are evaluated in full. Almost every candidate is a miss.
 void System::scan_walls(std::size_t begin, std::size_t end, BlockBuffers& out) const {
   const double R = p_.radius;
   const double t = time();
@@ -527,66 +538,88 @@ void System::scan_walls(std::size_t begin, std::size_t end, BlockBuffers& out) c
   const double hm = 0.5 * dt_ / p_.mass, hi = 0.5 * dt_ / p_.inertia;
   const double gx = p_.mass * gravity_.x, gy = p_.mass * gravity_.y, gz = p_.mass * gravity_.z;
   const std::uint32_t nplanes = static_cast<std::uint32_t>(walls_.size());
-  std::uint32_t cached = kWall;  // planes: position and velocity at t, computed once per run of entries
-  double plane = 0.0, wall_v = 0.0;
-  for (std::size_t e = begin; e < end; ++e) {
-    const std::uint32_t k = wall_entry_wall_[e], i = wall_entry_particle_[e];
+  const std::uint32_t* __restrict entry = wall_entry_particle_.data();
+  const std::uint32_t* __restrict bits = wall_contact_bits_.data();
+  std::uint32_t* __restrict hits = out.wall_hits.data();
+  for (std::uint32_t k = 0; k < nplanes + plates_.size(); ++k) {
+    const std::size_t lo = std::max(begin, std::size_t{wall_entry_start_[k]});
+    const std::size_t hi_e = std::min(end, std::size_t{wall_entry_start_[k + 1]});
+    if (lo >= hi_e) continue;
     const std::uint32_t bit = 1u << k;
-    const bool was_touching = (wall_contact_bits_[i] & bit) != 0;
-    double nx = 0.0, ny = 0.0, nz = 0.0, dist = 0.0, px = 0.0, py = 0.0, pz = 0.0;
-    double vw[3] = {0.0, 0.0, 0.0};
-    int normal_axis = -1;
-    bool touching = false;
+    std::size_t nhits = 0;
+    double plane = 0.0, wall_v = 0.0;
     if (k < nplanes) {
       const PlaneWall& w = walls_[k];
-      if (k != cached) {
-        plane = w.motion.position(t);
-        wall_v = w.motion.velocity(t);
-        cached = k;
-      }
-      const int a = w.axis, t0 = w.tangent_axis(0), t1 = w.tangent_axis(1);
-      dist = w.side * (pos[a][i] - plane);
-      touching = dist < R && w.covers(pos[t0][i], pos[t1][i]);
-      if (touching) {
-        (a == 0 ? nx : (a == 1 ? ny : nz)) = static_cast<double>(w.side);
-        vw[a] = wall_v;
-        normal_axis = a;
-        double cp[3] = {pos[0][i], pos[1][i], pos[2][i]};
-        cp[a] = plane;  // the contact point: the centre's projection on the wall
-        px = cp[0]; py = cp[1]; pz = cp[2];
+      plane = w.motion.position(t);
+      wall_v = w.motion.velocity(t);
+      const double side = static_cast<double>(w.side);
+      const double* __restrict pa = pos[w.axis];
+      for (std::size_t e = lo; e < hi_e; ++e) {
+        const std::uint32_t i = entry[e];
+        hits[nhits] = static_cast<std::uint32_t>(e);
+        nhits += (side * (pa[i] - plane) < R) | ((bits[i] & bit) != 0);
       }
     } else {
-      // Divider plate: face, edge or corner by one rule, the normal from the closest solid
-      // point to the centre.
-      const DividerPlate& d = plates_[k - nplanes];
-      double cx, cz;
-      const bool solid = d.closest_point(pos[0][i], pos[2][i], cx, cz);
-      const double dx = pos[0][i] - cx, dy = pos[1][i] - d.y0, dz = pos[2][i] - cz;
-      const double r2 = dx * dx + dy * dy + dz * dz;
-      touching = solid && r2 < R * R && r2 > 0.0;
-      if (touching) {
-        dist = std::sqrt(r2);
-        nx = dx / dist; ny = dy / dist; nz = dz / dist;
-        px = cx; py = d.y0; pz = cz;
+      const double y0 = plates_[k - nplanes].y0;
+      for (std::size_t e = lo; e < hi_e; ++e) {
+        const std::uint32_t i = entry[e];
+        hits[nhits] = static_cast<std::uint32_t>(e);
+        nhits += (std::abs(pos[1][i] - y0) < R) | ((bits[i] & bit) != 0);
       }
     }
-    if (!touching) {
-      if (was_touching) out.releases.push_back({i, k});
-      continue;
+    for (std::size_t h = 0; h < nhits; ++h) {
+      const std::uint32_t i = entry[hits[h]];
+      const bool was_touching = (bits[i] & bit) != 0;
+      double nx = 0.0, ny = 0.0, nz = 0.0, dist = 0.0, px = 0.0, py = 0.0, pz = 0.0;
+      double vw[3] = {0.0, 0.0, 0.0};
+      int normal_axis = -1;
+      bool touching = false;
+      if (k < nplanes) {
+        const PlaneWall& w = walls_[k];
+        const int a = w.axis, t0 = w.tangent_axis(0), t1 = w.tangent_axis(1);
+        dist = w.side * (pos[a][i] - plane);
+        touching = dist < R && w.covers(pos[t0][i], pos[t1][i]);
+        if (touching) {
+          (a == 0 ? nx : (a == 1 ? ny : nz)) = static_cast<double>(w.side);
+          vw[a] = wall_v;
+          normal_axis = a;
+          double cp[3] = {pos[0][i], pos[1][i], pos[2][i]};
+          cp[a] = plane;  // the contact point: the centre's projection on the wall
+          px = cp[0]; py = cp[1]; pz = cp[2];
+        }
+      } else {
+        // Divider plate: face, edge or corner by one rule, the normal from the closest solid
+        // point to the centre.
+        const DividerPlate& d = plates_[k - nplanes];
+        double cx, cz;
+        const bool solid = d.closest_point(pos[0][i], pos[2][i], cx, cz);
+        const double dx = pos[0][i] - cx, dy = pos[1][i] - d.y0, dz = pos[2][i] - cz;
+        const double r2 = dx * dx + dy * dy + dz * dz;
+        touching = solid && r2 < R * R && r2 > 0.0;
+        if (touching) {
+          dist = std::sqrt(r2);
+          nx = dx / dist; ny = dy / dist; nz = dz / dist;
+          px = cx; py = d.y0; pz = cz;
+        }
+      }
+      if (!touching) {
+        if (was_touching) out.releases.push_back({i, k});
+        continue;
+      }
+      const double delta = R - dist;
+      // Lever arm: the contact point lies on the wall, `dist` from the centre.
+      const RelativeMotion now{p_.vx[i] - vw[0], p_.vy[i] - vw[1], p_.vz[i] - vw[2],
+                               dist * p_.wx[i], dist * p_.wy[i], dist * p_.wz[i]};
+      const RelativeMotion full{now.vx + hm * (gx + p_.fx_prev[i]), now.vy + hm * (gy + p_.fy_prev[i]),
+                                now.vz + hm * (gz + p_.fz_prev[i]), now.sx + dist * hi * p_.tx_prev[i],
+                                now.sy + dist * hi * p_.ty_prev[i], now.sz + dist * hi * p_.tz_prev[i]};
+      const ContactForce c = evaluate(law, nx, ny, nz, delta, now, full);
+      // Work done by a moving wall: the force on the particle against the wall's velocity.
+      const double wall_power =
+          normal_axis >= 0 ? (normal_axis == 0 ? c.fx : (normal_axis == 1 ? c.fy : c.fz)) * vw[normal_axis] : 0.0;
+      record_contact(out, i, kWall, dist, nx, ny, nz, delta, c, law.k, wall_power);
+      if (!was_touching) out.onsets.push_back({i, k, px, py, pz});
     }
-    const double delta = R - dist;
-    // Lever arm: the contact point lies on the wall, `dist` from the centre.
-    const RelativeMotion now{p_.vx[i] - vw[0], p_.vy[i] - vw[1], p_.vz[i] - vw[2],
-                             dist * p_.wx[i], dist * p_.wy[i], dist * p_.wz[i]};
-    const RelativeMotion full{now.vx + hm * (gx + p_.fx_prev[i]), now.vy + hm * (gy + p_.fy_prev[i]),
-                              now.vz + hm * (gz + p_.fz_prev[i]), now.sx + dist * hi * p_.tx_prev[i],
-                              now.sy + dist * hi * p_.ty_prev[i], now.sz + dist * hi * p_.tz_prev[i]};
-    const ContactForce c = evaluate(law, nx, ny, nz, delta, now, full);
-    // Work done by a moving wall: the force on the particle against the wall's velocity.
-    const double wall_power =
-        normal_axis >= 0 ? (normal_axis == 0 ? c.fx : (normal_axis == 1 ? c.fy : c.fz)) * vw[normal_axis] : 0.0;
-    record_contact(out, i, kWall, dist, nx, ny, nz, delta, c, law.k, wall_power);
-    if (!was_touching) out.onsets.push_back({i, k, px, py, pz});
   }
 }
 

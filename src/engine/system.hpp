@@ -138,6 +138,7 @@ class System {
     std::vector<ContactBookRecord> books;    // books[k] belongs to forces[k]
     std::vector<WallContactOnset> onsets;
     std::vector<ContactRelease> releases;
+    std::vector<std::uint32_t> wall_hits;  // scratch of scan_walls: the entries that pass its filter
     // The particles of the block with a contact in the last evaluation (touched) and
     // in the one before (touched_prev), each once: where the sparse contact sums are nonzero.
     std::vector<std::uint32_t> touched, touched_prev;
@@ -162,8 +163,9 @@ class System {
   double dt_;
   std::uint64_t step_ = 0;
   VerletList list_;
-  // Wall candidates: (wall, particle) entries, planes then plates, rebuilt with the list.
-  std::vector<std::uint32_t> wall_entry_wall_, wall_entry_particle_;
+  // Wall candidates, rebuilt with the list: the particles of wall k (planes, then plates) are
+  // wall_entry_particle_[wall_entry_start_[k] .. wall_entry_start_[k + 1]).
+  std::vector<std::uint32_t> wall_entry_start_, wall_entry_particle_;
   int threads_ = 1;
   int blocks_ = 1;  // = threads_
   std::vector<BlockBuffers> scan_;  // one per block

@@ -75,35 +75,50 @@ void VerletList::build_pairs(const ParticleStore& p) {
 
   const double rc = cutoff_ + skin_;
   const double rc2 = rc * rc;
-  first_.clear();
-  second_.clear();
   const int nx = nc_[0], ny = nc_[1], nz = nc_[2];
-  for (std::size_t i = 0; i < n; ++i) {
+  const double* __restrict px = p.x.data();
+  const double* __restrict py = p.y.data();
+  const double* __restrict pz = p.z.data();
+  const std::uint32_t* __restrict items = cell_items_.data();
+  const std::uint32_t* __restrict start = cell_start_.data();
+  std::size_t m = 0;  // pairs so far; the lists are sized ahead, so the append is branch-free
+  // Particles in the sorted slots [a, b) (consecutive cells of one row) that are within rc of i.
+  auto scan = [&](std::uint32_t i, double xi, double yi, double zi, std::uint32_t a, std::uint32_t b) {
+    if (first_.size() < m + (b - a)) {
+      first_.resize(2 * (m + (b - a)));
+      second_.resize(2 * (m + (b - a)));
+    }
+    std::uint32_t* __restrict f = first_.data();
+    std::uint32_t* __restrict s2 = second_.data();
+    for (std::uint32_t k = a; k < b; ++k) {
+      const std::uint32_t j = items[k];
+      const double dx = xi - px[j], dy = yi - py[j], dz = zi - pz[j];
+      f[m] = i;
+      s2[m] = j;
+      m += dx * dx + dy * dy + dz * dz < rc2 ? 1 : 0;
+    }
+  };
+  // Half stencil, walked in sorted (cell) order: the particles after i in its own cell, and the
+  // 13 neighbour cells "after" it, so every pair of adjacent cells is visited from one side
+  // only. Cells adjacent in x are adjacent in the sort, so the stencil is 5 runs of slots:
+  // (own cell after i, cell x+1), the row y+1, and the three rows of the layer z+1.
+  for (std::uint32_t k = 0; k < n; ++k) {
+    const std::uint32_t i = items[k];
     const int c = static_cast<int>(particle_cell_[i]);
     const int cx = c % nx, cy = (c / nx) % ny, cz = c / (nx * ny);
-    const double xi = p.x[i], yi = p.y[i], zi = p.z[i];
-    auto scan = [&](int cc, bool same_cell) {
-      for (std::uint32_t k = cell_start_[cc]; k < cell_start_[cc + 1]; ++k) {
-        const std::uint32_t j = cell_items_[k];
-        if (same_cell && j <= i) continue;
-        const double dx = xi - p.x[j], dy = yi - p.y[j], dz = zi - p.z[j];
-        if (dx * dx + dy * dy + dz * dz < rc2) {
-          first_.push_back(static_cast<std::uint32_t>(i));
-          second_.push_back(j);
-        }
-      }
+    const double xi = px[i], yi = py[i], zi = pz[i];
+    const int xl = std::max(cx - 1, 0), xh = std::min(cx + 1, nx - 1);
+    auto row = [&](int y, int z) {
+      const int base = (z * ny + y) * nx;
+      scan(i, xi, yi, zi, start[base + xl], start[base + xh + 1]);
     };
-    // Half stencil: the own cell (pairs j > i) and the 13 neighbour cells "after" it, so
-    // every pair of adjacent cells is visited from one side only.
-    scan(c, true);
-    for (int dz = 0; dz <= 1; ++dz)
-      for (int dy = (dz == 0 ? 0 : -1); dy <= 1; ++dy)
-        for (int dx = (dz == 0 && dy == 0 ? 1 : -1); dx <= 1; ++dx) {
-          const int x = cx + dx, y = cy + dy, z = cz + dz;
-          if (x < 0 || x >= nx || y < 0 || y >= ny || z >= nz) continue;
-          scan((z * ny + y) * nx + x, false);
-        }
+    scan(i, xi, yi, zi, k + 1, start[c - cx + xh + 1]);
+    if (cy + 1 < ny) row(cy + 1, cz);
+    if (cz + 1 < nz)
+      for (int y = std::max(cy - 1, 0); y <= std::min(cy + 1, ny - 1); ++y) row(y, cz + 1);
   }
+  first_.resize(m);
+  second_.resize(m);
 }
 
 void VerletList::checkpoint(StateArchive& a) {
