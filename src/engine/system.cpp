@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <utility>
 
@@ -36,6 +37,7 @@ System::System(SystemSetup s)
   blocks_ = threads_;
   scan_.resize(static_cast<std::size_t>(blocks_));
   block_max_.resize(static_cast<std::size_t>(blocks_));
+  block_disp_.resize(static_cast<std::size_t>(blocks_));
   // Room for every particle of a block: the apply loop appends without a capacity check.
   for (BlockBuffers& b : scan_) {
     b.touched.resize(p_.size() + 1);
@@ -112,6 +114,7 @@ void System::checkpoint(StateArchive& a) {
     };
     if (!is_flag(in_contact_) || !is_flag(in_contact_prev_)) throw CheckpointError("checkpoint: contact flags not 0 or 1");
     touched_lists_from_flags();
+    displacement_bound_ = std::numeric_limits<double>::infinity();  // not saved: the next step measures
     onsets_.clear();  // the onsets of the saved step were seen by the observers before the save
   }
 }
@@ -154,6 +157,7 @@ void System::rebuild_lists() {
   // state key it by id, which follows the particle.
   sort_by_cell();
   list_.build_in_cell_order(p_);
+  displacement_bound_ = 0.0;
   const std::size_t n = p_.size();
   const double reach = p_.radius + list_.skin();
   // A particle is a wall candidate if, anywhere in the wall's stroke, it could come within
@@ -212,18 +216,17 @@ namespace {
 // a = hm m g, which is what a = hm (m g + 0) would be. Each particle so receives the same
 // increments as one dense kick would give it, whichever path it takes.
 //
-// [v += a: the previous step's closing half kick, when still pending] v += a, x += dt v, for
-// the particles not flagged in_contact (the others' kicks are already done); returns the
-// largest squared displacement from the reference positions (x0, y0, z0). Without gravity a
-// is zero and v is only read. The two half kicks are two separate additions, so the result is
-// bitwise the same as a separate kick first. GCC vectorizes a max reduction of doubles only
+// [v += a: the previous step's closing half kick, when still pending] v += a, for the
+// particles not flagged in_contact (the others' kicks are already done); then x += dt v for
+// all. Returns the largest |v|^2, for the displacement bound of System::step. Without gravity
+// a is zero and v is only read. The two half kicks are two separate additions, so the result
+// is bitwise the same as a separate kick first. GCC vectorizes a max reduction of doubles only
 // when told it may (the omp simd reduction clause).
 template <bool kPendingKick, bool kGravity>
 GRANSEG_KERNEL double kick_drift_kernel(std::size_t lo, std::size_t hi_end, double dt, double ax, double ay, double az,
                                         const std::uint8_t* __restrict in_contact, double* __restrict x,
                                         double* __restrict y, double* __restrict z, double* __restrict vx,
-                                        double* __restrict vy, double* __restrict vz, const double* __restrict x0,
-                                        const double* __restrict y0, const double* __restrict z0) {
+                                        double* __restrict vy, double* __restrict vz) {
   double max2 = 0.0;
 #pragma omp simd reduction(max : max2)
   for (std::size_t i = lo; i < hi_end; ++i) {
@@ -242,6 +245,20 @@ GRANSEG_KERNEL double kick_drift_kernel(std::size_t lo, std::size_t hi_end, doub
     x[i] += dt * vx[i];
     y[i] += dt * vy[i];
     z[i] += dt * vz[i];
+    const double v2 = vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i];
+    max2 = v2 > max2 ? v2 : max2;
+  }
+  return max2;
+}
+
+// The largest squared displacement from the reference positions (x0, y0, z0).
+GRANSEG_KERNEL double displacement_kernel(std::size_t lo, std::size_t hi_end, const double* __restrict x,
+                                          const double* __restrict y, const double* __restrict z,
+                                          const double* __restrict x0, const double* __restrict y0,
+                                          const double* __restrict z0) {
+  double max2 = 0.0;
+#pragma omp simd reduction(max : max2)
+  for (std::size_t i = lo; i < hi_end; ++i) {
     const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
     const double d2 = dx * dx + dy * dy + dz * dz;
     max2 = d2 > max2 ? d2 : max2;
@@ -314,12 +331,28 @@ void System::step() {
   kick_pending_ = false;
   ++step_;  // the forces are evaluated at the new time (moving walls)
   on_threads(threads_, [&](int t, int nt) {
+    const double bound = displacement_bound_;  // read by all before thread 0 updates it
     for (int b = t; b < blocks_; b += nt) block_max_[static_cast<std::size_t>(b)] = kick_drift(b, pending);
 #pragma omp barrier
-    // Every thread reaches the same decision from the same maxima.
-    const double max2 = *std::max_element(block_max_.begin(), block_max_.end());
-    // The list stays valid while no particle has moved more than skin/2 since it was built.
-    if (list_.needs_rebuild(max2)) {
+    // The neighbour list stays valid while no particle has moved more than skin/2 since it was
+    // built. Measuring that needs the reference positions, three more streams than the drift;
+    // instead the drift returns the largest speed, and dt vmax summed over steps bounds every
+    // displacement. Only when the bound passes skin/2 are the displacements measured (and the
+    // bound reset to the measurement): the rebuilds happen at exactly the steps a measurement
+    // every step would choose. The margin covers the rounding of x += dt v (below 1e-17 m per
+    // step for positions under 1 m) with room to spare. Every thread decides the same.
+    const double vmax = std::sqrt(*std::max_element(block_max_.begin(), block_max_.end()));
+    double next_bound = bound + dt_ * vmax * (1.0 + 1e-12) + 1e-14;
+    bool rebuild = false;
+    if (next_bound > 0.5 * list_.skin()) {
+      for (int b = t; b < blocks_; b += nt) block_disp_[static_cast<std::size_t>(b)] = largest_displacement2(b);
+#pragma omp barrier
+      const double max2 = *std::max_element(block_disp_.begin(), block_disp_.end());
+      rebuild = list_.needs_rebuild(max2);
+      next_bound = rebuild ? 0.0 : std::sqrt(max2) * (1.0 + 1e-12) + 1e-14;
+    }
+    if (t == 0) displacement_bound_ = next_bound;
+    if (rebuild) {
       if (t == 0) rebuild_lists();
 #pragma omp barrier
     }
@@ -363,10 +396,8 @@ double System::kick_drift(int b, bool pending) {
   const bool gravity = mg.x != 0.0 || mg.y != 0.0 || mg.z != 0.0;
   auto* kernel = pending ? (gravity ? &kick_drift_kernel<true, true> : &kick_drift_kernel<true, false>)
                          : (gravity ? &kick_drift_kernel<false, true> : &kick_drift_kernel<false, false>);
-  const auto& ref = list_.reference_positions();
-  const double max2 = kernel(lo, hi_end, dt_, hm * mg.x, hm * mg.y, hm * mg.z, in_contact_prev_.data(), p_.x.data(),
-                             p_.y.data(), p_.z.data(), p_.vx.data(), p_.vy.data(), p_.vz.data(), ref[0].data(),
-                             ref[1].data(), ref[2].data());
+  const double max_v2 = kernel(lo, hi_end, dt_, hm * mg.x, hm * mg.y, hm * mg.z, in_contact_prev_.data(),
+                               p_.x.data(), p_.y.data(), p_.z.data(), p_.vx.data(), p_.vy.data(), p_.vz.data());
   // The sums of the evaluation before are cleared where they are nonzero, for the next one.
   for (std::size_t k = 0; k < buf.touched_count; ++k) {
     const std::uint32_t i = buf.touched[k];
@@ -375,7 +406,15 @@ double System::kick_drift(int b, bool pending) {
     in_contact_[i] = 0;
   }
   buf.touched_count = 0;
-  return max2;
+  return max_v2;
+}
+
+double System::largest_displacement2(int b) const {
+  std::size_t lo, hi_end;
+  block_of(p_.size(), b, blocks_, lo, hi_end);
+  const auto& ref = list_.reference_positions();
+  return displacement_kernel(lo, hi_end, p_.x.data(), p_.y.data(), p_.z.data(), ref[0].data(), ref[1].data(),
+                             ref[2].data());
 }
 
 void System::kick() const {

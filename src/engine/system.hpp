@@ -108,8 +108,9 @@ class System {
   // thread takes whole blocks, and results depend on the blocks only, never on the threads.
   // On block b: v += (m g + F) dt/2m, x += v dt, w += T dt/2I (F, T: the contact sums in the
   // *_prev arrays after the swap), and clears the sums of the evaluation before for the next
-  // one; returns the block's largest squared displacement.
+  // one; returns the block's largest squared speed.
   double kick_drift(int b, bool pending);
+  double largest_displacement2(int b) const;  // block b, from the list's reference positions
   void swap_force_arrays();
   void kick() const;  // v += F dt/2m, w += T dt/2I (on the mutable store)
   void complete_pending_kick() const;
@@ -172,7 +173,11 @@ class System {
   // 1 for the particles with a contact in the last evaluation (in_contact_) and the one
   // before (in_contact_prev_); swapped with the force arrays.
   std::vector<std::uint8_t> in_contact_, in_contact_prev_;
-  std::vector<double> block_max_;  // per-block largest displacement of the drift
+  std::vector<double> block_max_;   // per-block largest squared speed of the drift
+  std::vector<double> block_disp_;  // per-block largest squared displacement, when measured
+  // An upper bound on every particle's displacement since the list was built [m]; unknown
+  // (infinite) after a restore, so the first step measures.
+  double displacement_bound_ = 0.0;
   std::vector<std::uint32_t> order_, sort_scratch_u32_;  // scratch of sort_by_cell
   std::vector<double> sort_scratch_;
   std::vector<std::uint8_t> sort_scratch_u8_;

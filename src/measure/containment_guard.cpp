@@ -37,7 +37,35 @@ void ContainmentGuard::check_overlap(const System& s) const {
   }
 }
 
+// Whether every value is finite and every particle is on the inner side of each wall that
+// covers it: one branch-free pass per condition (v - v is 0 for a finite v, NaN otherwise, and
+// NaN survives the sum), so the check costs a few streams; check_now's loops, run only when it
+// fails, name the culprit.
+bool ContainmentGuard::all_contained(const System& s) {
+  const ParticleStore& p = s.particles();
+  const std::size_t n = p.size();
+  double nonfinite = 0.0;
+  for (const std::vector<double>* a : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz}) {
+    const double* v = a->data();
+    for (std::size_t i = 0; i < n; ++i) nonfinite += v[i] - v[i];
+  }
+  if (nonfinite != 0.0) return false;
+  const double* pos[3] = {p.x.data(), p.y.data(), p.z.data()};
+  const double t = s.time();
+  for (const PlaneWall& w : s.walls()) {
+    const double plane = w.motion.position(t);
+    const double* a = pos[w.axis];
+    const double* u = pos[w.tangent_axis(0)];
+    const double* v = pos[w.tangent_axis(1)];
+    bool outside = false;
+    for (std::size_t i = 0; i < n; ++i) outside |= w.covers(u[i], v[i]) & !(w.side * (a[i] - plane) > 0.0);
+    if (outside) return false;
+  }
+  return true;
+}
+
 void ContainmentGuard::check_now(const System& s) {
+  if (all_contained(s)) return;
   const ParticleStore& p = s.particles();
   const double* pos[3] = {p.x.data(), p.y.data(), p.z.data()};
   const double t = s.time();

@@ -28,6 +28,8 @@ class ContainmentGuard : public Observer {
 
   // Throws ContainmentError naming the particle and what is wrong with it.
   static void check_now(const System& s);
+  // The same check without the messages: true when nothing is wrong.
+  static bool all_contained(const System& s);
   void check_overlap(const System& s) const;
 
   void checkpoint(StateArchive& archive) override;
