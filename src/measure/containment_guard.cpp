@@ -38,8 +38,8 @@ void ContainmentGuard::check_overlap(const System& s) const {
 }
 
 // Whether every value is finite and every particle is on the inner side of each wall that
-// covers it: one branch-free pass per condition (v - v is 0 for a finite v, NaN otherwise, and
-// NaN survives the sum), so the check costs a few streams; check_now's loops, run only when it
+// covers it: one branch-free vector pass per condition (v - v is 0 for a finite v, NaN
+// otherwise, and NaN survives the sum in any order); check_now's loops, run only when it
 // fails, name the culprit.
 bool ContainmentGuard::all_contained(const System& s) {
   const ParticleStore& p = s.particles();
@@ -47,6 +47,7 @@ bool ContainmentGuard::all_contained(const System& s) {
   double nonfinite = 0.0;
   for (const std::vector<double>* a : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz}) {
     const double* v = a->data();
+#pragma omp simd reduction(+ : nonfinite)
     for (std::size_t i = 0; i < n; ++i) nonfinite += v[i] - v[i];
   }
   if (nonfinite != 0.0) return false;
@@ -57,9 +58,15 @@ bool ContainmentGuard::all_contained(const System& s) {
     const double* a = pos[w.axis];
     const double* u = pos[w.tangent_axis(0)];
     const double* v = pos[w.tangent_axis(1)];
-    bool outside = false;
-    for (std::size_t i = 0; i < n; ++i) outside |= w.covers(u[i], v[i]) & !(w.side * (a[i] - plane) > 0.0);
-    if (outside) return false;
+    const double side = static_cast<double>(w.side);
+    const double ulo = w.extent_lo[0], uhi = w.extent_hi[0], vlo = w.extent_lo[1], vhi = w.extent_hi[1];
+    double outside = 0.0;  // a count, as a double: GCC vectorizes that reduction, not a bool one
+#pragma omp simd reduction(+ : outside)
+    for (std::size_t i = 0; i < n; ++i) {
+      const bool covered = (u[i] >= ulo) & (u[i] <= uhi) & (v[i] >= vlo) & (v[i] <= vhi);  // PlaneWall::covers
+      outside += covered & !(side * (a[i] - plane) > 0.0) ? 1.0 : 0.0;
+    }
+    if (outside != 0.0) return false;
   }
   return true;
 }
