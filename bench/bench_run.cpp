@@ -2,7 +2,7 @@
 // observers, as `granseg run` does, but without writing files.
 //
 //   granseg_bench_run CASE [STEPS] [WARMUP_SECONDS] [THREADS]
-//   CASE: single1000 | single2000 | double2400 | floor2000
+//   CASE: single1000 | single2000 | double2400 | floor2000 (floor<N>: free flight of N particles)
 //
 // Prints one line: case, N, steps, wall s, ns per particle-step, steps/s, peak RSS and its
 // increase per particle. WARMUP_SECONDS of simulated time run first (untimed) so the timing
@@ -78,8 +78,13 @@ int main(int argc, char** argv) {
 
   double wall = 0.0;
   std::size_t n = 0;
-  if (name == "floor2000") {
-    System s = free_flight(2000, threads);
+  if (name.rfind("floor", 0) == 0) {  // floor2000, or floor<N> for another count
+    const unsigned long count = std::strtoul(name.c_str() + 5, nullptr, 10);
+    if (count == 0) {
+      std::fprintf(stderr, "floor<N> needs a particle count, e.g. floor20000\n");
+      return 2;
+    }
+    System s = free_flight(count, threads);
     n = s.particles().size();
     const auto t0 = std::chrono::steady_clock::now();
     for (std::uint64_t k = 0; k < steps; ++k) s.step();

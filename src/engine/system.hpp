@@ -112,7 +112,7 @@ class System {
   double kick_drift(int b, bool pending);
   double largest_displacement2(int b) const;  // block b, from the list's reference positions
   void swap_force_arrays();
-  void kick() const;  // v += F dt/2m, w += T dt/2I (on the mutable store)
+  void kick() const;  // v += (m g + F) dt/2m, w += T dt/2I (on the mutable store)
   void complete_pending_kick() const;
   void rebuild_lists();
   void sort_by_cell();
