@@ -22,6 +22,9 @@ add_compile_options(-Wall -Wextra -Wpedantic -Wshadow)
 # -march=native) then rounds the same operations the same way, and a run gives bitwise the
 # same trajectory on any x86-64 machine.
 add_compile_options(-ffp-contract=off)
+# sqrt without errno (granseg never reads errno): GCC can then vectorize loops with sqrt, which
+# stays correctly rounded, so the results do not change.
+add_compile_options(-fno-math-errno)
 if(GRANSEG_KERNEL_CLONES AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   add_compile_definitions(GRANSEG_KERNEL_CLONES=1)
 endif()

@@ -2,10 +2,11 @@
 // observers, as `granseg run` does, but without writing files.
 //
 //   granseg_bench_run CASE [STEPS] [WARMUP_SECONDS] [THREADS]
-//   CASE: single1000 | single2000 | double2400 | floor2000 (floor<N>: free flight of N particles)
+//   CASE: single1000 | single2000 | double2400 | gravity2400 | floor<N> (free flight of N particles)
 //
 // Prints one line: case, N, steps, wall s, ns per particle-step, steps/s, peak RSS and its
-// increase per particle. WARMUP_SECONDS of simulated time run first (untimed) so the timing
+// increase per particle, and what the step had to do: list pairs and contacts at the end, list
+// rebuilds while timed. WARMUP_SECONDS of simulated time run first (untimed) so the timing
 // can be taken in a steady state instead of the initial dilute gas.
 #include <sys/resource.h>
 
@@ -28,16 +29,24 @@ long peak_rss_kib() {
 }
 
 Config case_config(const std::string& name) {
-  Config c = load_config(std::string(GRANSEG_SOURCE_DIR) + (name.rfind("double", 0) == 0 ? "/scenarios/sj10.toml"
-                                                                                          : "/scenarios/single_cell.toml"));
+  const bool double_cell = name.rfind("double", 0) == 0 || name.rfind("gravity", 0) == 0;
+  Config c = load_config(std::string(GRANSEG_SOURCE_DIR) +
+                         (double_cell ? "/scenarios/sj10.toml" : "/scenarios/single_cell.toml"));
   c.run.progress_interval = 0;
   c.run.snapshot_interval = 0;
-  if (const char* s = std::getenv("BENCH_SKIN")) c.neighbor.skin = std::atof(s);
   if (name == "single1000") c.particles.count = 1000;
-  else if (name == "single2000" || name == "floor2000") c.particles.count = 2000;
+  else if (name == "single2000") c.particles.count = 2000;
   else if (name == "double2400") c.particles.count = 2400;
-  else {
-    std::fprintf(stderr, "unknown case '%s' (single1000, single2000, double2400, floor2000)\n", name.c_str());
+  else if (name == "gravity2400") {
+    // Fig. 10b/12's kind of run at Gamma = 1: a dense bed bouncing on the piston, the most
+    // contact-heavy state of the studies.
+    c.particles.count = 2400;
+    c.gravity.vector = {9.81, 0.0, 0.0};
+    c.drive.amplitude = 3.0e-3;
+    c.drive.frequency = 9.12;
+  } else {
+    std::fprintf(stderr, "unknown case '%s' (single1000, single2000, double2400, gravity2400, floor<N>)\n",
+                 name.c_str());
     std::exit(2);
   }
   return c;
@@ -77,7 +86,8 @@ int main(int argc, char** argv) {
   const long rss0 = peak_rss_kib();
 
   double wall = 0.0;
-  std::size_t n = 0;
+  std::size_t n = 0, pairs = 0;
+  std::uint64_t contacts = 0, builds = 0, builds0 = 0;  // list size and contacts at the end, rebuilds while timed
   if (name.rfind("floor", 0) == 0) {  // floor2000, or floor<N> for another count
     const unsigned long count = std::strtoul(name.c_str() + 5, nullptr, 10);
     if (count == 0) {
@@ -98,19 +108,20 @@ int main(int argc, char** argv) {
     auto obs = sc.observer_list();
     for (auto* o : obs) o->start(*sc.system);
     sc.system->advance(steps_in(warmup, sc.system->dt()) * (warmup > 0.0), obs);
+    builds0 = sc.system->neighbor_list().builds();
     const auto t0 = std::chrono::steady_clock::now();
     sc.system->advance(steps, obs);
     wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (std::getenv("BENCH_STATS"))
-      std::printf("pairs %zu contacts %llu builds %llu\n", sc.system->neighbor_list().pairs(),
-                  static_cast<unsigned long long>(sc.system->ledger().contacts),
-                  static_cast<unsigned long long>(sc.system->neighbor_list().builds()));
+    pairs = sc.system->neighbor_list().pairs();
+    contacts = sc.system->ledger().contacts;
+    builds = sc.system->neighbor_list().builds() - builds0;
   }
   const double ps = static_cast<double>(n) * static_cast<double>(steps);
   const long rss = peak_rss_kib();
   std::printf("%-11s threads=%d N=%-5zu steps=%-8llu wall=%8.3f s  %6.2f ns/particle-step  %9.0f steps/s  peak RSS %ld KiB "
-              "(+%.0f B/particle)\n",
+              "(+%.0f B/particle)  pairs=%zu contacts=%llu rebuilds=%llu\n",
               name.c_str(), threads, n, static_cast<unsigned long long>(steps), wall, 1e9 * wall / ps,
-              static_cast<double>(steps) / wall, rss, 1024.0 * static_cast<double>(rss - rss0) / static_cast<double>(n));
+              static_cast<double>(steps) / wall, rss, 1024.0 * static_cast<double>(rss - rss0) / static_cast<double>(n),
+              pairs, static_cast<unsigned long long>(contacts), static_cast<unsigned long long>(builds));
   return 0;
 }

@@ -84,15 +84,17 @@ inline ContactForce evaluate(const SpringDashpot& law, double nx, double ny, dou
   const double vty = now.vy - vn * ny - (now.sz * nx - now.sx * nz);
   const double vtz = now.vz - vn * nz - (now.sx * ny - now.sy * nx);
   const double vt2 = vtx * vtx + vty * vty + vtz * vtz;
+  // Branch-free, so that the pair kernel vectorizes: without sliding (vt = 0) the division is
+  // by 1 instead, and its result is replaced by 0.
+  const bool sliding = vt2 > 0.0;
+  const double vt = std::sqrt(vt2);
+  const double ft_mag = std::min(law.gamma_t * vt, law.mu * std::abs(fn));  // Eq. 6
+  const double ratio = -ft_mag / (sliding ? vt : 1.0);
+  const double s = sliding ? ratio : 0.0;
   ContactForce out{};
-  if (vt2 > 0.0) {
-    const double vt = std::sqrt(vt2);
-    const double ft_mag = std::min(law.gamma_t * vt, law.mu * std::abs(fn));  // Eq. 6
-    const double s = -ft_mag / vt;
-    out.ftx = s * vtx;
-    out.fty = s * vty;
-    out.ftz = s * vtz;
-  }
+  out.ftx = s * vtx;
+  out.fty = s * vty;
+  out.ftz = s * vtz;
   out.fx = fn * nx + out.ftx;
   out.fy = fn * ny + out.fty;
   out.fz = fn * nz + out.ftz;

@@ -103,7 +103,7 @@ void System::checkpoint(StateArchive& a) {
         !std::is_sorted(wall_entry_start_.begin(), wall_entry_start_.end())) {
       throw CheckpointError("checkpoint: wall entry runs inconsistent with the entry list");
     }
-    for (BlockBuffers& b : scan_) b.wall_hits.resize(wall_entry_particle_.size());
+    size_scan_scratch();
     const std::uint32_t wall_mask = nwalls >= 32 ? 0xffffffffu : ((1u << nwalls) - 1u);
     if (!std::all_of(wall_contact_bits_.begin(), wall_contact_bits_.end(),
                      [&](std::uint32_t b) { return (b & ~wall_mask) == 0; })) {
@@ -151,6 +151,14 @@ void System::sort_by_cell() {
   touched_lists_from_flags();
 }
 
+// The filters of the scans write a slot for every entry they look at.
+void System::size_scan_scratch() {
+  for (BlockBuffers& b : scan_) {
+    b.wall_hits.resize(wall_entry_particle_.size());
+    b.pair_hits.resize(list_.pairs());
+  }
+}
+
 void System::rebuild_lists() {
   // Particles are stored in cell order, renumbered at every rebuild, so that the pairs and the
   // blocks of the threads touch compact stretches of memory. Observers that keep per-particle
@@ -191,7 +199,7 @@ void System::rebuild_lists() {
     wall_entry_start_.push_back(static_cast<std::uint32_t>(wall_entry_particle_.size()));
   }
   std::swap(wall_contact_bits_, wall_contact_bits_scratch_);
-  for (BlockBuffers& b : scan_) b.wall_hits.resize(wall_entry_particle_.size());
+  size_scan_scratch();
 }
 
 namespace {
@@ -293,6 +301,53 @@ void contact_kick(const std::uint32_t* list, std::size_t count, int times, doubl
       p.vx[i] += ax; p.vy[i] += ay; p.vz[i] += az;
       p.wx[i] += bx; p.wy[i] += by; p.wz[i] += bz;
     }
+  }
+}
+
+// The pair contacts listed in hits (indices into the pair list, all touching): force and
+// torque on i, overlap and dissipated power, into the arrays out_*. No branch depends on the
+// data, so the loop vectorizes (gathers for the particle values); the arithmetic is that of
+// evaluate(), term by term, so every clone computes the same bits.
+GRANSEG_KERNEL void pair_contact_kernel(
+    std::size_t nhits, const std::uint32_t* __restrict hits, const std::uint32_t* __restrict first,
+    const std::uint32_t* __restrict second, double d0, double hm, double hi, const SpringDashpot law,
+    const double* __restrict x, const double* __restrict y, const double* __restrict z, const double* __restrict vx,
+    const double* __restrict vy, const double* __restrict vz, const double* __restrict wx,
+    const double* __restrict wy, const double* __restrict wz, const double* __restrict fx,
+    const double* __restrict fy, const double* __restrict fz, const double* __restrict tx,
+    const double* __restrict ty, const double* __restrict tz, double* __restrict out_fx, double* __restrict out_fy,
+    double* __restrict out_fz, double* __restrict out_tx, double* __restrict out_ty, double* __restrict out_tz,
+    double* __restrict out_delta, double* __restrict out_dissipation) {
+#pragma omp simd
+  for (std::size_t h = 0; h < nhits; ++h) {
+    const std::uint32_t i = first[hits[h]], j = second[hits[h]];
+    const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
+    const double r2 = dx * dx + dy * dy + dz * dz;
+    const double r = std::sqrt(r2);
+    const double inv_r = 1.0 / r;
+    const double nx = dx * inv_r, ny = dy * inv_r, nz = dz * inv_r;
+    const double delta = d0 - r;
+    // Equal spheres: the contact point is the middle of the overlap, r/2 from each centre.
+    // Using this lever arm (not R) for both torques makes them sum with the orbital torque
+    // to zero, so a pair collision conserves angular momentum exactly.
+    const double arm = 0.5 * r;
+    const RelativeMotion now{vx[i] - vx[j], vy[i] - vy[j], vz[i] - vz[j],
+                             arm * (wx[i] + wx[j]), arm * (wy[i] + wy[j]), arm * (wz[i] + wz[j])};
+    // Full-step estimate v(t+dt) ~ v(t+dt/2) + F(t) dt / 2m, for the dissipated power only
+    // (gravity, the same for both, drops out of the difference).
+    const RelativeMotion full{now.vx + hm * (fx[i] - fx[j]), now.vy + hm * (fy[i] - fy[j]),
+                              now.vz + hm * (fz[i] - fz[j]), now.sx + arm * hi * (tx[i] + tx[j]),
+                              now.sy + arm * hi * (ty[i] + ty[j]), now.sz + arm * hi * (tz[i] + tz[j])};
+    const ContactForce c = evaluate(law, nx, ny, nz, delta, now, full);
+    out_fx[h] = c.fx;
+    out_fy[h] = c.fy;
+    out_fz[h] = c.fz;
+    // T = -a n x F_t (Eq. 2 with the lever arm a to the contact point).
+    out_tx[h] = -arm * (ny * c.ftz - nz * c.fty);
+    out_ty[h] = -arm * (nz * c.ftx - nx * c.ftz);
+    out_tz[h] = -arm * (nx * c.fty - ny * c.ftx);
+    out_delta[h] = delta;
+    out_dissipation[h] = c.dissipation;
   }
 }
 
@@ -529,6 +584,10 @@ void System::record_contact(BlockBuffers& out, std::uint32_t i, std::uint32_t j,
   out.books.push_back({0.5 * k * delta * delta, delta, c.dissipation, wall_power});
 }
 
+// Two passes, as the wall scan: a branch-free filter compacts the pairs that touch, then the
+// contacts are evaluated in a loop without a data-dependent branch. In a dense bed about two
+// thirds of the listed pairs touch, and a branch taken at random would flush the long
+// sqrt/div chains of the contacts in flight.
 void System::scan_pairs(std::size_t begin, std::size_t end, BlockBuffers& out) const {
   const double d0 = 2.0 * p_.radius, d02 = d0 * d0;
   const std::uint32_t* __restrict first = list_.first().data();
@@ -536,33 +595,25 @@ void System::scan_pairs(std::size_t begin, std::size_t end, BlockBuffers& out) c
   const double* __restrict x = p_.x.data();
   const double* __restrict y = p_.y.data();
   const double* __restrict z = p_.z.data();
-  const double hm = 0.5 * dt_ / p_.mass, hi = 0.5 * dt_ / p_.inertia;
-  const SpringDashpot law = pair_law_;
+  std::uint32_t* __restrict hits = out.pair_hits.data();
+  std::size_t nhits = 0;
   for (std::size_t k = begin; k < end; ++k) {
     const std::uint32_t i = first[k], j = second[k];
     const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
-    const double r2 = dx * dx + dy * dy + dz * dz;
-    if (r2 >= d02) continue;
-    const double r = std::sqrt(r2);
-    const double inv_r = 1.0 / r;
-    const double nx = dx * inv_r, ny = dy * inv_r, nz = dz * inv_r;
-    const double delta = d0 - r;
-    // Equal spheres: the contact point is the middle of the overlap, r/2 from each centre.
-    // Using this lever arm (not R) for both torques makes them sum with the orbital torque
-    // to zero, so a pair collision conserves angular momentum exactly.
-    const double arm = 0.5 * r;
-    const RelativeMotion now{p_.vx[i] - p_.vx[j], p_.vy[i] - p_.vy[j], p_.vz[i] - p_.vz[j],
-                             arm * (p_.wx[i] + p_.wx[j]), arm * (p_.wy[i] + p_.wy[j]), arm * (p_.wz[i] + p_.wz[j])};
-    // Full-step estimate v(t+dt) ~ v(t+dt/2) + F(t) dt / 2m, for the dissipated power only
-    // (gravity, the same for both, drops out of the difference).
-    const RelativeMotion full{now.vx + hm * (p_.fx_prev[i] - p_.fx_prev[j]),
-                              now.vy + hm * (p_.fy_prev[i] - p_.fy_prev[j]),
-                              now.vz + hm * (p_.fz_prev[i] - p_.fz_prev[j]),
-                              now.sx + arm * hi * (p_.tx_prev[i] + p_.tx_prev[j]),
-                              now.sy + arm * hi * (p_.ty_prev[i] + p_.ty_prev[j]),
-                              now.sz + arm * hi * (p_.tz_prev[i] + p_.tz_prev[j])};
-    const ContactForce c = evaluate(law, nx, ny, nz, delta, now, full);
-    record_contact(out, i, j, arm, nx, ny, nz, delta, c, law.k, 0.0);
+    hits[nhits] = static_cast<std::uint32_t>(k);
+    nhits += dx * dx + dy * dy + dz * dz < d02;
+  }
+  PairContactScratch& c = out.pair_contacts;
+  c.resize(nhits);
+  pair_contact_kernel(nhits, hits, first, second, d0, 0.5 * dt_ / p_.mass, 0.5 * dt_ / p_.inertia, pair_law_, x, y, z,
+                      p_.vx.data(), p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(), p_.wz.data(),
+                      p_.fx_prev.data(), p_.fy_prev.data(), p_.fz_prev.data(), p_.tx_prev.data(), p_.ty_prev.data(),
+                      p_.tz_prev.data(), c.fx.data(), c.fy.data(), c.fz.data(), c.tx.data(), c.ty.data(), c.tz.data(),
+                      c.delta.data(), c.dissipation.data());
+  const double half_k = 0.5 * pair_law_.k;
+  for (std::size_t h = 0; h < nhits; ++h) {
+    out.forces.push_back({first[hits[h]], second[hits[h]], c.fx[h], c.fy[h], c.fz[h], c.tx[h], c.ty[h], c.tz[h]});
+    out.books.push_back({half_k * c.delta[h] * c.delta[h], c.delta[h], c.dissipation[h], 0.0});
   }
 }
 

@@ -133,6 +133,14 @@ class System {
   struct ContactRelease {
     std::uint32_t i, wall;
   };
+  // The pair contacts of one scan as the vector kernel writes them, one array per value.
+  struct PairContactScratch {
+    std::vector<double> fx, fy, fz, tx, ty, tz, delta, dissipation;
+    void resize(std::size_t n) {
+      for (auto* v : {&fx, &fy, &fz, &tx, &ty, &tz, &delta, &dissipation})
+        if (v->size() < n) v->resize(n);
+    }
+  };
   // One per block, reused every step, on its own cache lines (no false sharing).
   struct alignas(64) BlockBuffers {
     std::vector<ContactForceRecord> forces;  // the block's share of the scan, in scan order
@@ -140,6 +148,8 @@ class System {
     std::vector<WallContactOnset> onsets;
     std::vector<ContactRelease> releases;
     std::vector<std::uint32_t> wall_hits;  // scratch of scan_walls: the entries that pass its filter
+    std::vector<std::uint32_t> pair_hits;  // scratch of scan_pairs: the listed pairs that touch
+    PairContactScratch pair_contacts;      // scratch of scan_pairs
     // The particles of the block with a contact in the last evaluation (touched) and
     // in the one before (touched_prev), each once: where the sparse contact sums are nonzero.
     std::vector<std::uint32_t> touched, touched_prev;
@@ -152,6 +162,7 @@ class System {
   void apply_contacts(int b);
   void keep_contact_books();
   void touched_lists_from_flags();
+  void size_scan_scratch();
   void note_wall_contact(const WallContactOnset& onset);
 
   // Mutable: the pending half kick is completed on first access (a cache, not a state change).
