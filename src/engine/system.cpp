@@ -351,6 +351,53 @@ GRANSEG_KERNEL void pair_contact_kernel(
   }
 }
 
+// The plane-wall contacts of the filtered entries hits (indices into entry): whether each
+// touches (within R, and inside the wall's extent), and for those that do the force and
+// torque, overlap, dissipated power and the wall's power on the particle. The wall's normal
+// is +-e_axis and it moves along it at wall_v. Arithmetic term by term as evaluate() and the
+// scalar path had it; the values of non-touching entries are discarded by the caller.
+GRANSEG_KERNEL void plane_contact_kernel(
+    std::size_t nhits, const std::uint32_t* __restrict hits, const std::uint32_t* __restrict entry, int axis,
+    double side, double plane, double wall_v, double R, const double* extent_lo, const double* extent_hi, double hm,
+    double hi, const Vec3 mg, const SpringDashpot law, const double* __restrict pa, const double* __restrict pu,
+    const double* __restrict pv, const double* __restrict vx, const double* __restrict vy,
+    const double* __restrict vz, const double* __restrict wx, const double* __restrict wy,
+    const double* __restrict wz, const double* __restrict fx, const double* __restrict fy,
+    const double* __restrict fz, const double* __restrict tx, const double* __restrict ty,
+    const double* __restrict tz, std::uint8_t* __restrict out_touching, double* __restrict out_fx,
+    double* __restrict out_fy, double* __restrict out_fz, double* __restrict out_tx, double* __restrict out_ty,
+    double* __restrict out_tz, double* __restrict out_delta, double* __restrict out_dissipation,
+    double* __restrict out_wall_power) {
+  const double nx = axis == 0 ? side : 0.0, ny = axis == 1 ? side : 0.0, nz = axis == 2 ? side : 0.0;
+  const double vwx = axis == 0 ? wall_v : 0.0, vwy = axis == 1 ? wall_v : 0.0, vwz = axis == 2 ? wall_v : 0.0;
+  const double ulo = extent_lo[0], uhi = extent_hi[0], vlo = extent_lo[1], vhi = extent_hi[1];
+#pragma omp simd
+  for (std::size_t h = 0; h < nhits; ++h) {
+    const std::uint32_t i = entry[hits[h]];
+    const double dist = side * (pa[i] - plane);
+    // PlaneWall::covers, and the filter's own test.
+    out_touching[h] = (dist < R) & (pu[i] >= ulo) & (pu[i] <= uhi) & (pv[i] >= vlo) & (pv[i] <= vhi);
+    const double delta = R - dist;
+    // Lever arm: the contact point lies on the wall, `dist` from the centre.
+    const RelativeMotion now{vx[i] - vwx, vy[i] - vwy, vz[i] - vwz, dist * wx[i], dist * wy[i], dist * wz[i]};
+    const RelativeMotion full{now.vx + hm * (mg.x + fx[i]), now.vy + hm * (mg.y + fy[i]),
+                              now.vz + hm * (mg.z + fz[i]), now.sx + dist * hi * tx[i],
+                              now.sy + dist * hi * ty[i], now.sz + dist * hi * tz[i]};
+    const ContactForce c = evaluate(law, nx, ny, nz, delta, now, full);
+    out_fx[h] = c.fx;
+    out_fy[h] = c.fy;
+    out_fz[h] = c.fz;
+    // T = -a n x F_t (Eq. 2 with the lever arm a to the contact point).
+    out_tx[h] = -dist * (ny * c.ftz - nz * c.fty);
+    out_ty[h] = -dist * (nz * c.ftx - nx * c.ftz);
+    out_tz[h] = -dist * (nx * c.fty - ny * c.ftx);
+    out_delta[h] = delta;
+    out_dissipation[h] = c.dissipation;
+    // Work done by a moving wall: the force on the particle against the wall's velocity.
+    out_wall_power[h] = (axis == 0 ? c.fx : (axis == 1 ? c.fy : c.fz)) * wall_v;
+  }
+}
+
 // Run body(t, nt) on `threads` OpenMP threads, or directly when there is one. Calling the
 // kernels from inside the region, rather than putting `omp for` on their loops, keeps their
 // restrict-qualified parameters (an outlined omp-for body loses them, and its vectorization).
@@ -603,7 +650,7 @@ void System::scan_pairs(std::size_t begin, std::size_t end, BlockBuffers& out) c
     hits[nhits] = static_cast<std::uint32_t>(k);
     nhits += dx * dx + dy * dy + dz * dz < d02;
   }
-  PairContactScratch& c = out.pair_contacts;
+  ContactScratch& c = out.contact_scratch;
   c.resize(nhits);
   pair_contact_kernel(nhits, hits, first, second, d0, 0.5 * dt_ / p_.mass, 0.5 * dt_ / p_.inertia, pair_law_, x, y, z,
                       p_.vx.data(), p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(), p_.wz.data(),
@@ -619,14 +666,14 @@ void System::scan_pairs(std::size_t begin, std::size_t end, BlockBuffers& out) c
 
 // Wall entries are scanned wall by wall in two passes: a tight filter keeps the entries whose
 // particle is within R of the wall's plane or was touching it the step before (a release to
-// record), and only those are evaluated in full. Almost every candidate is a miss.
+// record), and only those are evaluated in full (plane walls by a vector kernel). Almost every
+// candidate is a miss.
 void System::scan_walls(std::size_t begin, std::size_t end, BlockBuffers& out) const {
   const double R = p_.radius;
   const double t = time();
   const double* pos[3] = {p_.x.data(), p_.y.data(), p_.z.data()};
-  const SpringDashpot law = wall_law_;
   const double hm = 0.5 * dt_ / p_.mass, hi = 0.5 * dt_ / p_.inertia;
-  const double gx = p_.mass * gravity_.x, gy = p_.mass * gravity_.y, gz = p_.mass * gravity_.z;
+  const Vec3 mg = p_.mass * gravity_;
   const std::uint32_t nplanes = static_cast<std::uint32_t>(walls_.size());
   const std::uint32_t* __restrict entry = wall_entry_particle_.data();
   const std::uint32_t* __restrict bits = wall_contact_bits_.data();
@@ -637,78 +684,73 @@ void System::scan_walls(std::size_t begin, std::size_t end, BlockBuffers& out) c
     if (lo >= hi_e) continue;
     const std::uint32_t bit = 1u << k;
     std::size_t nhits = 0;
-    double plane = 0.0, wall_v = 0.0;
     if (k < nplanes) {
       const PlaneWall& w = walls_[k];
-      plane = w.motion.position(t);
-      wall_v = w.motion.velocity(t);
+      const double plane = w.motion.position(t), wall_v = w.motion.velocity(t);
       const double side = static_cast<double>(w.side);
-      const double* __restrict pa = pos[w.axis];
+      const int a = w.axis;
+      const double* __restrict pa = pos[a];
       for (std::size_t e = lo; e < hi_e; ++e) {
         const std::uint32_t i = entry[e];
         hits[nhits] = static_cast<std::uint32_t>(e);
         nhits += (side * (pa[i] - plane) < R) | ((bits[i] & bit) != 0);
       }
-    } else {
-      const double y0 = plates_[k - nplanes].y0;
-      for (std::size_t e = lo; e < hi_e; ++e) {
-        const std::uint32_t i = entry[e];
-        hits[nhits] = static_cast<std::uint32_t>(e);
-        nhits += (std::abs(pos[1][i] - y0) < R) | ((bits[i] & bit) != 0);
+      ContactScratch& c = out.contact_scratch;
+      c.resize(nhits);
+      plane_contact_kernel(nhits, hits, entry, a, side, plane, wall_v, R, w.extent_lo, w.extent_hi, hm, hi, mg,
+                           wall_law_, pos[a], pos[w.tangent_axis(0)], pos[w.tangent_axis(1)], p_.vx.data(),
+                           p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(), p_.wz.data(), p_.fx_prev.data(),
+                           p_.fy_prev.data(), p_.fz_prev.data(), p_.tx_prev.data(), p_.ty_prev.data(),
+                           p_.tz_prev.data(), c.touching.data(), c.fx.data(), c.fy.data(), c.fz.data(), c.tx.data(),
+                           c.ty.data(), c.tz.data(), c.delta.data(), c.dissipation.data(), c.wall_power.data());
+      const double half_k = 0.5 * wall_law_.k;
+      for (std::size_t h = 0; h < nhits; ++h) {
+        const std::uint32_t i = entry[hits[h]];
+        const bool was_touching = (bits[i] & bit) != 0;
+        if (!c.touching[h]) {
+          if (was_touching) out.releases.push_back({i, k});
+          continue;
+        }
+        out.forces.push_back({i, kWall, c.fx[h], c.fy[h], c.fz[h], c.tx[h], c.ty[h], c.tz[h]});
+        out.books.push_back({half_k * c.delta[h] * c.delta[h], c.delta[h], c.dissipation[h], c.wall_power[h]});
+        if (!was_touching) {
+          double cp[3] = {pos[0][i], pos[1][i], pos[2][i]};
+          cp[a] = plane;  // the contact point: the centre's projection on the wall
+          out.onsets.push_back({i, k, cp[0], cp[1], cp[2]});
+        }
       }
+      continue;
+    }
+    // Divider plate: face, edge or corner by one rule, the normal from the closest solid point
+    // to the centre. Few particles touch a plate; these stay scalar.
+    const DividerPlate& d = plates_[k - nplanes];
+    for (std::size_t e = lo; e < hi_e; ++e) {
+      const std::uint32_t i = entry[e];
+      hits[nhits] = static_cast<std::uint32_t>(e);
+      nhits += (std::abs(pos[1][i] - d.y0) < R) | ((bits[i] & bit) != 0);
     }
     for (std::size_t h = 0; h < nhits; ++h) {
       const std::uint32_t i = entry[hits[h]];
       const bool was_touching = (bits[i] & bit) != 0;
-      double nx = 0.0, ny = 0.0, nz = 0.0, dist = 0.0, px = 0.0, py = 0.0, pz = 0.0;
-      double vw[3] = {0.0, 0.0, 0.0};
-      int normal_axis = -1;
-      bool touching = false;
-      if (k < nplanes) {
-        const PlaneWall& w = walls_[k];
-        const int a = w.axis, t0 = w.tangent_axis(0), t1 = w.tangent_axis(1);
-        dist = w.side * (pos[a][i] - plane);
-        touching = dist < R && w.covers(pos[t0][i], pos[t1][i]);
-        if (touching) {
-          (a == 0 ? nx : (a == 1 ? ny : nz)) = static_cast<double>(w.side);
-          vw[a] = wall_v;
-          normal_axis = a;
-          double cp[3] = {pos[0][i], pos[1][i], pos[2][i]};
-          cp[a] = plane;  // the contact point: the centre's projection on the wall
-          px = cp[0]; py = cp[1]; pz = cp[2];
-        }
-      } else {
-        // Divider plate: face, edge or corner by one rule, the normal from the closest solid
-        // point to the centre.
-        const DividerPlate& d = plates_[k - nplanes];
-        double cx, cz;
-        const bool solid = d.closest_point(pos[0][i], pos[2][i], cx, cz);
-        const double dx = pos[0][i] - cx, dy = pos[1][i] - d.y0, dz = pos[2][i] - cz;
-        const double r2 = dx * dx + dy * dy + dz * dz;
-        touching = solid && r2 < R * R && r2 > 0.0;
-        if (touching) {
-          dist = std::sqrt(r2);
-          nx = dx / dist; ny = dy / dist; nz = dz / dist;
-          px = cx; py = d.y0; pz = cz;
-        }
-      }
-      if (!touching) {
+      double cx, cz;
+      const bool solid = d.closest_point(pos[0][i], pos[2][i], cx, cz);
+      const double dx = pos[0][i] - cx, dy = pos[1][i] - d.y0, dz = pos[2][i] - cz;
+      const double r2 = dx * dx + dy * dy + dz * dz;
+      if (!(solid && r2 < R * R && r2 > 0.0)) {
         if (was_touching) out.releases.push_back({i, k});
         continue;
       }
+      const double dist = std::sqrt(r2);
+      const double nx = dx / dist, ny = dy / dist, nz = dz / dist;
       const double delta = R - dist;
-      // Lever arm: the contact point lies on the wall, `dist` from the centre.
-      const RelativeMotion now{p_.vx[i] - vw[0], p_.vy[i] - vw[1], p_.vz[i] - vw[2],
-                               dist * p_.wx[i], dist * p_.wy[i], dist * p_.wz[i]};
-      const RelativeMotion full{now.vx + hm * (gx + p_.fx_prev[i]), now.vy + hm * (gy + p_.fy_prev[i]),
-                                now.vz + hm * (gz + p_.fz_prev[i]), now.sx + dist * hi * p_.tx_prev[i],
+      // Lever arm: the contact point lies on the plate, `dist` from the centre.
+      const RelativeMotion now{p_.vx[i], p_.vy[i], p_.vz[i], dist * p_.wx[i], dist * p_.wy[i], dist * p_.wz[i]};
+      const RelativeMotion full{now.vx + hm * (mg.x + p_.fx_prev[i]), now.vy + hm * (mg.y + p_.fy_prev[i]),
+                                now.vz + hm * (mg.z + p_.fz_prev[i]), now.sx + dist * hi * p_.tx_prev[i],
                                 now.sy + dist * hi * p_.ty_prev[i], now.sz + dist * hi * p_.tz_prev[i]};
-      const ContactForce c = evaluate(law, nx, ny, nz, delta, now, full);
-      // Work done by a moving wall: the force on the particle against the wall's velocity.
-      const double wall_power =
-          normal_axis >= 0 ? (normal_axis == 0 ? c.fx : (normal_axis == 1 ? c.fy : c.fz)) * vw[normal_axis] : 0.0;
-      record_contact(out, i, kWall, dist, nx, ny, nz, delta, c, law.k, wall_power);
-      if (!was_touching) out.onsets.push_back({i, k, px, py, pz});
+      const ContactForce c = evaluate(wall_law_, nx, ny, nz, delta, now, full);
+      record_contact(out, i, kWall, dist, nx, ny, nz, delta, c, wall_law_.k, 0.0);  // a plate does no work
+      if (!was_touching) out.onsets.push_back({i, k, cx, d.y0, cz});
     }
   }
 }

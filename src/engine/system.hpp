@@ -133,12 +133,15 @@ class System {
   struct ContactRelease {
     std::uint32_t i, wall;
   };
-  // The pair contacts of one scan as the vector kernel writes them, one array per value.
-  struct PairContactScratch {
-    std::vector<double> fx, fy, fz, tx, ty, tz, delta, dissipation;
+  // Contacts as the vector kernels write them (pairs, or the entries of one plane wall), one
+  // array per value; packed into records right after.
+  struct ContactScratch {
+    std::vector<double> fx, fy, fz, tx, ty, tz, delta, dissipation, wall_power;
+    std::vector<std::uint8_t> touching;  // plane walls: whether the entry touches
     void resize(std::size_t n) {
-      for (auto* v : {&fx, &fy, &fz, &tx, &ty, &tz, &delta, &dissipation})
+      for (auto* v : {&fx, &fy, &fz, &tx, &ty, &tz, &delta, &dissipation, &wall_power})
         if (v->size() < n) v->resize(n);
+      if (touching.size() < n) touching.resize(n);
     }
   };
   // One per block, reused every step, on its own cache lines (no false sharing).
@@ -149,7 +152,7 @@ class System {
     std::vector<ContactRelease> releases;
     std::vector<std::uint32_t> wall_hits;  // scratch of scan_walls: the entries that pass its filter
     std::vector<std::uint32_t> pair_hits;  // scratch of scan_pairs: the listed pairs that touch
-    PairContactScratch pair_contacts;      // scratch of scan_pairs
+    ContactScratch contact_scratch;        // scratch of scan_pairs and scan_walls
     // The particles of the block with a contact in the last evaluation (touched) and
     // in the one before (touched_prev), each once: where the sparse contact sums are nonzero.
     std::vector<std::uint32_t> touched, touched_prev;
