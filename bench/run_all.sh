@@ -14,3 +14,6 @@ done
 for threads in 1 2; do
   "$b" single2000 "$steps" 10 "$threads"
 done
+# The contact-heavy state of the gravity studies: a bed on the piston at Gamma = 1 (0.4 s of
+# warm-up lets it form).
+"$b" gravity2400 20000 0.4 1
