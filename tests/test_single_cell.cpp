@@ -134,6 +134,29 @@ TEST(SingleCell, TrajectoryDoesNotDependOnHowOftenItIsObserved) {
 
 // The force pass runs its scan on several threads and applies the results in a fixed order:
 // the trajectory must be bitwise the same for any thread count.
+// With gravity the particles pile into a bed on the piston, where a particle often has a wall
+// contact and two or more pair contacts at once: its contact sum then depends on the order of
+// the additions, which must not depend on how the scan was split into blocks.
+TEST(SingleCell, ThreadCountDoesNotChangeATrajectoryWithManyContactsPerParticle) {
+  Config c;
+  c.particles.count = 600;
+  c.gravity.vector = {300.0, 0.0, 0.0};  // strong, so that the bed forms within a short run
+  c.drive.frequency = 25.0;
+  c.run.duration = 0.06;
+  c.run.progress_interval = 0;
+  Config threaded = c;
+  threaded.run.threads = 2;
+  Scenario a = build_scenario(c), b = build_scenario(threaded);
+  run_scenario(a);
+  run_scenario(b);
+  EXPECT_GT(a.system->ledger().contacts, 300u) << "no bed formed: the test would not exercise many contacts";
+  EXPECT_EQ(a.system->particles().x, b.system->particles().x);
+  EXPECT_EQ(a.system->particles().vx, b.system->particles().vx);
+  EXPECT_EQ(a.system->particles().wy, b.system->particles().wy);
+  EXPECT_EQ(a.system->ledger().dissipated, b.system->ledger().dissipated);
+  EXPECT_EQ(a.system->ledger().elastic, b.system->ledger().elastic);
+}
+
 TEST(SingleCell, ThreadCountDoesNotChangeTheTrajectory) {
   for (const char* kind : {"single", "double"}) {
     Config c;

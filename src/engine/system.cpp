@@ -552,13 +552,14 @@ void System::scan_contacts(int b) {
   std::size_t lo, hi;
   block_of(list_.pairs(), b, blocks_, lo, hi);
   scan_pairs(lo, hi, out);
+  out.pair_records = out.forces.size();
   block_of(wall_entry_particle_.size(), b, blocks_, lo, hi);
   scan_walls(lo, hi, out);
 }
 
-// Adds the recorded forces to the particles of block b, walking all records in scan order,
-// and lists each particle touched once (branch-free: the slot is written every time, the
-// count advances only for a particle not yet flagged).
+// Adds the recorded forces to the particles of block b, walking all records, and lists each
+// particle touched once (branch-free: the slot is written every time, the count advances only
+// for a particle not yet flagged).
 void System::apply_contacts(int b) {
   std::size_t lo_, hi_;
   block_of(p_.size(), b, blocks_, lo_, hi_);
@@ -573,23 +574,29 @@ void System::apply_contacts(int b) {
   BlockBuffers& own = scan_[static_cast<std::size_t>(b)];
   std::uint32_t* __restrict touched = own.touched.data();
   std::size_t count = own.touched_count;
-  for (const BlockBuffers& buf : scan_) {
-    for (const ContactForceRecord& c : buf.forces) {
-      const std::uint32_t i = c.i, j = c.j;
-      if (i >= lo && i < hi) {
-        fx[i] += c.fx; fy[i] += c.fy; fz[i] += c.fz;
-        tx[i] += c.tx; ty[i] += c.ty; tz[i] += c.tz;
-        touched[count] = i;
-        count += flag[i] ^ 1u;
-        flag[i] = 1;
-      }
-      if (j != kWall && j >= lo && j < hi) {
-        fx[j] -= c.fx; fy[j] -= c.fy; fz[j] -= c.fz;
-        tx[j] += c.tx; ty[j] += c.ty; tz[j] += c.tz;  // T = -a n x F_t for both
-        touched[count] = j;
-        count += flag[j] ^ 1u;
-        flag[j] = 1;
-      }
+  const auto add = [&](const ContactForceRecord& c) {
+    const std::uint32_t i = c.i, j = c.j;
+    if (i >= lo && i < hi) {
+      fx[i] += c.fx; fy[i] += c.fy; fz[i] += c.fz;
+      tx[i] += c.tx; ty[i] += c.ty; tz[i] += c.tz;
+      touched[count] = i;
+      count += flag[i] ^ 1u;
+      flag[i] = 1;
+    }
+    if (j != kWall && j >= lo && j < hi) {
+      fx[j] -= c.fx; fy[j] -= c.fy; fz[j] -= c.fz;
+      tx[j] += c.tx; ty[j] += c.ty; tz[j] += c.tz;  // T = -a n x F_t for both
+      touched[count] = j;
+      count += flag[j] ^ 1u;
+      flag[j] = 1;
+    }
+  };
+  // The order of the full walk, whatever the blocks: every block's pair records, then every
+  // block's wall records (a particle's sum of three or more contacts depends on the order).
+  for (const bool walls : {false, true}) {
+    for (const BlockBuffers& buf : scan_) {
+      const std::size_t from = walls ? buf.pair_records : 0, to = walls ? buf.forces.size() : buf.pair_records;
+      for (std::size_t r = from; r < to; ++r) add(buf.forces[r]);
     }
   }
   own.touched_count = count;
@@ -600,13 +607,20 @@ void System::keep_contact_books() {
   onsets_.clear();
   double elastic = 0.0, max_overlap = 0.0, dissipation = 0.0, wall_power = 0.0;
   std::uint64_t contacts = 0;
-  for (const BlockBuffers& buf : scan_) {
-    for (const ContactBookRecord& c : buf.books) {
-      elastic += c.elastic;
-      max_overlap = std::max(max_overlap, c.delta);
-      dissipation += c.dissipation;
-      wall_power += c.wall_power;
+  // Sums in the order of the full walk (pairs of every block, then walls), as apply_contacts.
+  for (const bool walls : {false, true}) {
+    for (const BlockBuffers& buf : scan_) {
+      const std::size_t from = walls ? buf.pair_records : 0, to = walls ? buf.books.size() : buf.pair_records;
+      for (std::size_t r = from; r < to; ++r) {
+        const ContactBookRecord& c = buf.books[r];
+        elastic += c.elastic;
+        max_overlap = std::max(max_overlap, c.delta);
+        dissipation += c.dissipation;
+        wall_power += c.wall_power;
+      }
     }
+  }
+  for (const BlockBuffers& buf : scan_) {
     contacts += buf.books.size();
     for (const WallContactOnset& o : buf.onsets) note_wall_contact(o);
     for (const ContactRelease& r : buf.releases) wall_contact_bits_[r.i] &= ~(1u << r.wall);

@@ -148,6 +148,7 @@ class System {
   struct alignas(64) BlockBuffers {
     std::vector<ContactForceRecord> forces;  // the block's share of the scan, in scan order
     std::vector<ContactBookRecord> books;    // books[k] belongs to forces[k]
+    std::size_t pair_records = 0;            // forces[0, pair_records) are pairs, the rest walls
     std::vector<WallContactOnset> onsets;
     std::vector<ContactRelease> releases;
     std::vector<std::uint32_t> wall_hits;  // scratch of scan_walls: the entries that pass its filter
