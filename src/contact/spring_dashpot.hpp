@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "core/constants.hpp"
+#include "core/vec3.hpp"
 
 namespace granseg {
 
@@ -106,6 +107,12 @@ inline ContactForce evaluate(const SpringDashpot& law, double nx, double ny, dou
   const double pcz = power_at.vz - (power_at.sx * ny - power_at.sy * nx);
   out.dissipation = -(fd * pvn + out.ftx * pcx + out.fty * pcy + out.ftz * pcz);
   return out;
+}
+
+// Torque of a contact's tangential force on a sphere whose contact point lies `arm` from its
+// centre, against n: T = -a n x F_t (Eq. 2).
+inline Vec3 contact_torque(double arm, double nx, double ny, double nz, const ContactForce& c) {
+  return {-arm * (ny * c.ftz - nz * c.fty), -arm * (nz * c.ftx - nx * c.ftz), -arm * (nx * c.fty - ny * c.ftx)};
 }
 
 }  // namespace granseg

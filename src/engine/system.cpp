@@ -342,10 +342,10 @@ GRANSEG_KERNEL void pair_contact_kernel(
     out_fx[h] = c.fx;
     out_fy[h] = c.fy;
     out_fz[h] = c.fz;
-    // T = -a n x F_t (Eq. 2 with the lever arm a to the contact point).
-    out_tx[h] = -arm * (ny * c.ftz - nz * c.fty);
-    out_ty[h] = -arm * (nz * c.ftx - nx * c.ftz);
-    out_tz[h] = -arm * (nx * c.fty - ny * c.ftx);
+    const Vec3 torque = contact_torque(arm, nx, ny, nz, c);
+    out_tx[h] = torque.x;
+    out_ty[h] = torque.y;
+    out_tz[h] = torque.z;
     out_delta[h] = delta;
     out_dissipation[h] = c.dissipation;
   }
@@ -355,7 +355,9 @@ GRANSEG_KERNEL void pair_contact_kernel(
 // touches (within R, and inside the wall's extent), and for those that do the force and
 // torque, overlap, dissipated power and the wall's power on the particle. The wall's normal
 // is +-e_axis and it moves along it at wall_v. Arithmetic term by term as evaluate() and the
-// scalar path had it; the values of non-touching entries are discarded by the caller.
+// scalar path had it; the values of non-touching entries are discarded by the caller. Written
+// for vectorization like pair_contact_kernel, but GCC 12 keeps this loop scalar in every clone
+// ("control flow in loop"); the branch-free loop is still faster than the branchy one was.
 GRANSEG_KERNEL void plane_contact_kernel(
     std::size_t nhits, const std::uint32_t* __restrict hits, const std::uint32_t* __restrict entry, int axis,
     double side, double plane, double wall_v, double R, const double* extent_lo, const double* extent_hi, double hm,
@@ -387,10 +389,10 @@ GRANSEG_KERNEL void plane_contact_kernel(
     out_fx[h] = c.fx;
     out_fy[h] = c.fy;
     out_fz[h] = c.fz;
-    // T = -a n x F_t (Eq. 2 with the lever arm a to the contact point).
-    out_tx[h] = -dist * (ny * c.ftz - nz * c.fty);
-    out_ty[h] = -dist * (nz * c.ftx - nx * c.ftz);
-    out_tz[h] = -dist * (nx * c.fty - ny * c.ftx);
+    const Vec3 torque = contact_torque(dist, nx, ny, nz, c);
+    out_tx[h] = torque.x;
+    out_ty[h] = torque.y;
+    out_tz[h] = torque.z;
     out_delta[h] = delta;
     out_dissipation[h] = c.dissipation;
     // Work done by a moving wall: the force on the particle against the wall's velocity.
@@ -637,12 +639,10 @@ void System::keep_contact_books() {
   ledger_.contacts = contacts;
 }
 
-void System::record_contact(BlockBuffers& out, std::uint32_t i, std::uint32_t j, double arm, double nx, double ny,
-                            double nz, double delta, const ContactForce& c, double k, double wall_power) {
-  // T = -a n x F_t (Eq. 2 with the lever arm a to the contact point).
-  out.forces.push_back({i, j, c.fx, c.fy, c.fz, -arm * (ny * c.ftz - nz * c.fty), -arm * (nz * c.ftx - nx * c.ftz),
-                        -arm * (nx * c.fty - ny * c.ftx)});
-  out.books.push_back({0.5 * k * delta * delta, delta, c.dissipation, wall_power});
+void System::record_contact(BlockBuffers& out, std::uint32_t i, std::uint32_t j, const Vec3& force,
+                            const Vec3& torque, double delta, double dissipation, double k, double wall_power) {
+  out.forces.push_back({i, j, force.x, force.y, force.z, torque.x, torque.y, torque.z});
+  out.books.push_back({0.5 * k * delta * delta, delta, dissipation, wall_power});
 }
 
 // Two passes, as the wall scan: a branch-free filter compacts the pairs that touch, then the
@@ -671,16 +671,14 @@ void System::scan_pairs(std::size_t begin, std::size_t end, BlockBuffers& out) c
                       p_.fx_prev.data(), p_.fy_prev.data(), p_.fz_prev.data(), p_.tx_prev.data(), p_.ty_prev.data(),
                       p_.tz_prev.data(), c.fx.data(), c.fy.data(), c.fz.data(), c.tx.data(), c.ty.data(), c.tz.data(),
                       c.delta.data(), c.dissipation.data());
-  const double half_k = 0.5 * pair_law_.k;
-  for (std::size_t h = 0; h < nhits; ++h) {
-    out.forces.push_back({first[hits[h]], second[hits[h]], c.fx[h], c.fy[h], c.fz[h], c.tx[h], c.ty[h], c.tz[h]});
-    out.books.push_back({half_k * c.delta[h] * c.delta[h], c.delta[h], c.dissipation[h], 0.0});
-  }
+  for (std::size_t h = 0; h < nhits; ++h)
+    record_contact(out, first[hits[h]], second[hits[h]], {c.fx[h], c.fy[h], c.fz[h]}, {c.tx[h], c.ty[h], c.tz[h]},
+                   c.delta[h], c.dissipation[h], pair_law_.k, 0.0);
 }
 
 // Wall entries are scanned wall by wall in two passes: a tight filter keeps the entries whose
 // particle is within R of the wall's plane or was touching it the step before (a release to
-// record), and only those are evaluated in full (plane walls by a vector kernel). Almost every
+// record), and only those are evaluated in full (plane walls by a branch-free kernel). Almost every
 // candidate is a miss.
 void System::scan_walls(std::size_t begin, std::size_t end, BlockBuffers& out) const {
   const double R = p_.radius;
@@ -717,7 +715,6 @@ void System::scan_walls(std::size_t begin, std::size_t end, BlockBuffers& out) c
                            p_.fy_prev.data(), p_.fz_prev.data(), p_.tx_prev.data(), p_.ty_prev.data(),
                            p_.tz_prev.data(), c.touching.data(), c.fx.data(), c.fy.data(), c.fz.data(), c.tx.data(),
                            c.ty.data(), c.tz.data(), c.delta.data(), c.dissipation.data(), c.wall_power.data());
-      const double half_k = 0.5 * wall_law_.k;
       for (std::size_t h = 0; h < nhits; ++h) {
         const std::uint32_t i = entry[hits[h]];
         const bool was_touching = (bits[i] & bit) != 0;
@@ -725,8 +722,8 @@ void System::scan_walls(std::size_t begin, std::size_t end, BlockBuffers& out) c
           if (was_touching) out.releases.push_back({i, k});
           continue;
         }
-        out.forces.push_back({i, kWall, c.fx[h], c.fy[h], c.fz[h], c.tx[h], c.ty[h], c.tz[h]});
-        out.books.push_back({half_k * c.delta[h] * c.delta[h], c.delta[h], c.dissipation[h], c.wall_power[h]});
+        record_contact(out, i, kWall, {c.fx[h], c.fy[h], c.fz[h]}, {c.tx[h], c.ty[h], c.tz[h]}, c.delta[h],
+                       c.dissipation[h], wall_law_.k, c.wall_power[h]);
         if (!was_touching) {
           double cp[3] = {pos[0][i], pos[1][i], pos[2][i]};
           cp[a] = plane;  // the contact point: the centre's projection on the wall
@@ -763,7 +760,8 @@ void System::scan_walls(std::size_t begin, std::size_t end, BlockBuffers& out) c
                                 now.vz + hm * (mg.z + p_.fz_prev[i]), now.sx + dist * hi * p_.tx_prev[i],
                                 now.sy + dist * hi * p_.ty_prev[i], now.sz + dist * hi * p_.tz_prev[i]};
       const ContactForce c = evaluate(wall_law_, nx, ny, nz, delta, now, full);
-      record_contact(out, i, kWall, dist, nx, ny, nz, delta, c, wall_law_.k, 0.0);  // a plate does no work
+      record_contact(out, i, kWall, {c.fx, c.fy, c.fz}, contact_torque(dist, nx, ny, nz, c), delta, c.dissipation,
+                     wall_law_.k, 0.0);  // a plate does no work
       if (!was_touching) out.onsets.push_back({i, k, cx, d.y0, cz});
     }
   }

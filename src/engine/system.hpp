@@ -159,8 +159,10 @@ class System {
     std::vector<std::uint32_t> touched, touched_prev;
     std::size_t touched_count = 0, touched_prev_count = 0;
   };
-  static void record_contact(BlockBuffers& out, std::uint32_t i, std::uint32_t j, double arm, double nx, double ny,
-                             double nz, double delta, const ContactForce& c, double k, double wall_power);
+  // Appends one contact (force on i, torque on i and j) with its book values, elastic energy
+  // k delta^2 / 2 computed here.
+  static void record_contact(BlockBuffers& out, std::uint32_t i, std::uint32_t j, const Vec3& force, const Vec3& torque,
+                             double delta, double dissipation, double k, double wall_power);
   void scan_pairs(std::size_t begin, std::size_t end, BlockBuffers& out) const;
   void scan_walls(std::size_t begin, std::size_t end, BlockBuffers& out) const;
   void apply_contacts(int b);
