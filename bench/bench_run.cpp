@@ -95,7 +95,7 @@ int main(int argc, char** argv) {
       return 2;
     }
     System s = free_flight(count, threads);
-    n = s.particles().size();
+    n = s.size();
     const auto t0 = std::chrono::steady_clock::now();
     for (std::uint64_t k = 0; k < steps; ++k) s.step();
     wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -104,7 +104,7 @@ int main(int argc, char** argv) {
     c.run.duration = 1e9;  // stepped by hand below
     c.run.threads = threads;
     Scenario sc = build_scenario(c);
-    n = sc.system->particles().size();
+    n = sc.system->size();
     auto obs = sc.observer_list();
     for (auto* o : obs) o->start(*sc.system);
     sc.system->advance(steps_in(warmup, sc.system->dt()) * (warmup > 0.0), obs);

@@ -61,7 +61,14 @@ void BM_VerletBuild(benchmark::State& state) {
   System s = gas(n, 0.2, 0.1);
   const double side = cube_side(n, 0.2);
   VerletList list(2.0 * kR, 0.2e-3, {{0, 0, 0}, {side, side, side}});
-  for (auto _ : state) list.build(s.particles());
+  // The engine's path: the store is in cell order (the System sorted it), so cell_order is the
+  // identity and build_in_cell_order may reuse its sort.
+  const ParticleStore p = s.snapshot();
+  std::vector<std::uint32_t> order;
+  for (auto _ : state) {
+    list.cell_order(p, order);
+    list.build_in_cell_order(p);
+  }
   state.counters["ns_per_particle"] = benchmark::Counter(
       static_cast<double>(state.iterations()) * static_cast<double>(state.range(0)),
       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);

@@ -202,7 +202,7 @@ TEST(Guards, NonFiniteStateStopsTheRunNamingTheParticle) {
                                {granseg::testing::plane(0, +1, 0.0), granseg::testing::plane(0, -1, 0.015)}, granseg::testing::material(0.8),
                                granseg::testing::material(0.8), 1e-6);
   EXPECT_NO_THROW(ContainmentGuard::check_now(s));
-  s.particles_mutable().vy[1] = std::nan("");
+  s.edit_particles().vy[1] = std::nan("");
   try {
     ContainmentGuard::check_now(s);
     ADD_FAILURE() << "NaN velocity passed the guard";

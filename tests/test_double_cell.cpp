@@ -60,7 +60,7 @@ TEST(DoubleCell, ParticleThroughTheMiddleOfTheWindowTouchesNothing) {
   EXPECT_EQ(cc->crossings_12(), 1u);
   EXPECT_EQ(cc->crossings_21(), 0u);
   EXPECT_EQ(cc->n1(), 0);
-  EXPECT_EQ(sc.system->particles().vy[0], 0.1);
+  EXPECT_EQ(sc.system->snapshot().vy[0], 0.1);
 }
 
 namespace {
@@ -78,7 +78,6 @@ void rim_bounce(const Config& base_cell, Vec3 start, Vec3 rim_point_axis_dir, Ve
   Scenario sc = build_scenario(c);
   auto obs = sc.observer_list();
   for (auto* o : obs) o->start(*sc.system);
-  const auto& p = sc.system->particles();
   Vec3 n_onset;
   bool touched = false;
   for (std::uint64_t k = 0; k < sc.total_steps; ++k) {
@@ -87,14 +86,14 @@ void rim_bounce(const Config& base_cell, Vec3 start, Vec3 rim_point_axis_dir, Ve
     if (sc.system->ledger().contacts > 0 && !touched) {
       touched = true;
       // Normal from the rim line (through rim_point along rim_point_axis_dir) to the centre.
-      const Vec3 r = p.position(0) - rim_point;
+      const Vec3 r = sc.system->snapshot().position(0) - rim_point;
       const Vec3 d = r - dot(r, rim_point_axis_dir) * rim_point_axis_dir;
       n_onset = d / norm(d);
     }
     if (touched && sc.system->ledger().contacts == 0) break;
   }
   ASSERT_TRUE(touched);
-  const Vec3 v_in{0, v0, 0}, v_out = p.velocity(0);
+  const Vec3 v_in{0, v0, 0}, v_out = sc.system->snapshot().velocity(0);
   const double vn_in = dot(v_in, n_onset), vn_out = dot(v_out, n_onset);
   EXPECT_LT(vn_in, 0.0);
   EXPECT_NEAR(-vn_out / vn_in, e, 5e-3);
@@ -135,7 +134,7 @@ TEST(DoubleCell, PopulationsAndCrossingsAddUpExactly) {
   c.cell.kind = "double";
   c.particles.count = 400;
   c.drive.frequency = 25.0;  // lively traffic through the window
-  c.run.duration = 0.4;
+  c.run.duration = 0.6;
   c.run.output_interval = 0.005;
   c.run.progress_interval = 0;
   Scenario sc = build_scenario(c);
@@ -154,7 +153,7 @@ TEST(DoubleCell, PopulationsAndCrossingsAddUpExactly) {
   }
   // Independent count of the final population from the positions.
   std::int64_t n1 = 0;
-  for (double y : sc.system->particles().y) n1 += y < c.cell.width ? 1 : 0;
+  for (double y : sc.system->positions().y) n1 += y < c.cell.width ? 1 : 0;
   EXPECT_EQ(cc->n1(), n1);
   EXPECT_GT(cc->crossings_12() + cc->crossings_21(), 10u) << "the test needs traffic through the window";
 }
@@ -171,7 +170,7 @@ TEST(DoubleCell, ALeftPistonDrivenAloneNeverTouchesTheOtherCompartment) {
   c.run.dt_fraction = 0.1;
   Scenario sc = build_scenario(c);
   run_scenario(sc);
-  const auto& p = sc.system->particles();
+  const ParticleStore p = sc.system->snapshot();
   EXPECT_GT(p.vx[0], 0.05) << "piston left_1 must have hit its own particle";
   EXPECT_EQ(p.vx[1], 0.0);
   EXPECT_EQ(p.vy[1], 0.0);

@@ -69,7 +69,7 @@ T* find_observer(Scenario& sc) {
 
 inline System make_system(const std::vector<Body>& bodies, std::vector<PlaneWall> walls, const ContactMaterial& pair,
                           const ContactMaterial& wall, double dt, Box domain = {{-0.02, -0.02, -0.02}, {0.02, 0.02, 0.02}},
-                          Vec3 gravity = {}) {
+                          Vec3 gravity = {}, LeverArm lever_arm = LeverArm::kRadius) {
   SystemSetup s;
   s.particles = ParticleStore::spheres(kR, kRho);
   for (const auto& b : bodies) s.particles.add(b.r, b.v, b.w);
@@ -77,6 +77,7 @@ inline System make_system(const std::vector<Body>& bodies, std::vector<PlaneWall
   s.pair_material = pair;
   s.wall_material = wall;
   s.gravity = gravity;
+  s.lever_arm = lever_arm;
   s.dt = dt;
   s.skin = 0.2 * kR;
   s.domain = domain;

@@ -35,7 +35,7 @@ TEST(SingleCell, ContainmentGuardCatchesAnEscapedParticle) {
   c.particles.count = 10;
   c.run.duration = 0.001;
   Scenario sc = build_scenario(c);
-  sc.system->particles_mutable().y[3] = -1e-4;
+  sc.system->edit_particles().y[3] = -1e-4;
   EXPECT_THROW(ContainmentGuard::check_now(*sc.system), ContainmentError);
 }
 
@@ -104,11 +104,11 @@ TEST(SingleCell, SameSeedSameResult) {
   Scenario a = build_scenario(c), b = build_scenario(c);
   run_scenario(a);
   run_scenario(b);
-  EXPECT_EQ(a.system->particles().x, b.system->particles().x);
-  EXPECT_EQ(a.system->particles().wz, b.system->particles().wz);
+  EXPECT_EQ(a.system->snapshot().x, b.system->snapshot().x);
+  EXPECT_EQ(a.system->snapshot().wz, b.system->snapshot().wz);
   c.run.seed = 2;
   Scenario d = build_scenario(c);
-  EXPECT_NE(a.system->particles().x[0], d.system->particles().x[0]);
+  EXPECT_NE(a.system->snapshot().x[0], d.system->snapshot().x[0]);
 }
 
 // Looking at the state (every step here, rarely there) must not change the trajectory: the
@@ -127,9 +127,9 @@ TEST(SingleCell, TrajectoryDoesNotDependOnHowOftenItIsObserved) {
   run_scenario(a);
   run_scenario(b);
   EXPECT_GT(b.timeseries->rows().size(), 10 * a.timeseries->rows().size());
-  EXPECT_EQ(a.system->particles().x, b.system->particles().x);
-  EXPECT_EQ(a.system->particles().vy, b.system->particles().vy);
-  EXPECT_EQ(a.system->particles().wx, b.system->particles().wx);
+  EXPECT_EQ(a.system->snapshot().x, b.system->snapshot().x);
+  EXPECT_EQ(a.system->snapshot().vy, b.system->snapshot().vy);
+  EXPECT_EQ(a.system->snapshot().wx, b.system->snapshot().wx);
 }
 
 // The force pass runs its scan on several threads and applies the results in a fixed order:
@@ -150,9 +150,9 @@ TEST(SingleCell, ThreadCountDoesNotChangeATrajectoryWithManyContactsPerParticle)
   run_scenario(a);
   run_scenario(b);
   EXPECT_GT(a.system->ledger().contacts, 300u) << "no bed formed: the test would not exercise many contacts";
-  EXPECT_EQ(a.system->particles().x, b.system->particles().x);
-  EXPECT_EQ(a.system->particles().vx, b.system->particles().vx);
-  EXPECT_EQ(a.system->particles().wy, b.system->particles().wy);
+  EXPECT_EQ(a.system->snapshot().x, b.system->snapshot().x);
+  EXPECT_EQ(a.system->snapshot().vx, b.system->snapshot().vx);
+  EXPECT_EQ(a.system->snapshot().wy, b.system->snapshot().wy);
   EXPECT_EQ(a.system->ledger().dissipated, b.system->ledger().dissipated);
   EXPECT_EQ(a.system->ledger().elastic, b.system->ledger().elastic);
 }
@@ -171,9 +171,9 @@ TEST(SingleCell, ThreadCountDoesNotChangeTheTrajectory) {
     run_scenario(a);
     run_scenario(b);
     EXPECT_GT(a.system->ledger().work_by_walls, 0.0);
-    EXPECT_EQ(a.system->particles().x, b.system->particles().x) << kind;
-    EXPECT_EQ(a.system->particles().vz, b.system->particles().vz) << kind;
-    EXPECT_EQ(a.system->particles().wy, b.system->particles().wy) << kind;
+    EXPECT_EQ(a.system->snapshot().x, b.system->snapshot().x) << kind;
+    EXPECT_EQ(a.system->snapshot().vz, b.system->snapshot().vz) << kind;
+    EXPECT_EQ(a.system->snapshot().wy, b.system->snapshot().wy) << kind;
     EXPECT_EQ(a.system->ledger().dissipated, b.system->ledger().dissipated) << kind;
   }
 }

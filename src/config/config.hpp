@@ -70,6 +70,7 @@ struct Config {
   struct Contact {
     ContactMaterialConfig particle;
     ContactMaterialConfig wall;
+    std::string lever_arm = "radius";  // "radius" (paper Eq. 2) or "contact_point"
   } contact;
   struct Cell {
     std::string kind = "single";

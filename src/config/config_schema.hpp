@@ -73,6 +73,10 @@ void visit_config(V& v, Config& c) {
 
   visit_contact(v, "contact.particle", c.contact.particle, "particle-particle");
   visit_contact(v, "contact.wall", c.contact.wall, "particle-wall");
+  v.value("contact.lever_arm", c.contact.lever_arm,
+          "lever arm of the friction torque: radius = R (paper Eq. 2, LAMMPS, LIGGGHTS); contact_point = the "
+          "middle of the overlap (pairs) or the wall surface, which conserves angular momentum exactly",
+          Rule::one_of({"radius", "contact_point"}));
 
   v.value("cell.kind", c.cell.kind,
           "single: one box with virtual windows; double: two compartments side by side in y sharing a divider "

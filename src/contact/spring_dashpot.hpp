@@ -57,6 +57,30 @@ struct SpringDashpot {
   double duration() const { return contact_duration(k, gamma_n, reduced_mass); }
 };
 
+// Where the contact point lies on the line of centres, which sets the lever arm of the
+// friction torque and the rotational part of v_t (the same arm enters both, so the friction
+// power is exactly F_t . v_t either way).
+//   radius: a = R (paper Eq. 2, the brief, LAMMPS gran/hooke, LIGGGHTS); the torques of a
+//     pair contact then miss the orbital torque of its forces by delta n x F_t, so angular
+//     momentum changes by O(delta/R) of the tangential angular impulse per collision.
+//   contact_point: the middle of the overlap, a = r/2 for equal spheres, and the wall surface,
+//     a = R - delta, for a wall; conserves angular momentum to round-off.
+enum class LeverArm { kRadius, kContactPoint };
+
+// The arm as fixed + per_distance * d, d being the centre distance (pairs) or the centre-wall
+// distance (walls): a branch-free form for the vector kernels, exact in both cases (R + 0 d
+// and 0 + d/2 round to R and d/2).
+struct LeverArmRule {
+  double fixed = 0.0, per_distance = 0.0;
+  static LeverArmRule pair(LeverArm a, double radius) {
+    return a == LeverArm::kRadius ? LeverArmRule{radius, 0.0} : LeverArmRule{0.0, 0.5};
+  }
+  static LeverArmRule wall(LeverArm a, double radius) {
+    return a == LeverArm::kRadius ? LeverArmRule{radius, 0.0} : LeverArmRule{0.0, 1.0};
+  }
+  double at(double distance) const { return fixed + per_distance * distance; }
+};
+
 // Force of one contact on particle i. n points from j (or the wall) to i.
 struct ContactForce {
   double fx, fy, fz;     // total force on i

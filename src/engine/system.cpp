@@ -28,6 +28,8 @@ System::System(SystemSetup s)
       plates_(std::move(s.plates)),
       pair_law_(SpringDashpot::from(s.pair_material, 0.5 * p_.mass)),
       wall_law_(SpringDashpot::from(s.wall_material, p_.mass)),
+      pair_arm_(LeverArmRule::pair(s.lever_arm, p_.radius)),
+      wall_arm_(LeverArmRule::wall(s.lever_arm, p_.radius)),
       gravity_(s.gravity),
       dt_(s.dt),
       list_(2.0 * p_.radius, s.skin, s.domain) {
@@ -53,9 +55,20 @@ void System::refresh() {
   p_.for_each_force_array([](std::vector<double>& v) { std::fill(v.begin(), v.end(), 0.0); });
   in_contact_.assign(p_.size(), 0);
   in_contact_prev_.assign(p_.size(), 0);
+  plate_side_bits_.assign(p_.size(), 0u);
+  for (std::size_t k = 0; k < plates_.size(); ++k)
+    for (std::size_t i = 0; i < p_.size(); ++i)
+      if (plates_[k].upper_side(p_.y[i])) plate_side_bits_[i] |= 1u << k;
   rebuild_lists();
   compute_forces();
   onsets_.clear();  // contacts present in the initial state are not collisions of the run
+  crossings_.clear();
+}
+
+std::uint32_t System::plate_index(const std::string& name) const {
+  for (std::size_t k = 0; k < plates_.size(); ++k)
+    if (plates_[k].name == name) return static_cast<std::uint32_t>(k);
+  throw std::out_of_range("System: no divider plate called '" + name + "'");
 }
 
 void System::checkpoint(StateArchive& a) {
@@ -78,6 +91,7 @@ void System::checkpoint(StateArchive& a) {
   a.field("walls.entry_start", wall_entry_start_);
   a.field("walls.entry_particle", wall_entry_particle_);
   a.field("walls.contact_bits", wall_contact_bits_);
+  a.field("plates.side_bits", plate_side_bits_);
   a.field("contacts.in_contact", in_contact_);
   a.field("contacts.in_contact_prev", in_contact_prev_);
   a.field("ledger", ledger_);
@@ -85,7 +99,8 @@ void System::checkpoint(StateArchive& a) {
   a.field("ledger.last_wall_power", last_wall_power_);
   if (a.reading()) {
     // Every index must be in range and every array the right length: a checkpoint is input.
-    bool sizes_ok = p_.id.size() == n && wall_contact_bits_.size() == n && in_contact_.size() == n &&
+    bool sizes_ok = p_.id.size() == n && wall_contact_bits_.size() == n && plate_side_bits_.size() == n &&
+                    in_contact_.size() == n &&
                     in_contact_prev_.size() == n;
     p_.for_each_array([&](const char*, std::vector<double>& v) { sizes_ok = sizes_ok && v.size() == n; });
     for (const auto& r : list_.reference_positions()) sizes_ok = sizes_ok && r.size() == n;
@@ -115,7 +130,13 @@ void System::checkpoint(StateArchive& a) {
     if (!is_flag(in_contact_) || !is_flag(in_contact_prev_)) throw CheckpointError("checkpoint: contact flags not 0 or 1");
     touched_lists_from_flags();
     displacement_bound_ = std::numeric_limits<double>::infinity();  // not saved: the next step measures
-    onsets_.clear();  // the onsets of the saved step were seen by the observers before the save
+    const std::uint32_t plate_mask = plates_.size() >= 32 ? 0xffffffffu : ((1u << plates_.size()) - 1u);
+    if (!std::all_of(plate_side_bits_.begin(), plate_side_bits_.end(),
+                     [&](std::uint32_t b) { return (b & ~plate_mask) == 0; })) {
+      throw CheckpointError("checkpoint: side flags for plates that do not exist");
+    }
+    onsets_.clear();  // the onsets and crossings of the saved step were seen by the observers before the save
+    crossings_.clear();
   }
 }
 
@@ -146,6 +167,7 @@ void System::sort_by_cell() {
   p_.for_each_array([&](const char*, std::vector<double>& v) { gather(v, sort_scratch_); });
   gather(p_.id, sort_scratch_u32_);
   gather(wall_contact_bits_, sort_scratch_u32_);
+  gather(plate_side_bits_, sort_scratch_u32_);
   gather(in_contact_, sort_scratch_u8_);
   gather(in_contact_prev_, sort_scratch_u8_);
   touched_lists_from_flags();
@@ -311,6 +333,7 @@ void contact_kick(const std::uint32_t* list, std::size_t count, int times, doubl
 GRANSEG_KERNEL void pair_contact_kernel(
     std::size_t nhits, const std::uint32_t* __restrict hits, const std::uint32_t* __restrict first,
     const std::uint32_t* __restrict second, double d0, double hm, double hi, const SpringDashpot law,
+    const LeverArmRule lever,
     const double* __restrict x, const double* __restrict y, const double* __restrict z, const double* __restrict vx,
     const double* __restrict vy, const double* __restrict vz, const double* __restrict wx,
     const double* __restrict wy, const double* __restrict wz, const double* __restrict fx,
@@ -327,10 +350,7 @@ GRANSEG_KERNEL void pair_contact_kernel(
     const double inv_r = 1.0 / r;
     const double nx = dx * inv_r, ny = dy * inv_r, nz = dz * inv_r;
     const double delta = d0 - r;
-    // Equal spheres: the contact point is the middle of the overlap, r/2 from each centre.
-    // Using this lever arm (not R) for both torques makes them sum with the orbital torque
-    // to zero, so a pair collision conserves angular momentum exactly.
-    const double arm = 0.5 * r;
+    const double arm = lever.at(r);  // the same for both equal spheres
     const RelativeMotion now{vx[i] - vx[j], vy[i] - vy[j], vz[i] - vz[j],
                              arm * (wx[i] + wx[j]), arm * (wy[i] + wy[j]), arm * (wz[i] + wz[j])};
     // Full-step estimate v(t+dt) ~ v(t+dt/2) + F(t) dt / 2m, for the dissipated power only
@@ -361,7 +381,7 @@ GRANSEG_KERNEL void pair_contact_kernel(
 GRANSEG_KERNEL void plane_contact_kernel(
     std::size_t nhits, const std::uint32_t* __restrict hits, const std::uint32_t* __restrict entry, int axis,
     double side, double plane, double wall_v, double R, const double* extent_lo, const double* extent_hi, double hm,
-    double hi, const Vec3 mg, const SpringDashpot law, const double* __restrict pa, const double* __restrict pu,
+    double hi, const Vec3 mg, const SpringDashpot law, const LeverArmRule lever, const double* __restrict pa, const double* __restrict pu,
     const double* __restrict pv, const double* __restrict vx, const double* __restrict vy,
     const double* __restrict vz, const double* __restrict wx, const double* __restrict wy,
     const double* __restrict wz, const double* __restrict fx, const double* __restrict fy,
@@ -380,16 +400,16 @@ GRANSEG_KERNEL void plane_contact_kernel(
     // PlaneWall::covers, and the filter's own test.
     out_touching[h] = (dist < R) & (pu[i] >= ulo) & (pu[i] <= uhi) & (pv[i] >= vlo) & (pv[i] <= vhi);
     const double delta = R - dist;
-    // Lever arm: the contact point lies on the wall, `dist` from the centre.
-    const RelativeMotion now{vx[i] - vwx, vy[i] - vwy, vz[i] - vwz, dist * wx[i], dist * wy[i], dist * wz[i]};
+    const double arm = lever.at(dist);
+    const RelativeMotion now{vx[i] - vwx, vy[i] - vwy, vz[i] - vwz, arm * wx[i], arm * wy[i], arm * wz[i]};
     const RelativeMotion full{now.vx + hm * (mg.x + fx[i]), now.vy + hm * (mg.y + fy[i]),
-                              now.vz + hm * (mg.z + fz[i]), now.sx + dist * hi * tx[i],
-                              now.sy + dist * hi * ty[i], now.sz + dist * hi * tz[i]};
+                              now.vz + hm * (mg.z + fz[i]), now.sx + arm * hi * tx[i],
+                              now.sy + arm * hi * ty[i], now.sz + arm * hi * tz[i]};
     const ContactForce c = evaluate(law, nx, ny, nz, delta, now, full);
     out_fx[h] = c.fx;
     out_fy[h] = c.fy;
     out_fz[h] = c.fz;
-    const Vec3 torque = contact_torque(dist, nx, ny, nz, c);
+    const Vec3 torque = contact_torque(arm, nx, ny, nz, c);
     out_tx[h] = torque.x;
     out_ty[h] = torque.y;
     out_tz[h] = torque.z;
@@ -481,10 +501,16 @@ void System::swap_force_arrays() {
   }
 }
 
-void System::complete_pending_kick() const {
-  if (!kick_pending_) return;
-  kick();
+ParticleStore System::snapshot() const {
+  ParticleStore copy = p_;
+  if (kick_pending_) kick(copy);
+  return copy;
+}
+
+ParticleStore& System::edit_particles() {
+  if (kick_pending_) kick(p_);
   kick_pending_ = false;
+  return p_;
 }
 
 double System::kick_drift(int b, bool pending) {
@@ -521,14 +547,14 @@ double System::largest_displacement2(int b) const {
                              ref[2].data());
 }
 
-void System::kick() const {
+void System::kick(ParticleStore& p) const {
   const double hm = 0.5 * dt_ / p_.mass, hi = 0.5 * dt_ / p_.inertia;
   const Vec3 mg = p_.mass * gravity_;
   for (const BlockBuffers& buf : scan_)
-    contact_kick(buf.touched.data(), buf.touched_count, 1, hm, hi, mg, p_, p_.fx, p_.fy, p_.fz, p_.tx, p_.ty, p_.tz);
+    contact_kick(buf.touched.data(), buf.touched_count, 1, hm, hi, mg, p, p_.fx, p_.fy, p_.fz, p_.tx, p_.ty, p_.tz);
   if (mg.x != 0.0 || mg.y != 0.0 || mg.z != 0.0)
-    gravity_kick_kernel(0, p_.size(), hm * mg.x, hm * mg.y, hm * mg.z, in_contact_.data(), p_.vx.data(), p_.vy.data(),
-                        p_.vz.data());
+    gravity_kick_kernel(0, p.size(), hm * mg.x, hm * mg.y, hm * mg.z, in_contact_.data(), p.vx.data(), p.vy.data(),
+                        p.vz.data());
 }
 
 void System::advance(std::uint64_t nsteps, std::span<Observer* const> observers) {
@@ -551,6 +577,7 @@ void System::scan_contacts(int b) {
   out.books.clear();
   out.onsets.clear();
   out.releases.clear();
+  out.crossings.clear();
   std::size_t lo, hi;
   block_of(list_.pairs(), b, blocks_, lo, hi);
   scan_pairs(lo, hi, out);
@@ -607,6 +634,7 @@ void System::apply_contacts(int b) {
 // The energy ledger, wall contact flags and onsets; reads no particle arrays.
 void System::keep_contact_books() {
   onsets_.clear();
+  crossings_.clear();
   double elastic = 0.0, max_overlap = 0.0, dissipation = 0.0, wall_power = 0.0;
   std::uint64_t contacts = 0;
   // Sums in the order of the full walk (pairs of every block, then walls), as apply_contacts.
@@ -626,6 +654,12 @@ void System::keep_contact_books() {
     contacts += buf.books.size();
     for (const WallContactOnset& o : buf.onsets) note_wall_contact(o);
     for (const ContactRelease& r : buf.releases) wall_contact_bits_[r.i] &= ~(1u << r.wall);
+    for (PlateCrossing c : buf.crossings) {
+      const std::uint32_t i = c.id;
+      plate_side_bits_[i] ^= 1u << c.plate;
+      c.id = p_.id[i];
+      crossings_.push_back(c);
+    }
   }
   // Trapezoidal integration of the power terms over the step that led here.
   if (step_ > 0) {
@@ -664,9 +698,23 @@ void System::scan_pairs(std::size_t begin, std::size_t end, BlockBuffers& out) c
     hits[nhits] = static_cast<std::uint32_t>(k);
     nhits += dx * dx + dy * dy + dz * dz < d02;
   }
+  // Spheres on opposite faces of a divider plate overlap each other when both press on it;
+  // the plate is between them, so they do not touch. Tested on the touching pairs only.
+  if (!plates_.empty()) {
+    std::size_t kept = 0;
+    for (std::size_t h = 0; h < nhits; ++h) {
+      const std::uint32_t i = first[hits[h]], j = second[hits[h]];
+      bool separated = false;
+      for (const DividerPlate& d : plates_) separated = separated || d.separates(x[i], y[i], z[i], x[j], y[j], z[j]);
+      hits[kept] = hits[h];
+      kept += !separated;
+    }
+    nhits = kept;
+  }
   ContactScratch& c = out.contact_scratch;
   c.resize(nhits);
-  pair_contact_kernel(nhits, hits, first, second, d0, 0.5 * dt_ / p_.mass, 0.5 * dt_ / p_.inertia, pair_law_, x, y, z,
+  pair_contact_kernel(nhits, hits, first, second, d0, 0.5 * dt_ / p_.mass, 0.5 * dt_ / p_.inertia, pair_law_, pair_arm_,
+                      x, y, z,
                       p_.vx.data(), p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(), p_.wz.data(),
                       p_.fx_prev.data(), p_.fy_prev.data(), p_.fz_prev.data(), p_.tx_prev.data(), p_.ty_prev.data(),
                       p_.tz_prev.data(), c.fx.data(), c.fy.data(), c.fz.data(), c.tx.data(), c.ty.data(), c.tz.data(),
@@ -710,7 +758,7 @@ void System::scan_walls(std::size_t begin, std::size_t end, BlockBuffers& out) c
       ContactScratch& c = out.contact_scratch;
       c.resize(nhits);
       plane_contact_kernel(nhits, hits, entry, a, side, plane, wall_v, R, w.extent_lo, w.extent_hi, hm, hi, mg,
-                           wall_law_, pos[a], pos[w.tangent_axis(0)], pos[w.tangent_axis(1)], p_.vx.data(),
+                           wall_law_, wall_arm_, pos[a], pos[w.tangent_axis(0)], pos[w.tangent_axis(1)], p_.vx.data(),
                            p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(), p_.wz.data(), p_.fx_prev.data(),
                            p_.fy_prev.data(), p_.fz_prev.data(), p_.tx_prev.data(), p_.ty_prev.data(),
                            p_.tz_prev.data(), c.touching.data(), c.fx.data(), c.fy.data(), c.fz.data(), c.tx.data(),
@@ -740,8 +788,13 @@ void System::scan_walls(std::size_t begin, std::size_t end, BlockBuffers& out) c
       hits[nhits] = static_cast<std::uint32_t>(e);
       nhits += (std::abs(pos[1][i] - d.y0) < R) | ((bits[i] & bit) != 0);
     }
+    const std::uint32_t plate_bit = 1u << (k - nplanes);
     for (std::size_t h = 0; h < nhits; ++h) {
       const std::uint32_t i = entry[hits[h]];
+      // Only a centre within R of the plane can have crossed it in the last step.
+      const bool upper = d.upper_side(pos[1][i]);
+      if (upper != ((plate_side_bits_[i] & plate_bit) != 0))
+        out.crossings.push_back({i, k - nplanes, upper, pos[0][i], pos[1][i], pos[2][i]});
       const bool was_touching = (bits[i] & bit) != 0;
       double cx, cz;
       const bool solid = d.closest_point(pos[0][i], pos[2][i], cx, cz);
@@ -754,13 +807,13 @@ void System::scan_walls(std::size_t begin, std::size_t end, BlockBuffers& out) c
       const double dist = std::sqrt(r2);
       const double nx = dx / dist, ny = dy / dist, nz = dz / dist;
       const double delta = R - dist;
-      // Lever arm: the contact point lies on the plate, `dist` from the centre.
-      const RelativeMotion now{p_.vx[i], p_.vy[i], p_.vz[i], dist * p_.wx[i], dist * p_.wy[i], dist * p_.wz[i]};
+      const double arm = wall_arm_.at(dist);
+      const RelativeMotion now{p_.vx[i], p_.vy[i], p_.vz[i], arm * p_.wx[i], arm * p_.wy[i], arm * p_.wz[i]};
       const RelativeMotion full{now.vx + hm * (mg.x + p_.fx_prev[i]), now.vy + hm * (mg.y + p_.fy_prev[i]),
-                                now.vz + hm * (mg.z + p_.fz_prev[i]), now.sx + dist * hi * p_.tx_prev[i],
-                                now.sy + dist * hi * p_.ty_prev[i], now.sz + dist * hi * p_.tz_prev[i]};
+                                now.vz + hm * (mg.z + p_.fz_prev[i]), now.sx + arm * hi * p_.tx_prev[i],
+                                now.sy + arm * hi * p_.ty_prev[i], now.sz + arm * hi * p_.tz_prev[i]};
       const ContactForce c = evaluate(wall_law_, nx, ny, nz, delta, now, full);
-      record_contact(out, i, kWall, {c.fx, c.fy, c.fz}, contact_torque(dist, nx, ny, nz, c), delta, c.dissipation,
+      record_contact(out, i, kWall, {c.fx, c.fy, c.fz}, contact_torque(arm, nx, ny, nz, c), delta, c.dissipation,
                      wall_law_.k, 0.0);  // a plate does no work
       if (!was_touching) out.onsets.push_back({i, k, cx, d.y0, cz});
     }
@@ -773,21 +826,21 @@ void System::note_wall_contact(const WallContactOnset& o) {
 }
 
 double System::kinetic_translational() const {
-  const ParticleStore& p = particles();
+  const ParticleStore p = snapshot();
   double s = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) s += p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i];
   return 0.5 * p.mass * s;
 }
 
 double System::kinetic_rotational() const {
-  const ParticleStore& p = particles();
+  const ParticleStore p = snapshot();
   double s = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) s += p.wx[i] * p.wx[i] + p.wy[i] * p.wy[i] + p.wz[i] * p.wz[i];
   return 0.5 * p.inertia * s;
 }
 
 double System::potential_gravity() const {
-  const ParticleStore& p = particles();
+  const ParticleStore& p = p_;  // positions only: exact without the pending kick
   double s = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) s += gravity_.x * p.x[i] + gravity_.y * p.y[i] + gravity_.z * p.z[i];
   return -p.mass * s;

@@ -6,6 +6,7 @@
 // (the velocity-dependent dashpot and tangential forces use those), as LAMMPS does.
 #include <cstdint>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "contact/spring_dashpot.hpp"
@@ -26,6 +27,16 @@ struct WallContactOnset {
   double px, py, pz;  // contact point: the centre's projection on the wall
 };
 
+// A centre that passed from one side of a divider plate's plane to the other in the last
+// step; whether it passed through the opening is for the observers to judge (the containment
+// guard fails the run if not, the compartment counter counts it).
+struct PlateCrossing {
+  std::uint32_t id;     // the particle's id (ParticleStore::id), not its store index
+  std::uint32_t plate;  // index into System::plates()
+  bool to_upper;        // now on the upper side (DividerPlate::upper_side)
+  double x, y, z;       // the centre after the step
+};
+
 // Energy bookkeeping, integrated alongside the motion (trapezoidal rule over steps).
 struct EnergyLedger {
   double work_by_walls = 0.0;  // work done on the particles by the walls [J]
@@ -41,6 +52,7 @@ struct SystemSetup {
   std::vector<DividerPlate> plates;  // static; they count as walls walls.size() + k
   ContactMaterial pair_material;
   ContactMaterial wall_material;
+  LeverArm lever_arm = LeverArm::kRadius;
   Vec3 gravity;
   double dt = 0.0;
   double skin = 0.0;
@@ -58,24 +70,31 @@ class System {
   // Advance by n steps, calling every observer after each.
   void advance(std::uint64_t n, std::span<Observer* const> observers);
 
-  // Positions at the current time, without completing the pending half kick: for observers
-  // that run every step and need no velocities.
+  // The engine leaves the closing half kick of each step pending (the next step's drift does
+  // it in the same pass over memory), so its own velocity arrays lag half a kick behind the
+  // current time between steps. Readers therefore choose what they get:
+  //   positions(): the current positions, exact, no copy (observers that run every step);
+  //   raw_state(): positions and the velocity arrays as stored (half a kick behind while a
+  //     kick is pending): only for checks that hold either way, such as finiteness;
+  //   snapshot(): a copy of the state at the current time with full-step velocities, which
+  //     cannot go stale or be read half-kicked.
   // Particles are renumbered (sorted by cell) at every list rebuild; id follows a particle.
   struct Positions {
     std::span<const double> x, y, z;
     std::span<const std::uint32_t> id;
   };
   Positions positions() const { return {p_.x, p_.y, p_.z, p_.id}; }
-
-  // The state at the current time, velocities at full step.
-  const ParticleStore& particles() const {
-    complete_pending_kick();
-    return p_;
-  }
-  ParticleStore& particles_mutable() {
-    complete_pending_kick();
-    return p_;
-  }
+  struct RawState {
+    std::span<const double> x, y, z, vx, vy, vz, wx, wy, wz;
+    std::span<const std::uint32_t> id;
+  };
+  RawState raw_state() const { return {p_.x, p_.y, p_.z, p_.vx, p_.vy, p_.vz, p_.wx, p_.wy, p_.wz, p_.id}; }
+  ParticleStore snapshot() const;
+  // The store for a change made from outside (an initial state, a test's corruption): the
+  // pending kick is completed first; call refresh() after the change.
+  ParticleStore& edit_particles();
+  std::size_t size() const { return p_.size(); }
+  double radius() const { return p_.radius; }
   const std::vector<PlaneWall>& walls() const { return walls_; }
   const std::vector<DividerPlate>& plates() const { return plates_; }
   const SpringDashpot& pair_law() const { return pair_law_; }
@@ -87,6 +106,9 @@ class System {
   const EnergyLedger& ledger() const { return ledger_; }
   const VerletList& neighbor_list() const { return list_; }
   std::span<const WallContactOnset> wall_onsets() const { return onsets_; }
+  std::span<const PlateCrossing> plate_crossings() const { return crossings_; }
+  // The index of the plate called `name` in plates(); throws std::out_of_range if none is.
+  std::uint32_t plate_index(const std::string& name) const;
 
   // Energies of the current state (full-step velocities) [J].
   double kinetic_translational() const;
@@ -112,8 +134,7 @@ class System {
   double kick_drift(int b, bool pending);
   double largest_displacement2(int b) const;  // block b, from the list's reference positions
   void swap_force_arrays();
-  void kick() const;  // v += (m g + F) dt/2m, w += T dt/2I (on the mutable store)
-  void complete_pending_kick() const;
+  void kick(ParticleStore& p) const;  // v += (m g + F) dt/2m, w += T dt/2I, on p (p_ or a copy of it)
   void rebuild_lists();
   void sort_by_cell();
   void compute_forces();  // a whole evaluation outside step(), into cleared buffers (refresh)
@@ -151,6 +172,7 @@ class System {
     std::size_t pair_records = 0;            // forces[0, pair_records) are pairs, the rest walls
     std::vector<WallContactOnset> onsets;
     std::vector<ContactRelease> releases;
+    std::vector<PlateCrossing> crossings;  // id holds the store index until the books
     std::vector<std::uint32_t> wall_hits;  // scratch of scan_walls: the entries that pass its filter
     std::vector<std::uint32_t> pair_hits;  // scratch of scan_pairs: the listed pairs that touch
     ContactScratch contact_scratch;        // scratch of scan_pairs and scan_walls
@@ -171,12 +193,12 @@ class System {
   void size_scan_scratch();
   void note_wall_contact(const WallContactOnset& onset);
 
-  // Mutable: the pending half kick is completed on first access (a cache, not a state change).
-  mutable ParticleStore p_;
-  mutable bool kick_pending_ = false;
+  ParticleStore p_;
+  bool kick_pending_ = false;  // the closing half kick of the last step is not yet in p_
   std::vector<PlaneWall> walls_;
   std::vector<DividerPlate> plates_;
   SpringDashpot pair_law_, wall_law_;
+  LeverArmRule pair_arm_, wall_arm_;
   Vec3 gravity_;
   double dt_;
   std::uint64_t step_ = 0;
@@ -200,6 +222,10 @@ class System {
   std::vector<std::uint8_t> sort_scratch_u8_;
   std::vector<std::uint32_t> wall_contact_bits_, wall_contact_bits_scratch_;
   std::vector<WallContactOnset> onsets_;
+  // Bit k: the particle's centre is on the upper side of plate k (as of the last evaluation
+  // for particles within R of the plate; the others cannot have crossed since).
+  std::vector<std::uint32_t> plate_side_bits_;
+  std::vector<PlateCrossing> crossings_;
   EnergyLedger ledger_;
   double last_dissipation_rate_ = 0.0, last_wall_power_ = 0.0;
 };

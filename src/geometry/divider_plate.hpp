@@ -52,6 +52,28 @@ struct DividerPlate {
     return best < INFINITY;
   }
 
+  // Which side of the plate's plane a centre is on: the upper side (y >= y0) or not. The one
+  // definition of a compartment side (compartment 2 of the double cell is the upper side).
+  bool upper_side(double y) const { return y >= y0; }
+
+  // Whether a centre at (x, z) in the plane may pass through it: inside the opening, widened by
+  // `tolerance` (a crossing is seen a step late, up to one step's motion away).
+  bool passes_opening(double x, double z, double tolerance) const {
+    return x >= opening.x_lo - tolerance && x <= opening.x_hi + tolerance && z >= opening.z_lo - tolerance &&
+           z <= opening.z_hi + tolerance;
+  }
+
+  // Whether the solid plate lies between two centres a and b: they are strictly on opposite
+  // sides of the plane and the segment between them crosses it on the solid part (rim
+  // included), so no contact between them can exist.
+  bool separates(double ax, double ay, double az, double bx, double by, double bz) const {
+    const double da = ay - y0, db = by - y0;
+    if (!(da * db < 0.0)) return false;
+    const double s = da / (da - db);  // where the segment meets the plane, from a
+    const double x = ax + s * (bx - ax), z = az + s * (bz - az);
+    return plate.contains(x, z) && !opening.contains_strictly(x, z);
+  }
+
 };
 
 }  // namespace granseg

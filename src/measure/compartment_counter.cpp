@@ -5,43 +5,28 @@
 
 #include "engine/system.hpp"
 #include "io/state_archive.hpp"
-#include "measure/containment_guard.hpp"
 
 namespace granseg {
 
-CompartmentCounter::CompartmentCounter(double divider_y, Rect2 opening, double tolerance)
-    : y0_(divider_y), opening_(opening), tol_(tolerance) {}
+CompartmentCounter::CompartmentCounter(std::string plate_name) : plate_name_(std::move(plate_name)) {}
 
 void CompartmentCounter::start(const System& s) {
-  const auto y = s.positions().y;
-  n_ = y.size();
-  in_second_.resize(n_);
+  plate_ = s.plate_index(plate_name_);
+  const DividerPlate& d = s.plates()[plate_];
+  const auto pos = s.positions();
+  n_ = pos.y.size();
   n1_ = 0;
-  const auto id = s.positions().id;
-  for (std::size_t i = 0; i < n_; ++i) {
-    in_second_[id[i]] = y[i] >= y0_ ? 1 : 0;
-    n1_ += in_second_[id[i]] ? 0 : 1;
-  }
+  for (std::size_t i = 0; i < n_; ++i) n1_ += d.upper_side(pos.y[i]) ? 0 : 1;
   n1_initial_ = n1_;
   t_row_ = s.time();
 }
 
+// The engine reports every centre that passed the divider's plane; the containment guard
+// fails the run for one that passed outside the window, so each crossing here is real.
 void CompartmentCounter::after_step(const System& s) {
-  const auto pos = s.positions();
-  const double* y = pos.y.data();
-  const std::uint32_t* id = pos.id.data();
-  std::uint8_t* side = in_second_.data();  // by particle id: the store is renumbered at rebuilds
-  for (std::size_t i = 0; i < n_; ++i) {
-    const std::uint8_t now = y[i] >= y0_ ? 1 : 0;
-    if (now == side[id[i]]) continue;
-    side[id[i]] = now;
-    const double x = pos.x[i], z = pos.z[i];
-    if (x < opening_.x_lo - tol_ || x > opening_.x_hi + tol_ || z < opening_.z_lo - tol_ || z > opening_.z_hi + tol_)
-      throw ContainmentError(fmt::format(
-          "particle {} crossed the divider outside the window at t = {:.6g} s: centre ({:.6g}, {:.6g}, {:.6g}) m, "
-          "window x in [{:g}, {:g}], z in [{:g}, {:g}] m",
-          id[i], s.time(), x, y[i], z, opening_.x_lo, opening_.x_hi, opening_.z_lo, opening_.z_hi));
-    if (now) {
+  for (const PlateCrossing& c : s.plate_crossings()) {
+    if (c.plate != plate_) continue;
+    if (c.to_upper) {
       ++c12_;
       --n1_;
     } else {
@@ -92,7 +77,6 @@ void CompartmentCounter::write_summary(nlohmann::json& summary) const {
 
 void CompartmentCounter::checkpoint(StateArchive& a) {
   a.field("compartments.particles", n_);
-  a.field("compartments.in_second", in_second_);
   a.field("compartments.n1", n1_);
   a.field("compartments.n1_initial", n1_initial_);
   a.field("compartments.c12", c12_);
@@ -102,14 +86,13 @@ void CompartmentCounter::checkpoint(StateArchive& a) {
   a.field("compartments.t_row", t_row_);
   a.field("compartments.t", t_);
   a.field("compartments.eps1", eps1_);
-  if (a.reading() && (in_second_.size() != n_ || t_.size() != eps1_.size()))
+  if (a.reading() && t_.size() != eps1_.size())
     throw CheckpointError("checkpoint: compartment counter arrays of inconsistent length");
 }
 
 void CompartmentCounter::resume(const System& s) {
-  if (n_ != s.positions().y.size() || in_second_.size() != n_) {
-    throw CheckpointError("checkpoint: compartment counter of another particle count");
-  }
+  if (n_ != s.positions().y.size()) throw CheckpointError("checkpoint: compartment counter of another particle count");
+  plate_ = s.plate_index(plate_name_);
 }
 
 }  // namespace granseg

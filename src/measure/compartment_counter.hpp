@@ -1,10 +1,11 @@
 #pragma once
 // Populations of the two compartments and the traffic through the window (paper Fig. 5, 8):
 // N_1, N_2 = N - N_1, eps_1 = (N_1 - N/2)/N, and every crossing of a particle centre
-// through the divider plane, per direction. A particle belongs to compartment 1 while its
-// centre has y < y_divider. A crossing outside the window means a particle went through the
-// solid plate: the run stops (ContainmentError).
+// through the divider plane, per direction (System::plate_crossings). A particle belongs to
+// compartment 1 while its centre is below the divider (DividerPlate::upper_side). A crossing
+// outside the window is the containment guard's to catch, not this counter's.
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "analysis/segregation.hpp"
@@ -16,9 +17,8 @@ namespace granseg {
 
 class CompartmentCounter : public Observer, public TimeSeriesColumns {
  public:
-  // tolerance: how far outside the opening (in x or z) a crossing centre may be, to allow
-  // for the step's finite motion.
-  CompartmentCounter(double divider_y, Rect2 opening, double tolerance);
+  // plate_name: the divider plate (DividerPlate::name) that separates the compartments.
+  explicit CompartmentCounter(std::string plate_name);
 
   void start(const System& s) override;
   void after_step(const System& s) override;
@@ -40,11 +40,9 @@ class CompartmentCounter : public Observer, public TimeSeriesColumns {
   void resume(const System& s) override;
 
  private:
-  double y0_;
-  Rect2 opening_;
-  double tol_;
+  std::string plate_name_;
+  std::uint32_t plate_ = 0;  // its index in System::plates(), looked up at start and resume
   std::size_t n_ = 0;
-  std::vector<std::uint8_t> in_second_;  // 1 while the centre has y >= y0
   std::int64_t n1_ = 0, n1_initial_ = 0;
   std::uint64_t c12_ = 0, c21_ = 0;
   std::uint64_t c12_row_ = 0, c21_row_ = 0;  // at the last row

@@ -10,13 +10,14 @@
 namespace granseg {
 
 void ContainmentGuard::start(const System& s) {
-  radius_ = s.particles().radius;
+  radius_ = s.radius();
   check_now(s);
   ++checks_;
 }
 
 void ContainmentGuard::after_step(const System& s) {
   check_overlap(s);
+  check_plate_crossings(s);
   if (s.step_count() % every_ != 0) return;
   check_now(s);
   ++checks_;
@@ -37,16 +38,31 @@ void ContainmentGuard::check_overlap(const System& s) const {
   }
 }
 
+// A centre that passed a divider's plane outside its opening went through the solid plate.
+// The engine lists every crossing of the step (few), so this costs nothing per particle.
+void ContainmentGuard::check_plate_crossings(const System& s) const {
+  for (const PlateCrossing& c : s.plate_crossings()) {
+    const DividerPlate& d = s.plates()[c.plate];
+    if (d.passes_opening(c.x, c.z, kCrossingTolerance * radius_)) continue;
+    throw ContainmentError(fmt::format(
+        "particle {} passed through the solid part of plate '{}' at t = {:.6g} s (step {}): centre ({:.6g}, {:.6g}, "
+        "{:.6g}) m, opening x in [{:g}, {:g}], z in [{:g}, {:g}] m; the plate contact was too soft for the impact "
+        "(raise contact.wall.stiffness) or dt is too large",
+        c.id, d.name, s.time(), s.step_count(), c.x, c.y, c.z, d.opening.x_lo, d.opening.x_hi, d.opening.z_lo,
+        d.opening.z_hi));
+  }
+}
+
 // Whether every value is finite and every particle is on the inner side of each wall that
 // covers it: one branch-free vector pass per condition (v - v is 0 for a finite v, NaN
 // otherwise, and NaN survives the sum in any order); check_now's loops, run only when it
 // fails, name the culprit.
 bool ContainmentGuard::all_contained(const System& s) {
-  const ParticleStore& p = s.particles();
-  const std::size_t n = p.size();
+  const System::RawState p = s.raw_state();  // a velocity is finite whether or not its last half kick is in
+  const std::size_t n = p.x.size();
   double nonfinite = 0.0;
-  for (const std::vector<double>* a : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz}) {
-    const double* v = a->data();
+  for (const std::span<const double> a : {p.x, p.y, p.z, p.vx, p.vy, p.vz, p.wx, p.wy, p.wz}) {
+    const double* v = a.data();
 #pragma omp simd reduction(+ : nonfinite)
     for (std::size_t i = 0; i < n; ++i) nonfinite += v[i] - v[i];
   }
@@ -73,7 +89,7 @@ bool ContainmentGuard::all_contained(const System& s) {
 
 void ContainmentGuard::check_now(const System& s) {
   if (all_contained(s)) return;
-  const ParticleStore& p = s.particles();
+  const ParticleStore p = s.snapshot();
   const double* pos[3] = {p.x.data(), p.y.data(), p.z.data()};
   const double t = s.time();
   for (std::size_t i = 0; i < p.size(); ++i) {
@@ -105,6 +121,6 @@ void ContainmentGuard::checkpoint(StateArchive& a) {
   a.field("containment.checks", checks_);
 }
 
-void ContainmentGuard::resume(const System& s) { radius_ = s.particles().radius; }
+void ContainmentGuard::resume(const System& s) { radius_ = s.radius(); }
 
 }  // namespace granseg

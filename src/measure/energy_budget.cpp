@@ -38,7 +38,7 @@ void EnergyBudget::sample(const System& s, std::vector<double>& v) {
   v.push_back(l.work_by_walls);
   v.push_back(l.dissipated);
   v.push_back(ke + kr + l.elastic + pot - (l.work_by_walls - l.dissipated) - initial_balance_);
-  v.push_back(max_overlap_since_row_ / s.particles().radius);
+  v.push_back(max_overlap_since_row_ / s.radius());
   v.push_back(static_cast<double>(l.contacts));
   max_overlap_since_row_ = 0.0;
 }

@@ -37,7 +37,7 @@ void ProgressReporter::print(const System& s, bool final_line) {
   const double steps_here = static_cast<double>(s.step_count() - first_step_);
   const double left = total_ > s.step_count() ? static_cast<double>(total_ - s.step_count()) : 0.0;
   const double eta = steps_here > 0.0 ? wall * left / steps_here : 0.0;
-  const double rate = wall > 0.0 ? steps_here * static_cast<double>(s.particles().size()) / wall : 0.0;
+  const double rate = wall > 0.0 ? steps_here * static_cast<double>(s.size()) / wall : 0.0;
   const std::string line = fmt::format("granseg: t = {:.3f} / {:.3f} s ({:5.1f}%)  wall {}  {} {}  {:.3g} particle-steps/s",
                                        s.time(), static_cast<double>(total_) * s.dt(), 100.0 * done, clock_text(wall),
                                        final_line ? "done" : "ETA", final_line ? "" : clock_text(eta), rate);

@@ -46,7 +46,7 @@ void SnapshotWriter::finish(const System& s) {
 
 void SnapshotWriter::write(const System& s) {
   const std::string rel = fmt::format("snapshots/snapshot_{:06d}.vtk", count_);
-  write_vtk_particles(dir_ / rel, s.particles(), s.time());
+  write_vtk_particles(dir_ / rel, s.snapshot(), s.time());
   // Reopened and closed per row so that the index on disk is complete up to the last snapshot
   // even if the run is killed, and only lists snapshots that exist.
   const auto index = index_path(dir_);

@@ -58,7 +58,7 @@ void step_to_end(Scenario& sc, const std::filesystem::path& out_dir, const std::
       try {
         sys.advance(n, observers);
       } catch (const ContainmentError& e) {
-        write_particle_csv(out_dir / "failed_state.csv", sys.particles());
+        write_particle_csv(out_dir / "failed_state.csv", sys.snapshot());
         const auto ckpt = checkpoint_path(out_dir);
         throw ContainmentError(fmt::format("{}\nThe state at that step is in {}{}.", e.what(),
                                            (out_dir / "failed_state.csv").string(),
@@ -121,13 +121,13 @@ nlohmann::json run_to_directory(const Config& config, const std::filesystem::pat
   for (Observer* o : observers) o->finish(sys);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  const double n = static_cast<double>(sys.particles().size());
+  const double n = static_cast<double>(sys.size());
   // Of this process: a resumed run counts the steps since its resume.
   const double particle_steps = n * static_cast<double>(sc.total_steps - first_step);
   nlohmann::json summary;
   summary["granseg_version"] = build_version();
   summary["cell"] = resolved.cell.kind;
-  summary["N"] = sys.particles().size();
+  summary["N"] = sys.size();
   summary["dt"] = sys.dt();
   summary["t_c"] = sys.pair_law().duration();
   summary["t_c_wall"] = sys.wall_law().duration();
@@ -163,7 +163,7 @@ nlohmann::json run_to_directory(const Config& config, const std::filesystem::pat
     o->write_summary(summary);
     o->write_files(out_dir);
   }
-  write_particle_csv(out_dir / "final_state.csv", sys.particles());
+  write_particle_csv(out_dir / "final_state.csv", sys.snapshot());
   write_file_atomic(out_dir / "summary.json", summary.dump(2) + "\n");  // last: marks the run finished
   return summary;
 }

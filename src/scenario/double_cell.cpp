@@ -57,6 +57,28 @@ void resolve_double_cell(Config& c) {
   if (w.bottom + *w.height > H * (1.0 + 1e-12))
     throw ConfigError("window.height", fmt::format("the window spans z = [{:g}, {:g}] m, above the cell height {:g} m",
                                                    w.bottom, w.bottom + *w.height, H));
+  // A piston acts on the particles of its compartment, decided by the side of the divider the
+  // centre is on. Where the window reaches into a piston's stroke, a particle in the window
+  // would meet the piston of whichever side its centre happens to be on: harmless when both
+  // pistons of that end move alike, wrong otherwise.
+  const auto same_motion = [](const PistonConfig& a, const PistonConfig& b) {
+    return *a.amplitude == *b.amplitude && *a.frequency == *b.frequency && *a.phase == *b.phase;
+  };
+  const double win_lo = w.center - 0.5 * w.width, win_hi = w.center + 0.5 * w.width;
+  const double left_reach = std::max(std::abs(*c.pistons.left_1.amplitude), std::abs(*c.pistons.left_2.amplitude));
+  const double right_reach = L - std::max(std::abs(*c.pistons.right_1.amplitude), std::abs(*c.pistons.right_2.amplitude));
+  if (!same_motion(c.pistons.left_1, c.pistons.left_2) && win_lo < left_reach + 2.0 * R)
+    throw ConfigError("window.center",
+                      fmt::format("the window spans x = [{:g}, {:g}] m and comes within 2R of the stroke of the left "
+                                  "pistons (x <= {:g} m), which move differently (pistons.left_1, pistons.left_2): a "
+                                  "particle in the window would meet either; move the window or give both the same "
+                                  "motion", win_lo, win_hi, left_reach));
+  if (!same_motion(c.pistons.right_1, c.pistons.right_2) && win_hi > right_reach - 2.0 * R)
+    throw ConfigError("window.center",
+                      fmt::format("the window spans x = [{:g}, {:g}] m and comes within 2R of the stroke of the right "
+                                  "pistons (x >= {:g} m), which move differently (pistons.right_1, pistons.right_2): a "
+                                  "particle in the window would meet either; move the window or give both the same "
+                                  "motion", win_lo, win_hi, right_reach));
   for (int k = 0; k < 2; ++k) {
     const char* name = k == 0 ? "pistons.right_1.amplitude" : "pistons.right_2.amplitude";
     const Box b = compartment_region(c, k);
@@ -122,8 +144,7 @@ Scenario build_double_cell(const Config& c, const std::filesystem::path& out_dir
   const auto state = initial_state(c, {compartment_region(c, 0), compartment_region(c, 1)}, {n / 2, n - n / 2});
   Scenario sc = make_scenario(c, std::move(setup), state);
 
-  // A crossing centre may lie up to one step's motion outside the opening; R/10 is far more.
-  auto compartments = std::make_unique<CompartmentCounter>(W, divider.opening, 0.1 * R);
+  auto compartments = std::make_unique<CompartmentCounter>(divider.name);
   TimeSeriesColumns* columns = compartments.get();
   sc.observers.push_back(std::move(compartments));
   add_standard_observers(sc, c, out_dir, {columns});

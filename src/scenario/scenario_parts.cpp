@@ -19,6 +19,7 @@ SystemSetup base_setup(const Config& c) {
   setup.particles = ParticleStore::spheres(c.particles.radius, c.particles.density);
   setup.pair_material = material_of(c.contact.particle);
   setup.wall_material = material_of(c.contact.wall);
+  setup.lever_arm = c.contact.lever_arm == "contact_point" ? LeverArm::kContactPoint : LeverArm::kRadius;
   setup.gravity = {c.gravity.vector[0], c.gravity.vector[1], c.gravity.vector[2]};
   setup.dt = *c.run.dt;
   setup.skin = c.neighbor.skin;
