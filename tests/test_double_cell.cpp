@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "measure/compartment_counter.hpp"
+#include "measure/containment_guard.hpp"
 #include "scenario/scenario.hpp"
 #include "test_helpers.hpp"
 
@@ -187,4 +188,110 @@ TEST(DoubleCell, WindowOutsideTheDividerIsAConfigError) {
   } catch (const ConfigError& e) {
     EXPECT_EQ(e.key(), "window.center");
   }
+}
+
+// ---- The solid divider separates: no contact through it, no passage through it ----
+
+TEST(DividerPlate, SeparatesExactlyTheCentresWhoseSegmentMeetsTheSolidPlate) {
+  DividerPlate d;
+  d.y0 = 0.025;
+  d.plate = {-0.001, 0.081, 0.0, 0.025};
+  d.opening = {0.014, 0.026, 0.0, 0.025};
+  const double y1 = 0.025 - 0.4e-3, y2 = 0.025 + 0.4e-3;
+  EXPECT_TRUE(d.separates(0.050, y1, 0.01, 0.050, y2, 0.01));   // over the solid part
+  EXPECT_FALSE(d.separates(0.020, y1, 0.01, 0.020, y2, 0.01));  // through the opening
+  EXPECT_FALSE(d.separates(0.050, y1, 0.01, 0.050, y1 - 1e-4, 0.01));  // same side
+  // Slanted segments: one centre over the opening, one over the solid; what counts is where
+  // the segment meets the plane (x = 0.0259, in the opening; x = 0.0266, on the solid).
+  EXPECT_FALSE(d.separates(0.0262, y1, 0.01, 0.0256, y2, 0.01));
+  EXPECT_TRUE(d.separates(0.0256, y1, 0.01, 0.0296, y2 + 0.8e-3, 0.01));  // meets it at x = 0.0266
+  EXPECT_TRUE(d.separates(0.026, y1, 0.01, 0.026, y2, 0.01));  // on the rim: solid
+}
+
+namespace {
+
+struct Rebound {
+  std::vector<double> vy;  // by particle id, after the run
+};
+
+// The still double cell with these bodies, run for `duration`; the velocities by id.
+Rebound run_still(const std::string& name, const std::vector<Body>& bodies, double duration) {
+  Config c = still_cell(name, bodies, 0.8, 0.3);
+  c.run.duration = duration;
+  c.run.dt_fraction = 0.1;
+  Scenario sc = build_scenario(c);
+  run_scenario(sc);
+  const ParticleStore p = sc.system->snapshot();
+  Rebound r;
+  r.vy.resize(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) r.vy[p.id[i]] = p.vy[i];
+  return r;
+}
+
+}  // namespace
+
+// Two spheres hitting the solid part of the divider from both sides at the same x and z
+// overlap each other while both press on it; the plate is between them, so each must rebound
+// exactly as it would alone (the fixed bug: a 1.4 % error from a force through the plate).
+TEST(DoubleCell, SpheresOnOppositeFacesOfTheSolidPlateReboundAsEachAlone) {
+  const double W = 0.025, H = 0.025, v = 0.5;
+  for (const double x : {0.050, 0.014 - 0.3 * kR}) {  // mid-plate, and over the solid just short of the rim
+    const Body a{{x, W - kR - 5e-5, H / 2}, {0, v, 0}, {}}, b{{x, W + kR + 5e-5, H / 2}, {0, -v, 0}, {}};
+    const Rebound both = run_still("faces", {a, b}, 0.004);
+    const Rebound alone_a = run_still("face_a", {a}, 0.004), alone_b = run_still("face_b", {b}, 0.004);
+    EXPECT_LT(both.vy[0], -0.3) << "x = " << x << ": particle 1 must have rebounded";
+    EXPECT_NEAR(both.vy[0], alone_a.vy[0], 1e-12 * v) << "x = " << x;
+    EXPECT_NEAR(both.vy[1], alone_b.vy[0], 1e-12 * v) << "x = " << x;
+  }
+}
+
+// Two spheres meeting in the middle of the window collide with each other: momentum conserved,
+// velocities reversed with the pair restitution (head-on, no plate contact).
+TEST(DoubleCell, SpheresMeetingInsideTheWindowCollide) {
+  const double W = 0.025, H = 0.025, xl = 0.020, v = 0.1;
+  const Rebound r = run_still("window_pair", {{{xl, W - 2 * kR, H / 2}, {0, v, 0}, {}}, {{xl, W + 2 * kR, H / 2}, {0, -v, 0}, {}}},
+                              0.01);
+  EXPECT_NEAR(r.vy[0] + r.vy[1], 0.0, 1e-12 * v);
+  EXPECT_NEAR(-(r.vy[0] - r.vy[1]) / (2 * v), 0.8, 0.02);  // e at dt = t_c/10 (see HeadOn)
+}
+
+// A particle driven into the solid plate so fast that one step carries its centre past the
+// plane (a plate far too soft for the impact): the containment guard stops the run, naming it.
+TEST(DoubleCell, ContainmentGuardStopsAParticleThatPassesThroughTheSolidPlate) {
+  const double W = 0.025, H = 0.025;
+  Config c = still_cell("through_plate", {{{0.050, W - 1.15 * kR, H / 2}, {0, 0, 0}, {}}}, 0.8, 0.0);
+  c.run.dt_fraction = 0.1;
+  c.contact.wall.stiffness = 1.0;  // barely slows it
+  c.run.max_overlap_fraction = 0.999;
+  c.run.duration = 1e-3;
+  // 0.3 R per step: centre at -1.15, -0.85, -0.55, -0.25 R from the plane, then +0.05 R.
+  const double v = 0.3 * kR / (0.1 * pair_tc(material(0.8)));
+  c.particles.initial_state = state_file("through_plate", {{{0.050, W - 1.15 * kR, H / 2}, {0, v, 0}, {}}});
+  Scenario sc = build_scenario(c);
+  try {
+    run_scenario(sc);
+    FAIL() << "the particle passed the solid plate unnoticed";
+  } catch (const ContainmentError& e) {
+    EXPECT_NE(std::string(e.what()).find("particle 0 passed through the solid part of plate 'divider'"),
+              std::string::npos) << e.what();
+    EXPECT_LE(sc.system->step_count(), 6u) << e.what();
+  }
+}
+
+TEST(DoubleCell, WindowInTheStrokeOfDifferentlyMovingPistonsIsAConfigError) {
+  Config c;
+  c.cell.kind = "double";
+  c.window.center = 0.080 - 0.006 - 0.0015;  // its right edge 1.5 mm from the right pistons' mean
+  c.drive.amplitude = 1e-3;
+  c.pistons.right_2.amplitude = 0.5e-3;
+  try {
+    resolve_config(c);
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), "window.center");
+    EXPECT_NE(e.message().find("pistons.right_1, pistons.right_2"), std::string::npos) << e.message();
+  }
+  Config same = c;
+  same.pistons.right_2.amplitude.reset();  // follows drive.*, as right_1 does
+  EXPECT_NO_THROW(resolve_config(same));
 }
