@@ -11,7 +11,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(GRANSEG_WERROR "Treat compiler warnings as errors" OFF)
-option(GRANSEG_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(GRANSEG_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (and the engine's invariant check after every step)" OFF)
 option(GRANSEG_BUILD_TESTS "Build the test suite" ON)
 option(GRANSEG_BUILD_BENCH "Build the benchmarks" ON)
 option(GRANSEG_MPI "granseg sweep over the ranks of an MPI job (Open MPI), when MPI is found" ON)
@@ -34,6 +34,9 @@ endif()
 if(GRANSEG_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
+  # System::check_invariants() after every step: the sparse contact sums and the lists the
+  # engine's speed rests on, checked over every test of the sanitizer pass.
+  add_compile_definitions(GRANSEG_CHECK_INVARIANTS)
 endif()
 # Release flags: -O3 and the host ISA are left to the user (-DCMAKE_CXX_FLAGS=-march=native);
 # the default build must run on any x86-64 machine that CI or a user hands it.

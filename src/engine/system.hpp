@@ -65,6 +65,7 @@ class System {
   static constexpr std::size_t kMaxWalls = 32;  // planes + plates; contact flags are bits of a uint32
 
   explicit System(SystemSetup setup);
+  friend struct SystemTestAccess;  // tests corrupt the private state to see check_invariants() fail
 
   void step();
   // Advance by n steps, calling every observer after each.
@@ -109,6 +110,24 @@ class System {
   std::span<const PlateCrossing> plate_crossings() const { return crossings_; }
   // The index of the plate called `name` in plates(); throws std::out_of_range if none is.
   std::uint32_t plate_index(const std::string& name) const;
+
+  // The particles that are candidates of wall k (planes, then plates) until the next rebuild:
+  // every particle that can touch wall k before then is one.
+  std::span<const std::uint32_t> wall_candidates(std::size_t k) const {
+    return std::span<const std::uint32_t>(wall_entry_particle_).subspan(wall_entry_start_[k],
+                                                                         wall_entry_start_[k + 1] - wall_entry_start_[k]);
+  }
+
+  // The invariants the engine's speed rests on, checked at the end of a step; throws
+  // std::logic_error naming the first one broken:
+  //   - the contact flags are 0 or 1, and each block's touched lists hold exactly the flagged
+  //     particles of the block, each once (last evaluation and the one before);
+  //   - the force and torque sums are zero wherever the matching flag is 0 (the sparse sums:
+  //     a stale entry would be kicked into a particle without a contact);
+  //   - every particle's plate side flags say which side of each plate its centre is on;
+  //   - no particle has moved more than skin/2 since the neighbour list was built.
+  // Built with GRANSEG_CHECK_INVARIANTS (the sanitizer build), step() calls it every step.
+  void check_invariants() const;
 
   // Energies of the current state (full-step velocities) [J].
   double kinetic_translational() const;
