@@ -1,4 +1,5 @@
-// The Verlet list against brute force: every pair closer than cutoff + skin is listed once.
+// The Verlet list against brute force: every pair closer than cutoff + skin is listed once,
+// built as the engine builds it (the store put in cell order, then build_in_cell_order).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -12,17 +13,21 @@
 using namespace granseg;
 
 TEST(VerletList, MatchesBruteForceAndHasNoDuplicates) {
-  ParticleStore p = ParticleStore::spheres(0.5e-3, 4500);
+  ParticleStore input = ParticleStore::spheres(0.5e-3, 4500);
   Rng rng(7);
   const Box box{{0, 0, 0}, {0.01, 0.006, 0.004}};
   for (int i = 0; i < 800; ++i)
-    p.add({rng.uniform(0, 0.01), rng.uniform(0, 0.006), rng.uniform(0, 0.004)}, {}, {});
+    input.add({rng.uniform(0, 0.01), rng.uniform(0, 0.006), rng.uniform(0, 0.004)}, {}, {});
   // A few outside the domain must still be found (they are clamped into edge cells).
-  p.add({-0.0002, 0.003, 0.002}, {}, {});
-  p.add({0.0101, 0.003, 0.002}, {}, {});
+  input.add({-0.0002, 0.003, 0.002}, {}, {});
+  input.add({0.0101, 0.003, 0.002}, {}, {});
   const double cutoff = 1e-3, skin = 2e-4;
   VerletList list(cutoff, skin, box);
-  list.build(p);
+  std::vector<std::uint32_t> order;
+  list.cell_order(input, order);
+  ParticleStore p = ParticleStore::spheres(0.5e-3, 4500);
+  for (const std::uint32_t k : order) p.add(input.position(k), {}, {});
+  list.build_in_cell_order(p);
   std::set<std::pair<std::uint32_t, std::uint32_t>> listed;
   for (std::size_t k = 0; k < list.pairs(); ++k) {
     const std::uint32_t i = list.first()[k], j = list.second()[k];

@@ -49,11 +49,6 @@ void VerletList::cell_order(const ParticleStore& p, std::vector<std::uint32_t>& 
   order = cell_items_;
 }
 
-void VerletList::build(const ParticleStore& p) {
-  count_into_cells(p);
-  build_pairs(p);
-}
-
 void VerletList::build_in_cell_order(const ParticleStore& p) {
   // After the reorder, the k-th particle is the one cell_items_[k] was: its cell is known, and
   // a stable counting sort of the renumbered store lists the particles in store order.

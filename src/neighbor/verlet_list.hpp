@@ -29,12 +29,11 @@ class VerletList {
   // the last build (the engine measures it in its drift loop, against reference_positions())
   // exceeds (skin/2)^2.
   bool needs_rebuild(double max_displacement2) const { return max_displacement2 > 0.25 * skin_ * skin_; }
-  void build(const ParticleStore& p);
   // The particles in cell order (a stable counting sort by cell index): order[k] is the store
   // index of the k-th particle. Storing them in this order keeps neighbours close in memory.
   void cell_order(const ParticleStore& p, std::vector<std::uint32_t>& order);
-  // build() for a store just reordered by cell_order() (same positions, permuted): the cell
-  // sort of cell_order() is reused, renumbered, instead of counted again.
+  // Builds the list for a store just reordered by cell_order() (same positions, permuted): the
+  // cell sort of cell_order() is reused, renumbered, instead of counted again.
   void build_in_cell_order(const ParticleStore& p);
   // Positions at the last build (x, y, z arrays).
   const std::array<std::vector<double>, 3>& reference_positions() const { return ref_; }
@@ -46,7 +45,7 @@ class VerletList {
   std::size_t pairs() const { return first_.size(); }
 
   // The list as built (pairs in build order, reference positions, build count); the cell grid
-  // is scratch of build() and not saved.
+  // is scratch of the build and not saved.
   void checkpoint(StateArchive& archive);
 
  private:
