@@ -88,8 +88,7 @@ void expect_lists_complete(const System& s, const char* regime) {
       bool touches;
       if (k < s.walls().size()) {
         const PlaneWall& w = s.walls()[k];
-        touches = w.covers(pos[w.tangent_axis(0)][i], pos[w.tangent_axis(1)][i]) &&
-                  w.signed_distance(pos[w.axis][i], s.time()) < R;
+        touches = w.at(s.time()).touches(pos[w.axis][i], pos[w.tangent_axis(0)][i], pos[w.tangent_axis(1)][i], R);
       } else {
         const DividerPlate& d = s.plates()[k - s.walls().size()];
         double cx, cz;

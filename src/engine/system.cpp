@@ -66,6 +66,12 @@ void System::refresh() {
   crossings_.clear();
 }
 
+std::uint32_t System::wall_index(const std::string& name) const {
+  for (std::size_t k = 0; k < walls_.size(); ++k)
+    if (walls_[k].name == name) return static_cast<std::uint32_t>(k);
+  throw std::out_of_range("System: no wall called '" + name + "'");
+}
+
 std::uint32_t System::plate_index(const std::string& name) const {
   for (std::size_t k = 0; k < plates_.size(); ++k)
     if (plates_[k].name == name) return static_cast<std::uint32_t>(k);
@@ -205,20 +211,16 @@ void System::rebuild_lists() {
   wall_entry_start_.assign(1, 0u);
   for (std::size_t k = 0; k < walls_.size(); ++k) {
     const PlaneWall& w = walls_[k];
-    const double plane = w.reach();
-    const int t0 = w.tangent_axis(0), t1 = w.tangent_axis(1);
+    const PlaneWallAt swept = w.swept(reach);
+    const double *a = pos[w.axis], *u = pos[w.tangent_axis(0)], *v = pos[w.tangent_axis(1)];
     for (std::size_t i = 0; i < n; ++i)
-      if (w.side * (pos[w.axis][i] - plane) < reach && w.covers(pos[t0][i], pos[t1][i], reach)) add(k, i);
+      if (swept.distance(a[i]) < reach && swept.covers(u[i], v[i])) add(k, i);
     wall_entry_start_.push_back(static_cast<std::uint32_t>(wall_entry_particle_.size()));
   }
   for (std::size_t k = 0; k < plates_.size(); ++k) {
     const DividerPlate& d = plates_[k];
-    for (std::size_t i = 0; i < n; ++i) {
-      if (std::abs(p_.y[i] - d.y0) >= reach) continue;
-      if (p_.x[i] < d.plate.x_lo - reach || p_.x[i] > d.plate.x_hi + reach) continue;
-      if (p_.z[i] < d.plate.z_lo - reach || p_.z[i] > d.plate.z_hi + reach) continue;
-      add(walls_.size() + k, i);
-    }
+    for (std::size_t i = 0; i < n; ++i)
+      if (d.within(p_.x[i], p_.y[i], p_.z[i], reach)) add(walls_.size() + k, i);
     wall_entry_start_.push_back(static_cast<std::uint32_t>(wall_entry_particle_.size()));
   }
   std::swap(wall_contact_bits_, wall_contact_bits_scratch_);
@@ -380,9 +382,9 @@ GRANSEG_KERNEL void pair_contact_kernel(
 // for vectorization like pair_contact_kernel, but GCC 12 keeps this loop scalar in every clone
 // ("control flow in loop"); the branch-free loop is still faster than the branchy one was.
 GRANSEG_KERNEL void plane_contact_kernel(
-    std::size_t nhits, const std::uint32_t* __restrict hits, const std::uint32_t* __restrict entry, int axis,
-    double side, double plane, double wall_v, double R, const double* extent_lo, const double* extent_hi, double hm,
-    double hi, const Vec3 mg, const SpringDashpot law, const LeverArmRule lever, const double* __restrict pa, const double* __restrict pu,
+    std::size_t nhits, const std::uint32_t* __restrict hits, const std::uint32_t* __restrict entry,
+    const PlaneWallAt wall, double R, double hm, double hi, const Vec3 mg, const SpringDashpot law,
+    const LeverArmRule lever, const double* __restrict pa, const double* __restrict pu,
     const double* __restrict pv, const double* __restrict vx, const double* __restrict vy,
     const double* __restrict vz, const double* __restrict wx, const double* __restrict wy,
     const double* __restrict wz, const double* __restrict fx, const double* __restrict fy,
@@ -391,15 +393,15 @@ GRANSEG_KERNEL void plane_contact_kernel(
     double* __restrict out_fy, double* __restrict out_fz, double* __restrict out_tx, double* __restrict out_ty,
     double* __restrict out_tz, double* __restrict out_delta, double* __restrict out_dissipation,
     double* __restrict out_wall_power) {
-  const double nx = axis == 0 ? side : 0.0, ny = axis == 1 ? side : 0.0, nz = axis == 2 ? side : 0.0;
+  const int axis = wall.axis;
+  const double wall_v = wall.velocity;
+  const double nx = axis == 0 ? wall.side : 0.0, ny = axis == 1 ? wall.side : 0.0, nz = axis == 2 ? wall.side : 0.0;
   const double vwx = axis == 0 ? wall_v : 0.0, vwy = axis == 1 ? wall_v : 0.0, vwz = axis == 2 ? wall_v : 0.0;
-  const double ulo = extent_lo[0], uhi = extent_hi[0], vlo = extent_lo[1], vhi = extent_hi[1];
 #pragma omp simd
   for (std::size_t h = 0; h < nhits; ++h) {
     const std::uint32_t i = entry[hits[h]];
-    const double dist = side * (pa[i] - plane);
-    // PlaneWall::covers, and the filter's own test.
-    out_touching[h] = (dist < R) & (pu[i] >= ulo) & (pu[i] <= uhi) & (pv[i] >= vlo) & (pv[i] <= vhi);
+    const double dist = wall.distance(pa[i]);
+    out_touching[h] = wall.touches(pa[i], pu[i], pv[i], R);
     const double delta = R - dist;
     const double arm = lever.at(dist);
     const RelativeMotion now{vx[i] - vwx, vy[i] - vwy, vz[i] - vwz, arm * wx[i], arm * wy[i], arm * wz[i]};
@@ -806,19 +808,17 @@ void System::scan_walls(std::size_t begin, std::size_t end, BlockBuffers& out) c
     std::size_t nhits = 0;
     if (k < nplanes) {
       const PlaneWall& w = walls_[k];
-      const double plane = w.motion.position(t), wall_v = w.motion.velocity(t);
-      const double side = static_cast<double>(w.side);
+      const PlaneWallAt now = w.at(t);
       const int a = w.axis;
       const double* __restrict pa = pos[a];
       for (std::size_t e = lo; e < hi_e; ++e) {
         const std::uint32_t i = entry[e];
         hits[nhits] = static_cast<std::uint32_t>(e);
-        nhits += (side * (pa[i] - plane) < R) | ((bits[i] & bit) != 0);
+        nhits += (now.distance(pa[i]) < R) | ((bits[i] & bit) != 0);
       }
       ContactScratch& c = out.contact_scratch;
       c.resize(nhits);
-      plane_contact_kernel(nhits, hits, entry, a, side, plane, wall_v, R, w.extent_lo, w.extent_hi, hm, hi, mg,
-                           wall_law_, wall_arm_, pos[a], pos[w.tangent_axis(0)], pos[w.tangent_axis(1)], p_.vx.data(),
+      plane_contact_kernel(nhits, hits, entry, now, R, hm, hi, mg, wall_law_, wall_arm_, pos[a], pos[w.tangent_axis(0)], pos[w.tangent_axis(1)], p_.vx.data(),
                            p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(), p_.wz.data(), p_.fx_prev.data(),
                            p_.fy_prev.data(), p_.fz_prev.data(), p_.tx_prev.data(), p_.ty_prev.data(),
                            p_.tz_prev.data(), c.touching.data(), c.fx.data(), c.fy.data(), c.fz.data(), c.tx.data(),
@@ -834,7 +834,7 @@ void System::scan_walls(std::size_t begin, std::size_t end, BlockBuffers& out) c
                        c.dissipation[h], wall_law_.k, c.wall_power[h]);
         if (!was_touching) {
           double cp[3] = {pos[0][i], pos[1][i], pos[2][i]};
-          cp[a] = plane;  // the contact point: the centre's projection on the wall
+          cp[a] = now.plane;  // the contact point: the centre's projection on the wall
           out.onsets.push_back({i, k, cp[0], cp[1], cp[2]});
         }
       }

@@ -108,7 +108,9 @@ class System {
   const VerletList& neighbor_list() const { return list_; }
   std::span<const WallContactOnset> wall_onsets() const { return onsets_; }
   std::span<const PlateCrossing> plate_crossings() const { return crossings_; }
-  // The index of the plate called `name` in plates(); throws std::out_of_range if none is.
+  // The index of the wall (plate) called `name` in walls() (plates()); throws
+  // std::out_of_range if there is none.
+  std::uint32_t wall_index(const std::string& name) const;
   std::uint32_t plate_index(const std::string& name) const;
 
   // The particles that are candidates of wall k (planes, then plates) until the next rebuild:

@@ -52,6 +52,13 @@ struct DividerPlate {
     return best < INFINITY;
   }
 
+  // Whether a centre is within `margin` of the plate's plane and of its extent (a candidate
+  // for contact, by the list upkeep's reach).
+  bool within(double x, double y, double z, double margin) const {
+    return std::abs(y - y0) < margin && x >= plate.x_lo - margin && x <= plate.x_hi + margin &&
+           z >= plate.z_lo - margin && z <= plate.z_hi + margin;
+  }
+
   // Which side of the plate's plane a centre is on: the upper side (y >= y0) or not. The one
   // definition of a compartment side (compartment 2 of the double cell is the upper side).
   bool upper_side(double y) const { return y >= y0; }

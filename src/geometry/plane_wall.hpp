@@ -28,6 +28,27 @@ struct SinusoidalMotion {
   double highest() const { return mean + std::abs(amplitude); }
 };
 
+// A plane wall frozen at one instant (or swept over its whole stroke): where the plane is,
+// how fast it moves along its normal, and the rectangle of the other two axes it acts on.
+// The one evaluator of a plane wall's geometry: the engine's contact kernels, the list
+// upkeep, the containment guard and the tests all ask it. Arithmetic only (no branch), so
+// the vector kernels can call it.
+struct PlaneWallAt {
+  int axis = 0;
+  double side = 1.0;
+  double plane = 0.0;     // position of the plane along axis [m]
+  double velocity = 0.0;  // of the plane along axis [m/s]; the same at every point of it
+  double u_lo = 0.0, u_hi = 0.0, v_lo = 0.0, v_hi = 0.0;  // extent along the two tangent axes
+
+  // Signed distance of a centre from the plane, positive on the particle side, from the
+  // centre's coordinate along the axis.
+  double distance(double a) const { return side * (a - plane); }
+  // Whether the wall acts on a centre whose tangent coordinates are u, v.
+  bool covers(double u, double v) const { return (u >= u_lo) & (u <= u_hi) & (v >= v_lo) & (v <= v_hi); }
+  // Whether a sphere of radius R centred at (a, u, v) touches it.
+  bool touches(double a, double u, double v, double R) const { return (distance(a) < R) & covers(u, v); }
+};
+
 // A plane normal to `axis`; particles live on the side the normal points to: coordinate
 // above the plane for side = +1, below for side = -1. Optionally the wall acts only on
 // particles whose centre projects into a rectangle of the other two axes (a piston that
@@ -55,18 +76,19 @@ struct PlaneWall {
     return kTangents[axis][k];
   }
 
-  // Whether the wall acts on a centre whose in-plane coordinates (along tangent_axis(0) and
-  // tangent_axis(1)) are u, v: inside the extent, widened by margin on every side.
-  bool covers(double u, double v, double margin = 0.0) const {
-    return u >= extent_lo[0] - margin && u <= extent_hi[0] + margin && v >= extent_lo[1] - margin &&
-           v <= extent_hi[1] + margin;
+  // The wall at time t.
+  PlaneWallAt at(double t) const {
+    return {axis, static_cast<double>(side), motion.position(t), motion.velocity(t),
+            extent_lo[0], extent_hi[0], extent_lo[1], extent_hi[1]};
   }
-
-  // Signed distance of a point from the plane at time t, positive on the particle side.
-  double signed_distance(double coord, double t) const { return side * (coord - motion.position(t)); }
-
-  // The plane position over the whole motion that is closest to the particle side.
-  double reach() const { return side > 0 ? motion.highest() : motion.lowest(); }
+  // The wall at the deepest point of its stroke into the cell, its extent widened by margin:
+  // a centre at least `margin` from this plane on the particle side, or outside the widened
+  // extent, is more than `margin` from the wall over the whole stroke (how the list upkeep
+  // picks a wall's candidates).
+  PlaneWallAt swept(double margin) const {
+    return {axis, static_cast<double>(side), side > 0 ? motion.highest() : motion.lowest(), 0.0,
+            extent_lo[0] - margin, extent_hi[0] + margin, extent_lo[1] - margin, extent_hi[1] + margin};
+  }
 };
 
 }  // namespace granseg

@@ -69,19 +69,14 @@ bool ContainmentGuard::all_contained(const System& s) {
   if (nonfinite != 0.0) return false;
   const double* pos[3] = {p.x.data(), p.y.data(), p.z.data()};
   const double t = s.time();
-  for (const PlaneWall& w : s.walls()) {
-    const double plane = w.motion.position(t);
-    const double* a = pos[w.axis];
-    const double* u = pos[w.tangent_axis(0)];
-    const double* v = pos[w.tangent_axis(1)];
-    const double side = static_cast<double>(w.side);
-    const double ulo = w.extent_lo[0], uhi = w.extent_hi[0], vlo = w.extent_lo[1], vhi = w.extent_hi[1];
+  for (const PlaneWall& wall : s.walls()) {
+    const PlaneWallAt w = wall.at(t);
+    const double* a = pos[wall.axis];
+    const double* u = pos[wall.tangent_axis(0)];
+    const double* v = pos[wall.tangent_axis(1)];
     double outside = 0.0;  // a count, as a double: GCC vectorizes that reduction, not a bool one
 #pragma omp simd reduction(+ : outside)
-    for (std::size_t i = 0; i < n; ++i) {
-      const bool covered = (u[i] >= ulo) & (u[i] <= uhi) & (v[i] >= vlo) & (v[i] <= vhi);  // PlaneWall::covers
-      outside += covered & !(side * (a[i] - plane) > 0.0) ? 1.0 : 0.0;
-    }
+    for (std::size_t i = 0; i < n; ++i) outside += w.covers(u[i], v[i]) & !(w.distance(a[i]) > 0.0) ? 1.0 : 0.0;
     if (outside != 0.0) return false;
   }
   return true;
@@ -102,17 +97,17 @@ void ContainmentGuard::check_now(const System& s) {
           p.id[i], t, s.step_count(), p.x[i], p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i]));
     }
   }
-  for (const PlaneWall& w : s.walls()) {
-    const double plane = w.motion.position(t);
-    const int t0 = w.tangent_axis(0), t1 = w.tangent_axis(1);
+  for (const PlaneWall& wall : s.walls()) {
+    const PlaneWallAt w = wall.at(t);
+    const int t0 = wall.tangent_axis(0), t1 = wall.tangent_axis(1);
     for (std::size_t i = 0; i < p.size(); ++i) {
       if (!w.covers(pos[t0][i], pos[t1][i])) continue;
-      const double d = w.side * (pos[w.axis][i] - plane);
+      const double d = w.distance(pos[wall.axis][i]);
       if (!(d > 0.0))
         throw ContainmentError(fmt::format(
             "particle {} left the cell through wall '{}' at t = {:.6g} s (step {}): centre ({:.6g}, {:.6g}, "
             "{:.6g}) m is {:.3g} m beyond the wall; reduce run.dt_fraction or check the initial state",
-            p.id[i], w.name, t, s.step_count(), p.x[i], p.y[i], p.z[i], -d));
+            p.id[i], wall.name, t, s.step_count(), p.x[i], p.y[i], p.z[i], -d));
     }
   }
 }

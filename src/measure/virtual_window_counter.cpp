@@ -7,17 +7,22 @@
 
 namespace granseg {
 
-VirtualWindowCounter::VirtualWindowCounter(std::uint32_t wall_index, std::vector<WindowRect> windows,
+VirtualWindowCounter::VirtualWindowCounter(std::string wall_name, std::vector<WindowRect> windows,
                                            SteadyInterval steady)
-    : wall_(wall_index), windows_(std::move(windows)), steady_(steady), total_(windows_.size(), 0),
+    : wall_name_(std::move(wall_name)), windows_(std::move(windows)), steady_(steady), total_(windows_.size(), 0),
       block_counts_(windows_.size() * steady.blocks, 0) {}
+
+void VirtualWindowCounter::start(const System& s) {
+  wall_ = s.wall_index(wall_name_);
+  t0_ = s.walls()[wall_].tangent_axis(0);
+  t1_ = s.walls()[wall_].tangent_axis(1);
+}
+
+void VirtualWindowCounter::resume(const System& s) { start(s); }
 
 void VirtualWindowCounter::after_step(const System& s) {
   const auto onsets = s.wall_onsets();
   if (onsets.empty()) return;
-  const PlaneWall& wall = s.walls().at(wall_);
-  t0_ = wall.tangent_axis(0);
-  t1_ = wall.tangent_axis(1);
   const double t = s.time();
   const bool steady = steady_.contains(t);
   const std::size_t block = steady ? steady_.block_of(t) : 0;

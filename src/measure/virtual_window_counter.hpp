@@ -21,8 +21,11 @@ struct WindowRect {
 
 class VirtualWindowCounter : public Observer, public TimeSeriesColumns {
  public:
-  VirtualWindowCounter(std::uint32_t wall_index, std::vector<WindowRect> windows, SteadyInterval steady);
+  // wall_name: the PlaneWall (by name) the windows lie on.
+  VirtualWindowCounter(std::string wall_name, std::vector<WindowRect> windows, SteadyInterval steady);
 
+  void start(const System& s) override;
+  void resume(const System& s) override;
   void after_step(const System& s) override;
   void write_summary(nlohmann::json& summary) const override;
 
@@ -38,8 +41,9 @@ class VirtualWindowCounter : public Observer, public TimeSeriesColumns {
   void checkpoint(StateArchive& archive) override;
 
  private:
-  std::uint32_t wall_;
-  int t0_ = 0, t1_ = 0;  // in-plane axes of the wall, set at start
+  std::string wall_name_;
+  std::uint32_t wall_ = 0;  // its index in System::walls(), looked up at start and resume
+  int t0_ = 0, t1_ = 0;     // its in-plane axes
   std::vector<WindowRect> windows_;
   SteadyInterval steady_;
   std::vector<std::uint64_t> total_;

@@ -56,8 +56,9 @@ void check_inside(const std::vector<ParticleState>& state, const std::vector<Pla
     for (const PlaneWall& w : walls) {
       const Vec3& r = state[i].position;
       const int t0 = w.tangent_axis(0), t1 = w.tangent_axis(1);
-      if (!w.covers(r[t0], r[t1])) continue;
-      if (!(w.signed_distance(r[w.axis], 0.0) > 0.0))
+      const PlaneWallAt at_start = w.at(0.0);
+      if (!at_start.covers(r[t0], r[t1])) continue;
+      if (!(at_start.distance(r[w.axis]) > 0.0))
         throw ConfigError("particles.initial_state",
                           fmt::format("particle {} at ({:g}, {:g}, {:g}) m is outside the cell (beyond wall '{}')", i,
                                       r.x, r.y, r.z, w.name));

@@ -62,7 +62,6 @@ Scenario build_single_cell(const Config& c, const std::filesystem::path& out_dir
   const SinusoidalMotion at_zero{};
   setup.walls.push_back(plane("cool_end", 0, +1, at_zero));
   setup.walls.push_back(plane("piston", 0, -1, SinusoidalMotion{L, A, c.drive.frequency, c.drive.phase}));
-  const std::uint32_t window_wall = 2;
   setup.walls.push_back(plane("side_y0", 1, +1, at_zero));
   setup.walls.push_back(plane("side_yW", 1, -1, SinusoidalMotion{W, 0, 0, 0}));
   setup.walls.push_back(plane("bottom_z0", 2, +1, at_zero));
@@ -75,7 +74,7 @@ Scenario build_single_cell(const Config& c, const std::filesystem::path& out_dir
   std::vector<WindowRect> rects;
   for (const auto& w : c.virtual_windows)
     rects.push_back({w.name, {w.center - 0.5 * w.width, 0.0}, {w.center + 0.5 * w.width, H}});
-  auto windows = std::make_unique<VirtualWindowCounter>(window_wall, std::move(rects), sc.steady);
+  auto windows = std::make_unique<VirtualWindowCounter>("side_y0", std::move(rects), sc.steady);
   TimeSeriesColumns* window_columns = windows.get();
   sc.observers.push_back(std::move(windows));
   add_standard_observers(sc, c, out_dir, {window_columns});
