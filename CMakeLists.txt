@@ -64,6 +64,14 @@ add_library(granseg_lib STATIC
   src/config/toml_overrides.cpp
   src/neighbor/verlet_list.cpp
   src/engine/system.cpp
+  src/engine/drift.cpp
+  src/engine/scan_pairs.cpp
+  src/engine/scan_walls.cpp
+  src/engine/apply.cpp
+  src/engine/books.cpp
+  src/engine/list_upkeep.cpp
+  src/engine/checkpoint.cpp
+  src/engine/invariants.cpp
   src/measure/time_series.cpp
   src/measure/energy_budget.cpp
   src/measure/density_profile.cpp

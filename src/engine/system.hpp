@@ -147,6 +147,14 @@ class System {
   void checkpoint(StateArchive& archive);
 
  private:
+  // The parts of a step, each in the file named after it under src/engine/:
+  //   drift.cpp        kick_drift, kick, largest_displacement2 (velocity Verlet, sparse sums)
+  //   list_upkeep.cpp  rebuild_lists, sort_by_cell, touched_lists_from_flags
+  //   scan_pairs.cpp   scan_pairs      scan_walls.cpp  scan_walls (planes and plates)
+  //   apply.cpp        record_contact, apply_contacts
+  //   books.cpp        keep_contact_books (ledger, wall flags, onsets, plate crossings)
+  //   checkpoint.cpp, invariants.cpp; system.cpp holds step() that calls them in order.
+  //
   // The particles are split into blocks_ contiguous blocks, the unit of parallel work: a
   // thread takes whole blocks, and results depend on the blocks only, never on the threads.
   // On block b: v += (m g + F) dt/2m, x += v dt, w += T dt/2I (F, T: the contact sums in the

@@ -1,0 +1,147 @@
+// The integrator's kick and drift (velocity Verlet, kick-drift-kick), with the sparse
+// contact sums: particles with a contact are kicked from their lists, the rest densely.
+#include "engine/system.hpp"
+
+#include <cmath>
+
+#include "engine/engine_parallel.hpp"
+
+namespace granseg {
+
+using engine_detail::block_of;
+
+namespace {
+
+// The translation kick is split by where the contact sums are: the particles with a contact
+// are kicked from their list (contact_kick) with a = hm (m g + F), all others here with
+// a = hm m g, which is what a = hm (m g + 0) would be. Each particle so receives the same
+// increments as one dense kick would give it, whichever path it takes.
+//
+// [v += a: the previous step's closing half kick, when still pending] v += a, for the
+// particles not flagged in_contact (the others' kicks are already done); then x += dt v for
+// all. Returns the largest |v|^2, for the displacement bound of System::step. Without gravity
+// a is zero and v is only read. The two half kicks are two separate additions, so the result
+// is bitwise the same as a separate kick first. GCC vectorizes a max reduction of doubles only
+// when told it may (the omp simd reduction clause).
+template <bool kPendingKick, bool kGravity>
+GRANSEG_KERNEL double kick_drift_kernel(std::size_t lo, std::size_t hi_end, double dt, double ax, double ay, double az,
+                                        const std::uint8_t* __restrict in_contact, double* __restrict x,
+                                        double* __restrict y, double* __restrict z, double* __restrict vx,
+                                        double* __restrict vy, double* __restrict vz) {
+  double max2 = 0.0;
+#pragma omp simd reduction(max : max2)
+  for (std::size_t i = lo; i < hi_end; ++i) {
+    if constexpr (kGravity) {
+      if (!in_contact[i]) {
+        if constexpr (kPendingKick) {
+          vx[i] += ax;
+          vy[i] += ay;
+          vz[i] += az;
+        }
+        vx[i] += ax;
+        vy[i] += ay;
+        vz[i] += az;
+      }
+    }
+    x[i] += dt * vx[i];
+    y[i] += dt * vy[i];
+    z[i] += dt * vz[i];
+    const double v2 = vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i];
+    max2 = v2 > max2 ? v2 : max2;
+  }
+  return max2;
+}
+
+// The largest squared displacement from the reference positions (x0, y0, z0).
+GRANSEG_KERNEL double displacement_kernel(std::size_t lo, std::size_t hi_end, const double* __restrict x,
+                                          const double* __restrict y, const double* __restrict z,
+                                          const double* __restrict x0, const double* __restrict y0,
+                                          const double* __restrict z0) {
+  double max2 = 0.0;
+#pragma omp simd reduction(max : max2)
+  for (std::size_t i = lo; i < hi_end; ++i) {
+    const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
+    const double d2 = dx * dx + dy * dy + dz * dz;
+    max2 = d2 > max2 ? d2 : max2;
+  }
+  return max2;
+}
+
+// v += a for the particles not flagged in_contact (the gravity kick of kick_drift_kernel).
+GRANSEG_KERNEL void gravity_kick_kernel(std::size_t lo, std::size_t hi_end, double ax, double ay, double az,
+                                        const std::uint8_t* __restrict in_contact, double* __restrict vx,
+                                        double* __restrict vy, double* __restrict vz) {
+  for (std::size_t i = lo; i < hi_end; ++i) {
+    if (!in_contact[i]) {
+      vx[i] += ax;
+      vy[i] += ay;
+      vz[i] += az;
+    }
+  }
+}
+
+// For the listed particles (those with a contact): `times` half kicks v += hm (m g + F) and
+// w += hi T.
+void contact_kick(const std::uint32_t* list, std::size_t count, int times, double hm, double hi, const Vec3& mg,
+                  ParticleStore& p, const std::vector<double>& fx, const std::vector<double>& fy,
+                  const std::vector<double>& fz, const std::vector<double>& tx, const std::vector<double>& ty,
+                  const std::vector<double>& tz) {
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::uint32_t i = list[k];
+    const double ax = hm * (mg.x + fx[i]), ay = hm * (mg.y + fy[i]), az = hm * (mg.z + fz[i]);
+    const double bx = hi * tx[i], by = hi * ty[i], bz = hi * tz[i];
+    for (int n = 0; n < times; ++n) {
+      p.vx[i] += ax; p.vy[i] += ay; p.vz[i] += az;
+      p.wx[i] += bx; p.wy[i] += by; p.wz[i] += bz;
+    }
+  }
+}
+
+}  // namespace
+
+double System::kick_drift(int b, bool pending) {
+  const double hm = 0.5 * dt_ / p_.mass, hi = 0.5 * dt_ / p_.inertia;
+  const Vec3 mg = p_.mass * gravity_;
+  std::size_t lo, hi_end;
+  block_of(p_.size(), b, blocks_, lo, hi_end);
+  // Kicks first (the drift moves with the kicked velocities): the particles with a contact
+  // from their list, with their torques (rotation moves nothing, and torques are sparse).
+  BlockBuffers& buf = scan_[static_cast<std::size_t>(b)];
+  contact_kick(buf.touched_prev.data(), buf.touched_prev_count, pending ? 2 : 1, hm, hi, mg, p_, p_.fx_prev,
+               p_.fy_prev, p_.fz_prev, p_.tx_prev, p_.ty_prev, p_.tz_prev);
+  const bool gravity = mg.x != 0.0 || mg.y != 0.0 || mg.z != 0.0;
+  auto* kernel = pending ? (gravity ? &kick_drift_kernel<true, true> : &kick_drift_kernel<true, false>)
+                         : (gravity ? &kick_drift_kernel<false, true> : &kick_drift_kernel<false, false>);
+  const double max_v2 = kernel(lo, hi_end, dt_, hm * mg.x, hm * mg.y, hm * mg.z, in_contact_prev_.data(),
+                               p_.x.data(), p_.y.data(), p_.z.data(), p_.vx.data(), p_.vy.data(), p_.vz.data());
+  // The sums of the evaluation before are cleared where they are nonzero, for the next one.
+  for (std::size_t k = 0; k < buf.touched_count; ++k) {
+    const std::uint32_t i = buf.touched[k];
+    p_.fx[i] = p_.fy[i] = p_.fz[i] = 0.0;
+    p_.tx[i] = p_.ty[i] = p_.tz[i] = 0.0;
+    in_contact_[i] = 0;
+  }
+  buf.touched_count = 0;
+  return max_v2;
+}
+
+double System::largest_displacement2(int b) const {
+  std::size_t lo, hi_end;
+  block_of(p_.size(), b, blocks_, lo, hi_end);
+  const auto& ref = list_.reference_positions();
+  return displacement_kernel(lo, hi_end, p_.x.data(), p_.y.data(), p_.z.data(), ref[0].data(), ref[1].data(),
+                             ref[2].data());
+}
+
+void System::kick(ParticleStore& p) const {
+  const double hm = 0.5 * dt_ / p_.mass, hi = 0.5 * dt_ / p_.inertia;
+  const Vec3 mg = p_.mass * gravity_;
+  for (const BlockBuffers& buf : scan_)
+    contact_kick(buf.touched.data(), buf.touched_count, 1, hm, hi, mg, p, p_.fx, p_.fy, p_.fz, p_.tx, p_.ty, p_.tz);
+  if (mg.x != 0.0 || mg.y != 0.0 || mg.z != 0.0)
+    gravity_kick_kernel(0, p.size(), hm * mg.x, hm * mg.y, hm * mg.z, in_contact_.data(), p.vx.data(), p.vy.data(),
+                        p.vz.data());
+}
+
+
+}  // namespace granseg

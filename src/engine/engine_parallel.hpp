@@ -1,0 +1,51 @@
+#pragma once
+// What the engine's parts share: the blocks that split the particles (the unit of parallel
+// work), the OpenMP region of a step, and the kernel clones. Included by src/engine/*.cpp only.
+#include <cstddef>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace granseg::engine_detail {
+
+// The block [lo, hi) of `count` items that block b of nb takes: contiguous, in order.
+inline void block_of(std::size_t count, int b, int nb, std::size_t& lo, std::size_t& hi) {
+  lo = count * static_cast<std::size_t>(b) / static_cast<std::size_t>(nb);
+  hi = count * static_cast<std::size_t>(b + 1) / static_cast<std::size_t>(nb);
+}
+
+// The drift and the contact kernels stream the particle arrays; with baseline SSE2 (two doubles per operation) such loops are bound by
+// instruction throughput: clones for wider vectors, picked at load time for the CPU at hand,
+// make them faster without tying the binary to one ISA. No contraction into FMAs
+// (-ffp-contract=off), so every clone computes bitwise the same numbers.
+#if defined(GRANSEG_KERNEL_CLONES) && !defined(__SANITIZE_ADDRESS__)
+#define GRANSEG_KERNEL __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define GRANSEG_KERNEL
+#endif
+
+// Kernels over the particle arrays take restrict-qualified pointer parameters because GCC
+// honours restrict there (not on local variables): without it the streams defeat its alias
+// checks and the loops stay scalar.
+
+// Run body(t, nt) on `threads` OpenMP threads, or directly when there is one. Calling the
+// kernels from inside the region, rather than putting `omp for` on their loops, keeps their
+// restrict-qualified parameters (an outlined omp-for body loses them, and its vectorization).
+template <class Body>
+inline void on_threads(int threads, Body&& body) {
+  if (threads <= 1) {
+    body(0, 1);
+    return;
+  }
+#pragma omp parallel num_threads(threads)
+  {
+#ifdef _OPENMP
+    body(omp_get_thread_num(), omp_get_num_threads());
+#else
+    body(0, 1);
+#endif
+  }
+}
+
+}  // namespace granseg::engine_detail

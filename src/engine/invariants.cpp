@@ -1,0 +1,71 @@
+// System::check_invariants: what the sparse sums and the lists rest on, checked.
+#include "engine/system.hpp"
+
+#include <initializer_list>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "engine/engine_parallel.hpp"
+
+namespace granseg {
+
+using engine_detail::block_of;
+
+void System::check_invariants() const {
+  const std::size_t n = p_.size();
+  const auto fail = [&](const std::string& what) {
+    throw std::logic_error("System invariant broken at step " + std::to_string(step_) + ": " + what);
+  };
+  const auto check_lists = [&](const std::vector<std::uint8_t>& flags, bool prev, const char* which) {
+    if (flags.size() != n) fail(std::string(which) + " flags of the wrong length");
+    std::vector<std::uint8_t> listed(n, 0);
+    for (int b = 0; b < blocks_; ++b) {
+      std::size_t lo, hi;
+      block_of(n, b, blocks_, lo, hi);
+      const BlockBuffers& buf = scan_[static_cast<std::size_t>(b)];
+      const std::size_t count = prev ? buf.touched_prev_count : buf.touched_count;
+      const std::vector<std::uint32_t>& list = prev ? buf.touched_prev : buf.touched;
+      for (std::size_t k = 0; k < count; ++k) {
+        const std::uint32_t i = list[k];
+        if (i < lo || i >= hi)
+          fail(std::string(which) + " list of block " + std::to_string(b) + " holds particle " + std::to_string(i) +
+               " of another block");
+        if (listed[i]++) fail(std::string(which) + " list holds particle " + std::to_string(i) + " twice");
+      }
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      if (flags[i] > 1) fail(std::string(which) + " flag of particle " + std::to_string(i) + " is neither 0 nor 1");
+      if (flags[i] != listed[i])
+        fail(std::string(which) + " flag of particle " + std::to_string(i) + " is " + std::to_string(flags[i]) +
+             " but the particle is " + (listed[i] ? "" : "not ") + "in its block's list");
+    }
+  };
+  check_lists(in_contact_, false, "contact");
+  check_lists(in_contact_prev_, true, "previous contact");
+  const auto check_sparse = [&](const std::vector<std::uint8_t>& flags,
+                                std::initializer_list<const std::vector<double>*> sums, const char* which) {
+    for (const std::vector<double>* a : sums)
+      for (std::size_t i = 0; i < n; ++i)
+        if (!flags[i] && (*a)[i] != 0.0)
+          fail(std::string(which) + " force or torque sum of particle " + std::to_string(i) +
+               " is nonzero without a contact");
+  };
+  check_sparse(in_contact_, {&p_.fx, &p_.fy, &p_.fz, &p_.tx, &p_.ty, &p_.tz}, "current");
+  check_sparse(in_contact_prev_, {&p_.fx_prev, &p_.fy_prev, &p_.fz_prev, &p_.tx_prev, &p_.ty_prev, &p_.tz_prev},
+               "previous");
+  for (std::size_t k = 0; k < plates_.size(); ++k)
+    for (std::size_t i = 0; i < n; ++i)
+      if (plates_[k].upper_side(p_.y[i]) != (((plate_side_bits_[i] >> k) & 1u) != 0))
+        fail("the side flag of particle " + std::to_string(i) + " for plate '" + plates_[k].name +
+             "' disagrees with its centre");
+  const auto& ref = list_.reference_positions();
+  const double half_skin2 = 0.25 * list_.skin() * list_.skin();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double dx = p_.x[i] - ref[0][i], dy = p_.y[i] - ref[1][i], dz = p_.z[i] - ref[2][i];
+    if (dx * dx + dy * dy + dz * dz > half_skin2)
+      fail("particle " + std::to_string(i) + " moved more than skin/2 since the neighbour list was built");
+  }
+}
+
+}  // namespace granseg

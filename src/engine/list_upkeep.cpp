@@ -1,0 +1,95 @@
+// The lists a step relies on, rebuilt when a particle may have moved skin/2: the store
+// sorted into cell order, the neighbour list, the wall candidates and the touched lists.
+#include "engine/system.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+#include "engine/engine_parallel.hpp"
+
+namespace granseg {
+
+using engine_detail::block_of;
+
+// The touched lists say where the sparse contact sums are nonzero; they are exactly the
+// particles flagged, listed block by block (their order within a block does not matter: each
+// entry is handled on its own).
+void System::touched_lists_from_flags() {
+  for (int b = 0; b < blocks_; ++b) {
+    std::size_t lo, hi;
+    block_of(p_.size(), b, blocks_, lo, hi);
+    BlockBuffers& buf = scan_[static_cast<std::size_t>(b)];
+    buf.touched_count = buf.touched_prev_count = 0;
+    for (std::size_t i = lo; i < hi; ++i) {
+      if (in_contact_[i]) buf.touched[buf.touched_count++] = static_cast<std::uint32_t>(i);
+      if (in_contact_prev_[i]) buf.touched_prev[buf.touched_prev_count++] = static_cast<std::uint32_t>(i);
+    }
+  }
+}
+
+void System::sort_by_cell() {
+  list_.cell_order(p_, order_);
+  const std::size_t n = p_.size();
+  auto gather = [&](auto& v, auto& scratch) {  // v[k] = v[order_[k]], through a reused buffer
+    scratch.resize(n);
+    for (std::size_t k = 0; k < n; ++k) scratch[k] = v[order_[k]];
+    std::swap(v, scratch);
+  };
+  p_.for_each_array([&](const char*, std::vector<double>& v) { gather(v, sort_scratch_); });
+  gather(p_.id, sort_scratch_u32_);
+  gather(wall_contact_bits_, sort_scratch_u32_);
+  gather(plate_side_bits_, sort_scratch_u32_);
+  gather(in_contact_, sort_scratch_u8_);
+  gather(in_contact_prev_, sort_scratch_u8_);
+  touched_lists_from_flags();
+}
+
+// The filters of the scans write a slot for every entry they look at.
+void System::size_scan_scratch() {
+  for (BlockBuffers& b : scan_) {
+    b.wall_hits.resize(wall_entry_particle_.size());
+    b.pair_hits.resize(list_.pairs());
+  }
+}
+
+void System::rebuild_lists() {
+  // Particles are stored in cell order, renumbered at every rebuild, so that the pairs and the
+  // blocks of the threads touch compact stretches of memory. Observers that keep per-particle
+  // state key it by id, which follows the particle.
+  sort_by_cell();
+  list_.build_in_cell_order(p_);
+  displacement_bound_ = 0.0;
+  const std::size_t n = p_.size();
+  const double reach = p_.radius + list_.skin();
+  // A particle is a wall candidate if, anywhere in the wall's stroke, it could come within
+  // R of it before the next rebuild (it moves less than skin/2 in between).
+  // Candidates go straight into the flat (wall, particle) list the force scan walks, wall by
+  // wall; a contact flag survives only for a particle that is still a candidate of its wall.
+  wall_contact_bits_scratch_.assign(n, 0u);
+  wall_entry_particle_.clear();
+  auto add = [&](std::size_t wall, std::size_t i) {
+    wall_entry_particle_.push_back(static_cast<std::uint32_t>(i));
+    wall_contact_bits_scratch_[i] |= wall_contact_bits_[i] & (1u << wall);
+  };
+  const double* pos[3] = {p_.x.data(), p_.y.data(), p_.z.data()};
+  wall_entry_start_.assign(1, 0u);
+  for (std::size_t k = 0; k < walls_.size(); ++k) {
+    const PlaneWall& w = walls_[k];
+    const PlaneWallAt swept = w.swept(reach);
+    const double *a = pos[w.axis], *u = pos[w.tangent_axis(0)], *v = pos[w.tangent_axis(1)];
+    for (std::size_t i = 0; i < n; ++i)
+      if (swept.distance(a[i]) < reach && swept.covers(u[i], v[i])) add(k, i);
+    wall_entry_start_.push_back(static_cast<std::uint32_t>(wall_entry_particle_.size()));
+  }
+  for (std::size_t k = 0; k < plates_.size(); ++k) {
+    const DividerPlate& d = plates_[k];
+    for (std::size_t i = 0; i < n; ++i)
+      if (d.within(p_.x[i], p_.y[i], p_.z[i], reach)) add(walls_.size() + k, i);
+    wall_entry_start_.push_back(static_cast<std::uint32_t>(wall_entry_particle_.size()));
+  }
+  std::swap(wall_contact_bits_, wall_contact_bits_scratch_);
+  size_scan_scratch();
+}
+
+}  // namespace granseg

@@ -1,0 +1,107 @@
+// The pair contacts of one block's share of the neighbour list: filter, plate test, kernel.
+#include "engine/system.hpp"
+
+#include <cmath>
+
+#include "engine/engine_parallel.hpp"
+
+namespace granseg {
+
+using engine_detail::block_of;
+
+namespace {
+
+// The pair contacts listed in hits (indices into the pair list, all touching): force and
+// torque on i, overlap and dissipated power, into the arrays out_*. No branch depends on the
+// data, so the loop vectorizes (gathers for the particle values); the arithmetic is that of
+// evaluate(), term by term, so every clone computes the same bits.
+GRANSEG_KERNEL void pair_contact_kernel(
+    std::size_t nhits, const std::uint32_t* __restrict hits, const std::uint32_t* __restrict first,
+    const std::uint32_t* __restrict second, double d0, double hm, double hi, const SpringDashpot law,
+    const LeverArmRule lever,
+    const double* __restrict x, const double* __restrict y, const double* __restrict z, const double* __restrict vx,
+    const double* __restrict vy, const double* __restrict vz, const double* __restrict wx,
+    const double* __restrict wy, const double* __restrict wz, const double* __restrict fx,
+    const double* __restrict fy, const double* __restrict fz, const double* __restrict tx,
+    const double* __restrict ty, const double* __restrict tz, double* __restrict out_fx, double* __restrict out_fy,
+    double* __restrict out_fz, double* __restrict out_tx, double* __restrict out_ty, double* __restrict out_tz,
+    double* __restrict out_delta, double* __restrict out_dissipation) {
+#pragma omp simd
+  for (std::size_t h = 0; h < nhits; ++h) {
+    const std::uint32_t i = first[hits[h]], j = second[hits[h]];
+    const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
+    const double r2 = dx * dx + dy * dy + dz * dz;
+    const double r = std::sqrt(r2);
+    const double inv_r = 1.0 / r;
+    const double nx = dx * inv_r, ny = dy * inv_r, nz = dz * inv_r;
+    const double delta = d0 - r;
+    const double arm = lever.at(r);  // the same for both equal spheres
+    const RelativeMotion now{vx[i] - vx[j], vy[i] - vy[j], vz[i] - vz[j],
+                             arm * (wx[i] + wx[j]), arm * (wy[i] + wy[j]), arm * (wz[i] + wz[j])};
+    // Full-step estimate v(t+dt) ~ v(t+dt/2) + F(t) dt / 2m, for the dissipated power only
+    // (gravity, the same for both, drops out of the difference).
+    const RelativeMotion full{now.vx + hm * (fx[i] - fx[j]), now.vy + hm * (fy[i] - fy[j]),
+                              now.vz + hm * (fz[i] - fz[j]), now.sx + arm * hi * (tx[i] + tx[j]),
+                              now.sy + arm * hi * (ty[i] + ty[j]), now.sz + arm * hi * (tz[i] + tz[j])};
+    const ContactForce c = evaluate(law, nx, ny, nz, delta, now, full);
+    out_fx[h] = c.fx;
+    out_fy[h] = c.fy;
+    out_fz[h] = c.fz;
+    const Vec3 torque = contact_torque(arm, nx, ny, nz, c);
+    out_tx[h] = torque.x;
+    out_ty[h] = torque.y;
+    out_tz[h] = torque.z;
+    out_delta[h] = delta;
+    out_dissipation[h] = c.dissipation;
+  }
+}
+
+}  // namespace
+
+// Two passes, as the wall scan: a branch-free filter compacts the pairs that touch, then the
+// contacts are evaluated in a loop without a data-dependent branch. In a dense bed about two
+// thirds of the listed pairs touch, and a branch taken at random would flush the long
+// sqrt/div chains of the contacts in flight.
+void System::scan_pairs(std::size_t begin, std::size_t end, BlockBuffers& out) const {
+  const double d0 = 2.0 * p_.radius, d02 = d0 * d0;
+  const std::uint32_t* __restrict first = list_.first().data();
+  const std::uint32_t* __restrict second = list_.second().data();
+  const double* __restrict x = p_.x.data();
+  const double* __restrict y = p_.y.data();
+  const double* __restrict z = p_.z.data();
+  std::uint32_t* __restrict hits = out.pair_hits.data();
+  std::size_t nhits = 0;
+  for (std::size_t k = begin; k < end; ++k) {
+    const std::uint32_t i = first[k], j = second[k];
+    const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
+    hits[nhits] = static_cast<std::uint32_t>(k);
+    nhits += dx * dx + dy * dy + dz * dz < d02;
+  }
+  // Spheres on opposite faces of a divider plate overlap each other when both press on it;
+  // the plate is between them, so they do not touch. Tested on the touching pairs only.
+  if (!plates_.empty()) {
+    std::size_t kept = 0;
+    for (std::size_t h = 0; h < nhits; ++h) {
+      const std::uint32_t i = first[hits[h]], j = second[hits[h]];
+      bool separated = false;
+      for (const DividerPlate& d : plates_) separated = separated || d.separates(x[i], y[i], z[i], x[j], y[j], z[j]);
+      hits[kept] = hits[h];
+      kept += !separated;
+    }
+    nhits = kept;
+  }
+  ContactScratch& c = out.contact_scratch;
+  c.resize(nhits);
+  pair_contact_kernel(nhits, hits, first, second, d0, 0.5 * dt_ / p_.mass, 0.5 * dt_ / p_.inertia, pair_law_, pair_arm_,
+                      x, y, z,
+                      p_.vx.data(), p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(), p_.wz.data(),
+                      p_.fx_prev.data(), p_.fy_prev.data(), p_.fz_prev.data(), p_.tx_prev.data(), p_.ty_prev.data(),
+                      p_.tz_prev.data(), c.fx.data(), c.fy.data(), c.fz.data(), c.tx.data(), c.ty.data(), c.tz.data(),
+                      c.delta.data(), c.dissipation.data());
+  for (std::size_t h = 0; h < nhits; ++h)
+    record_contact(out, first[hits[h]], second[hits[h]], {c.fx[h], c.fy[h], c.fz[h]}, {c.tx[h], c.ty[h], c.tz[h]},
+                   c.delta[h], c.dissipation[h], pair_law_.k, 0.0);
+}
+
+
+}  // namespace granseg

@@ -1,0 +1,161 @@
+// The wall and divider-plate contacts of one block's share of the wall candidates.
+#include "engine/system.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "engine/engine_parallel.hpp"
+
+namespace granseg {
+
+using engine_detail::block_of;
+
+namespace {
+
+// The plane-wall contacts of the filtered entries hits (indices into entry): whether each
+// touches (within R, and inside the wall's extent), and for those that do the force and
+// torque, overlap, dissipated power and the wall's power on the particle. The wall's normal
+// is +-e_axis and it moves along it at wall_v. Arithmetic term by term as evaluate() and the
+// scalar path had it; the values of non-touching entries are discarded by the caller. Written
+// for vectorization like pair_contact_kernel, but GCC 12 keeps this loop scalar in every clone
+// ("control flow in loop"); the branch-free loop is still faster than the branchy one was.
+GRANSEG_KERNEL void plane_contact_kernel(
+    std::size_t nhits, const std::uint32_t* __restrict hits, const std::uint32_t* __restrict entry,
+    const PlaneWallAt wall, double R, double hm, double hi, const Vec3 mg, const SpringDashpot law,
+    const LeverArmRule lever, const double* __restrict pa, const double* __restrict pu,
+    const double* __restrict pv, const double* __restrict vx, const double* __restrict vy,
+    const double* __restrict vz, const double* __restrict wx, const double* __restrict wy,
+    const double* __restrict wz, const double* __restrict fx, const double* __restrict fy,
+    const double* __restrict fz, const double* __restrict tx, const double* __restrict ty,
+    const double* __restrict tz, std::uint8_t* __restrict out_touching, double* __restrict out_fx,
+    double* __restrict out_fy, double* __restrict out_fz, double* __restrict out_tx, double* __restrict out_ty,
+    double* __restrict out_tz, double* __restrict out_delta, double* __restrict out_dissipation,
+    double* __restrict out_wall_power) {
+  const int axis = wall.axis;
+  const double wall_v = wall.velocity;
+  const double nx = axis == 0 ? wall.side : 0.0, ny = axis == 1 ? wall.side : 0.0, nz = axis == 2 ? wall.side : 0.0;
+  const double vwx = axis == 0 ? wall_v : 0.0, vwy = axis == 1 ? wall_v : 0.0, vwz = axis == 2 ? wall_v : 0.0;
+#pragma omp simd
+  for (std::size_t h = 0; h < nhits; ++h) {
+    const std::uint32_t i = entry[hits[h]];
+    const double dist = wall.distance(pa[i]);
+    out_touching[h] = wall.touches(pa[i], pu[i], pv[i], R);
+    const double delta = R - dist;
+    const double arm = lever.at(dist);
+    const RelativeMotion now{vx[i] - vwx, vy[i] - vwy, vz[i] - vwz, arm * wx[i], arm * wy[i], arm * wz[i]};
+    const RelativeMotion full{now.vx + hm * (mg.x + fx[i]), now.vy + hm * (mg.y + fy[i]),
+                              now.vz + hm * (mg.z + fz[i]), now.sx + arm * hi * tx[i],
+                              now.sy + arm * hi * ty[i], now.sz + arm * hi * tz[i]};
+    const ContactForce c = evaluate(law, nx, ny, nz, delta, now, full);
+    out_fx[h] = c.fx;
+    out_fy[h] = c.fy;
+    out_fz[h] = c.fz;
+    const Vec3 torque = contact_torque(arm, nx, ny, nz, c);
+    out_tx[h] = torque.x;
+    out_ty[h] = torque.y;
+    out_tz[h] = torque.z;
+    out_delta[h] = delta;
+    out_dissipation[h] = c.dissipation;
+    // Work done by a moving wall: the force on the particle against the wall's velocity.
+    out_wall_power[h] = (axis == 0 ? c.fx : (axis == 1 ? c.fy : c.fz)) * wall_v;
+  }
+}
+
+}  // namespace
+
+// Wall entries are scanned wall by wall in two passes: a tight filter keeps the entries whose
+// particle is within R of the wall's plane or was touching it the step before (a release to
+// record), and only those are evaluated in full (plane walls by a branch-free kernel). Almost every
+// candidate is a miss.
+void System::scan_walls(std::size_t begin, std::size_t end, BlockBuffers& out) const {
+  const double R = p_.radius;
+  const double t = time();
+  const double* pos[3] = {p_.x.data(), p_.y.data(), p_.z.data()};
+  const double hm = 0.5 * dt_ / p_.mass, hi = 0.5 * dt_ / p_.inertia;
+  const Vec3 mg = p_.mass * gravity_;
+  const std::uint32_t nplanes = static_cast<std::uint32_t>(walls_.size());
+  const std::uint32_t* __restrict entry = wall_entry_particle_.data();
+  const std::uint32_t* __restrict bits = wall_contact_bits_.data();
+  std::uint32_t* __restrict hits = out.wall_hits.data();
+  for (std::uint32_t k = 0; k < nplanes + plates_.size(); ++k) {
+    const std::size_t lo = std::max(begin, std::size_t{wall_entry_start_[k]});
+    const std::size_t hi_e = std::min(end, std::size_t{wall_entry_start_[k + 1]});
+    if (lo >= hi_e) continue;
+    const std::uint32_t bit = 1u << k;
+    std::size_t nhits = 0;
+    if (k < nplanes) {
+      const PlaneWall& w = walls_[k];
+      const PlaneWallAt now = w.at(t);
+      const int a = w.axis;
+      const double* __restrict pa = pos[a];
+      for (std::size_t e = lo; e < hi_e; ++e) {
+        const std::uint32_t i = entry[e];
+        hits[nhits] = static_cast<std::uint32_t>(e);
+        nhits += (now.distance(pa[i]) < R) | ((bits[i] & bit) != 0);
+      }
+      ContactScratch& c = out.contact_scratch;
+      c.resize(nhits);
+      plane_contact_kernel(nhits, hits, entry, now, R, hm, hi, mg, wall_law_, wall_arm_, pos[a], pos[w.tangent_axis(0)], pos[w.tangent_axis(1)], p_.vx.data(),
+                           p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(), p_.wz.data(), p_.fx_prev.data(),
+                           p_.fy_prev.data(), p_.fz_prev.data(), p_.tx_prev.data(), p_.ty_prev.data(),
+                           p_.tz_prev.data(), c.touching.data(), c.fx.data(), c.fy.data(), c.fz.data(), c.tx.data(),
+                           c.ty.data(), c.tz.data(), c.delta.data(), c.dissipation.data(), c.wall_power.data());
+      for (std::size_t h = 0; h < nhits; ++h) {
+        const std::uint32_t i = entry[hits[h]];
+        const bool was_touching = (bits[i] & bit) != 0;
+        if (!c.touching[h]) {
+          if (was_touching) out.releases.push_back({i, k});
+          continue;
+        }
+        record_contact(out, i, kWall, {c.fx[h], c.fy[h], c.fz[h]}, {c.tx[h], c.ty[h], c.tz[h]}, c.delta[h],
+                       c.dissipation[h], wall_law_.k, c.wall_power[h]);
+        if (!was_touching) {
+          double cp[3] = {pos[0][i], pos[1][i], pos[2][i]};
+          cp[a] = now.plane;  // the contact point: the centre's projection on the wall
+          out.onsets.push_back({i, k, cp[0], cp[1], cp[2]});
+        }
+      }
+      continue;
+    }
+    // Divider plate: face, edge or corner by one rule, the normal from the closest solid point
+    // to the centre. Few particles touch a plate; these stay scalar.
+    const DividerPlate& d = plates_[k - nplanes];
+    for (std::size_t e = lo; e < hi_e; ++e) {
+      const std::uint32_t i = entry[e];
+      hits[nhits] = static_cast<std::uint32_t>(e);
+      nhits += (std::abs(pos[1][i] - d.y0) < R) | ((bits[i] & bit) != 0);
+    }
+    const std::uint32_t plate_bit = 1u << (k - nplanes);
+    for (std::size_t h = 0; h < nhits; ++h) {
+      const std::uint32_t i = entry[hits[h]];
+      // Only a centre within R of the plane can have crossed it in the last step.
+      const bool upper = d.upper_side(pos[1][i]);
+      if (upper != ((plate_side_bits_[i] & plate_bit) != 0))
+        out.crossings.push_back({i, k - nplanes, upper, pos[0][i], pos[1][i], pos[2][i]});
+      const bool was_touching = (bits[i] & bit) != 0;
+      double cx, cz;
+      const bool solid = d.closest_point(pos[0][i], pos[2][i], cx, cz);
+      const double dx = pos[0][i] - cx, dy = pos[1][i] - d.y0, dz = pos[2][i] - cz;
+      const double r2 = dx * dx + dy * dy + dz * dz;
+      if (!(solid && r2 < R * R && r2 > 0.0)) {
+        if (was_touching) out.releases.push_back({i, k});
+        continue;
+      }
+      const double dist = std::sqrt(r2);
+      const double nx = dx / dist, ny = dy / dist, nz = dz / dist;
+      const double delta = R - dist;
+      const double arm = wall_arm_.at(dist);
+      const RelativeMotion now{p_.vx[i], p_.vy[i], p_.vz[i], arm * p_.wx[i], arm * p_.wy[i], arm * p_.wz[i]};
+      const RelativeMotion full{now.vx + hm * (mg.x + p_.fx_prev[i]), now.vy + hm * (mg.y + p_.fy_prev[i]),
+                                now.vz + hm * (mg.z + p_.fz_prev[i]), now.sx + arm * hi * p_.tx_prev[i],
+                                now.sy + arm * hi * p_.ty_prev[i], now.sz + arm * hi * p_.tz_prev[i]};
+      const ContactForce c = evaluate(wall_law_, nx, ny, nz, delta, now, full);
+      record_contact(out, i, kWall, {c.fx, c.fy, c.fz}, contact_torque(arm, nx, ny, nz, c), delta, c.dissipation,
+                     wall_law_.k, 0.0);  // a plate does no work
+      if (!was_touching) out.onsets.push_back({i, k, cx, d.y0, cz});
+    }
+  }
+}
+
+
+}  // namespace granseg
