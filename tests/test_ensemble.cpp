@@ -86,7 +86,7 @@ TEST(Ensemble, ARunWithAnUnusableCheckpointStartsAgain) {
   const std::string reference = read(root / "seed1" / "final_state.csv");
   // As if killed: no summary, and a checkpoint that is damaged.
   std::filesystem::remove(root / "seed1" / "summary.json");
-  std::ofstream(root / "seed1" / "checkpoint.bin", std::ios::binary) << "GRANSEG-CHECKPOINT 1\ngarbage";
+  std::ofstream(root / "seed1" / "checkpoint.bin", std::ios::binary) << "GRANSEG-CHECKPOINT 2\ngarbage";
   const auto again = run_ensemble(runs, o);
   EXPECT_TRUE(again[0].error.empty()) << again[0].error;
   EXPECT_FALSE(again[0].reused);

@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "cli/commands.hpp"
+#include "cli/usage.hpp"
 #include "config/config.hpp"
 #include "ensemble/ensemble.hpp"
 #include "flux/flux_table.hpp"
@@ -76,15 +77,15 @@ void run_flux(const FluxOptions& o) {
   }
   const auto counts = parse_counts(o.counts);
   const std::filesystem::path out = o.out_dir;
-  std::filesystem::create_directories(out / "runs");
 
   std::vector<EnsembleRun> runs;
   for (const auto n : counts) {
     Config c = base;
     c.particles.count = n;
-    resolve_config(c);  // every count is checked (e.g. that it fits the box) before any run starts
+    resolve_config(c);  // every count is checked (e.g. that it fits the box) before anything is written
     runs.push_back({fmt::format("N={}", n), c, out / "runs" / fmt::format("N{:05}", n)});
   }
+  std::filesystem::create_directories(out / "runs");
   {
     Config first = base;
     first.particles.count = counts.front();
@@ -99,20 +100,24 @@ void run_flux(const FluxOptions& o) {
 
   std::vector<std::pair<std::int64_t, std::vector<nlohmann::json>>> finished;
   std::vector<std::string> failures;
+  std::size_t interrupted = 0;  // stopped by the signal, or never started: resumable, not failed
   for (std::size_t i = 0; i < runs.size(); ++i) {
-    if (!outcomes[i].error.empty()) {
+    if (outcomes[i].interrupted) {
+      ++interrupted;
+    } else if (!outcomes[i].error.empty()) {
       failures.push_back(runs[i].label + ": " + outcomes[i].error);
-      continue;
+    } else {
+      finished.push_back({counts[i], {outcomes[i].summary}});
     }
-    finished.push_back({counts[i], {outcomes[i].summary}});
   }
   const FluxTable table = flux_table_from_runs(finished);
   if (!table.windows.empty()) write_file_atomic(out / "flux.csv", flux_csv_text(table));
   if (const int sig = stop_signal()) {
-    throw RunInterrupted(sig, fmt::format("flux scan interrupted ({} of {} runs finished; flux.csv holds them). Run the "
-                                          "same command again to go on: finished runs are reused, interrupted ones "
-                                          "resume from their checkpoints.",
-                                          runs.size() - failures.size(), runs.size()));
+    throw RunInterrupted(sig, fmt::format("flux scan interrupted: {} of {} runs finished (flux.csv holds them), {} "
+                                          "interrupted, resumable{}. Run the same command again to go on: finished "
+                                          "runs are reused, interrupted ones resume from their checkpoints.",
+                                          finished.size(), runs.size(), interrupted,
+                                          failures.empty() ? "" : fmt::format(", {} failed", failures.size())));
   }
   if (!failures.empty()) {
     std::string all;
@@ -136,9 +141,15 @@ void add_flux_command(CLI::App& app) {
   cmd->add_option("--counts", o->counts, "particle counts: 100,200,300 or ranges first:last:step, comma-separated")
       ->required()
       ->delimiter(',');
-  cmd->add_option("--out,-o", o->out_dir, "output directory: flux.csv and runs/N<count>/")->required();
-  cmd->add_option("--jobs,-j", o->jobs, "runs at the same time (default: one per core)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--out,-o", o->out_dir,
+                  "output directory: flux.csv, base_config.toml, and each count's run in runs/N<count, 5 digits>/ "
+                  "(runs/N00200/)")
+      ->required();
+  cmd->add_option("--jobs,-j", o->jobs, kJobsHelp)->check(jobs_range());
   cmd->add_option("--set", o->overrides, "override a config key for every run: --set section.key=value (repeatable)");
+  cmd->footer(
+      "Example: granseg flux scenarios/single_cell.toml --counts 100:1500:100,2000 --set run.duration=40 --out out/flux\n"
+      "The same command again reuses the finished runs and resumes the interrupted ones.");
   cmd->callback([o]() { run_flux(*o); });
 }
 

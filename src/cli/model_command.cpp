@@ -15,6 +15,8 @@
 
 #include "analysis/segregation.hpp"
 #include "cli/commands.hpp"
+#include "cli/usage.hpp"
+#include "core/build_info.hpp"
 #include "config/config.hpp"
 #include "flux/flux_function.hpp"
 #include "flux/flux_model.hpp"
@@ -68,9 +70,13 @@ void write_flux_curves(const std::filesystem::path& out, const FluxFunction& f, 
   write_file_atomic(out / "flux_input.csv", input);
 }
 
-void write_bifurcation(const std::filesystem::path& out, const FluxFunction& f, const std::string& range,
-                       nlohmann::json& summary) {
-  double lo = 2.0, hi = std::floor(f.n_max()), step = std::max(1.0, std::round(f.n_max() / 400.0));
+struct TotalsRange {
+  double first = 0, last = 0, step = 0;
+};
+
+// --totals first:last:step, checked against the table (F is not extrapolated).
+TotalsRange totals_range(const FluxFunction& f, const std::string& range) {
+  TotalsRange r{2.0, std::floor(f.n_max()), std::max(1.0, std::round(f.n_max() / 400.0))};
   if (!range.empty()) {
     double a = 0, b = 0, c = 0;
     char x = 0, y = 0;
@@ -79,11 +85,17 @@ void write_bifurcation(const std::filesystem::path& out, const FluxFunction& f, 
         !(c > 0)) {
       throw ConfigError("--totals", fmt::format("'{}' must be first:last:step with 0 < first <= last, step > 0", range));
     }
-    lo = a, hi = b, step = c;
+    r = {a, b, c};
   }
-  if (hi > f.n_max()) {
-    throw ConfigError("--totals", fmt::format("last total {} exceeds the flux table's largest N ({})", hi, f.n_max()));
+  if (r.last > f.n_max()) {
+    throw ConfigError("--totals", fmt::format("last total {} exceeds the flux table's largest N ({})", r.last, f.n_max()));
   }
+  return r;
+}
+
+void write_bifurcation(const std::filesystem::path& out, const FluxFunction& f, const TotalsRange& range,
+                       nlohmann::json& summary) {
+  const double lo = range.first, hi = range.last, step = range.step;
   std::string csv = "total_N,N_1,eps,stability,slope\n";
   std::size_t rows = 0;
   for (double n = lo; n <= hi + 1e-9; n += step) {
@@ -109,7 +121,11 @@ void run_model(const ModelCommandOptions& o) {
     }
     window = table.windows.front();
   }
-  const auto& points = table.of(window);
+  // A row at N = 0 (the reader has checked that its rate is 0) is the origin, which the flux
+  // function adds itself.
+  std::vector<FluxPoint> points;
+  for (const auto& p : table.of(window))
+    if (p.n != 0) points.push_back(p);
   const FluxFunction f(points, flux_smoothing_from(o.smooth));
   const auto peak = f.peak();
 
@@ -130,11 +146,34 @@ void run_model(const ModelCommandOptions& o) {
   if (!total && !o.bifurcation) {
     throw ConfigError("--total", "give the total particle number (--total), a DEM run to compare with (--dem), or --bifurcation");
   }
+  // Every argument is checked before the output directory is made: a refused command leaves nothing.
+  if (total) {
+    if (*total > f.n_max()) {
+      throw ConfigError(o.dem_dir.empty() ? "--total" : "--dem",
+                        fmt::format("total N = {} exceeds the flux table's largest N ({}): N_1 can reach N, and F is "
+                                    "not extrapolated; measure F up to N, or choose a smaller total",
+                                    *total, f.n_max()));
+    }
+    if (o.n1 && *o.n1 > *total) {
+      throw ConfigError("--n1", fmt::format("initial N_1 = {} must lie in [0, N = {}]", *o.n1, *total));
+    }
+    if (!duration) throw ConfigError("--duration", "give the simulated time to solve for (seconds)");
+    if (o.sample_interval > *duration) {
+      throw ConfigError("--sample-interval",
+                        fmt::format("{} s is longer than the duration ({} s)", o.sample_interval, *duration));
+    }
+  }
+  const std::optional<TotalsRange> totals =
+      o.bifurcation ? std::optional<TotalsRange>(totals_range(f, o.totals)) : std::nullopt;
+  if (!o.totals.empty() && !o.bifurcation) throw ConfigError("--totals", "applies to --bifurcation only; add it");
 
   const std::filesystem::path out = o.out_dir;
+  if (std::filesystem::exists(out) && !std::filesystem::is_directory(out)) {
+    throw ConfigError("--out", out.string() + " is a file, not a directory");
+  }
   std::filesystem::create_directories(out);
   nlohmann::json summary;
-  summary["granseg_version"] = GRANSEG_VERSION;
+  summary["granseg_version"] = build_version();
   summary["window"] = window;
   summary["smoothing"] = to_string(f.smoothing());
   summary["smoothing_description"] = f.description();
@@ -168,7 +207,6 @@ void run_model(const ModelCommandOptions& o) {
   if (!o.dem_dir.empty()) config["dem"] = std::filesystem::absolute(o.dem_dir).string();
 
   if (total) {
-    if (!duration) throw ConfigError("--duration", "give the simulated time to solve for (seconds)");
     ModelOptions mo;
     mo.total = *total;
     // The DEM starts at exactly N/2 and fluctuations break the symmetry; the model needs the
@@ -223,7 +261,7 @@ void run_model(const ModelCommandOptions& o) {
     for (const auto& p : fps) fmt::print(stderr, " {:.1f} ({})", p.n1, to_string(p.stability));
     fmt::print(stderr, "\n");
   }
-  if (o.bifurcation) write_bifurcation(out, f, o.totals, summary);
+  if (totals) write_bifurcation(out, f, *totals, summary);
   write_flux_curves(out, f, points);
   write_file_atomic(out / "model_config.json", config.dump(2) + "\n");
   write_file_atomic(out / "summary.json", summary.dump(2) + "\n");
@@ -245,19 +283,25 @@ void add_model_command(CLI::App& app) {
                   "interpolation through every point)")
       ->capture_default_str()
       ->check(CLI::IsMember({"log-cubic", "pchip"}));
-  cmd->add_option("--total", o->total, "total particle number N")->check(CLI::PositiveNumber);
-  cmd->add_option("--n1", o->n1, "initial N_1 (default N/2 + 1: a one-particle seed asymmetry)")
-      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--total", o->total, "total particle number N, at most the flux table's largest N")
+      ->check(positive_number());
+  cmd->add_option("--n1", o->n1, "initial N_1, in [0, N] (default N/2 + 1: a one-particle seed asymmetry)")
+      ->check(non_negative_number());
   cmd->add_option("--duration", o->duration, "simulated time [s] (default with --dem: the DEM run's)")
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--sample-interval", o->sample_interval, "output spacing [s]")->capture_default_str()->check(CLI::PositiveNumber);
-  cmd->add_option("--abs-tol", o->abs_tol, "integrator absolute tolerance [particles]")->capture_default_str()->check(CLI::PositiveNumber);
-  cmd->add_option("--rel-tol", o->rel_tol, "integrator relative tolerance")->capture_default_str()->check(CLI::PositiveNumber);
+      ->check(positive_number());
+  cmd->add_option("--sample-interval", o->sample_interval, "output spacing [s]")->capture_default_str()->check(positive_number());
+  cmd->add_option("--abs-tol", o->abs_tol, "integrator absolute tolerance [particles]")->capture_default_str()->check(positive_number());
+  cmd->add_option("--rel-tol", o->rel_tol, "integrator relative tolerance")->capture_default_str()->check(positive_number());
   cmd->add_flag("--bifurcation", o->bifurcation, "also write bifurcation.csv: every fixed point's eps versus total N");
   cmd->add_option("--totals", o->totals, "totals for --bifurcation, first:last:step (default 2 to the table's N_max)");
   cmd->add_option("--dem", o->dem_dir, "double-cell run directory to compare with (sets N and the duration)")
       ->check(CLI::ExistingDirectory);
-  cmd->add_option("--out,-o", o->out_dir, "output directory")->required();
+  cmd->add_option("--out,-o", o->out_dir, "output directory (created): summary.json, timeseries.csv, ...")->required();
+  cmd->footer(
+      "Examples:\n"
+      "  granseg model --flux out/flux/flux.csv --window x20mm --total 2000 --duration 300 --out out/model\n"
+      "  granseg model --flux out/flux/flux.csv --window x20mm --dem out/dem --bifurcation --out out/model\n"
+      "(out/dem: a double-cell run, e.g. granseg run scenarios/double_cell_10hz.toml --out out/dem)");
   cmd->callback([o]() { run_model(*o); });
 }
 

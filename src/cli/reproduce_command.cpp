@@ -16,6 +16,7 @@
 
 #include "cli/commands.hpp"
 #include "cli/tool_paths.hpp"
+#include "cli/usage.hpp"
 #include "core/build_info.hpp"
 #include "io/atomic_file.hpp"
 #include "run/run.hpp"
@@ -156,17 +157,24 @@ void add_reproduce_command(CLI::App& app) {
   auto o = std::make_shared<ReproduceOptions>();
   CLI::App* cmd = app.add_subcommand(
       "reproduce", "run every study of studies/ (the paper's figures), the flux model and write DIR/report.md");
-  auto* quick = cmd->add_flag("--quick", o->quick, "shorter runs, fewer points and seeds (each study's [quick] table)");
-  auto* full = cmd->add_flag("--full", o->full, "the studies as written: the paper's durations, several seeds");
-  quick->excludes(full);
-  cmd->add_option("--out,-o", o->out_dir, "output directory: one subdirectory per study, report.md, figures/")
+  cmd->add_flag("--quick", o->quick, "shorter runs, fewer points and seeds (each study's [quick] table); or --full");
+  cmd->add_flag("--full", o->full, "the studies as written: the paper's durations, several seeds; or --quick");
+  cmd->add_option("--out,-o", o->out_dir,
+                  "output directory: report.md, figures/, reproduce.json, and one directory per study "
+                  "(DIR/fig9_eps_vs_N/runs/<point>/s<seed>/, ...)")
       ->required();
-  cmd->add_option("--jobs,-j", o->jobs, "runs at the same time (default: one per core)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--jobs,-j", o->jobs, kJobsHelp)->check(jobs_range());
   cmd->add_option("--studies", o->studies_dir, "directory of study files (default: the source tree's studies/)");
   cmd->add_option("--only", o->only, "only the studies whose names start with these (e.g. fig9,fig10)")->delimiter(',');
   cmd->add_flag("--no-report", o->no_report, "run and tabulate, but do not call the report script");
+  cmd->footer(
+      "Example: granseg reproduce --quick --out out/reproduce_quick   (about 20 minutes on 2 cores)\n"
+      "The same command again reuses the finished runs, so an interrupted reproduction goes on.");
   cmd->callback([o]() {
-    if (!o->quick && !o->full) throw CLI::RequiredError("reproduce needs --quick or --full");
+    if (o->quick == o->full) {
+      throw missing_arguments(o->quick ? "reproduce takes --quick or --full, not both"
+                                       : "reproduce needs --quick (short runs) or --full (the studies as written)");
+    }
     run_reproduce(*o);
   });
 }

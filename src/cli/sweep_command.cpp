@@ -7,6 +7,7 @@
 #include <fmt/ranges.h>
 
 #include "cli/commands.hpp"
+#include "cli/usage.hpp"
 #include "run/run.hpp"
 #include "run/stop_signal.hpp"
 #include "sweep/ranks.hpp"
@@ -63,9 +64,15 @@ void add_sweep_command(CLI::App& app) {
   cmd->add_option("sweep", o->sweep_file, "sweep TOML: base, seeds, [set], [grid], [zip] (docs in README)")
       ->required()
       ->check(CLI::ExistingFile);
-  cmd->add_option("--out,-o", o->out_dir, "output directory: runs/<point>/<seed>/, results.csv, points.csv")->required();
-  cmd->add_option("--jobs,-j", o->jobs, "runs at the same time (default: one per core)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--out,-o", o->out_dir,
+                  "output directory: results.csv, points.csv, points.json, and each run in runs/<point>/s<seed>/")
+      ->required();
+  cmd->add_option("--jobs,-j", o->jobs, kJobsHelp)->check(jobs_range());
   cmd->add_flag("--quick", o->quick, "apply the sweep file's [quick] table (shorter runs, fewer points or seeds)");
+  cmd->footer(
+      "Example: granseg sweep studies/fig9_eps_vs_N.toml --quick --out out/fig9 && granseg plot out/fig9\n"
+      "The same command again reuses the finished runs and resumes the interrupted ones. The sweep file's\n"
+      "tables (base, seeds, [set], [grid], [zip], [quick], [analysis]) are described in README.md.");
   cmd->callback([o]() { run_sweep_command(*o); });
 }
 

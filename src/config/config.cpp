@@ -15,6 +15,9 @@
 namespace granseg {
 namespace {
 
+// The top-level table config.toml writes the derived values into.
+constexpr const char* kDerivedTable = "derived";
+
 std::vector<std::string> split_path(const std::string& path) {
   std::vector<std::string> parts;
   std::string cur;
@@ -73,7 +76,9 @@ std::string render(const toml::node& n) {
 class Reader {
  public:
   Reader(const toml::table& root, std::string display_prefix = "")
-      : root_(root), prefix_(std::move(display_prefix)) {}
+      : root_(root), prefix_(std::move(display_prefix)) {
+    if (prefix_.empty()) known_.insert(kDerivedTable);  // a record of derived values, not read
+  }
 
   template <class T>
   void value(const std::string& path, T& field, const std::string&, const Rule& rule) {
@@ -193,15 +198,18 @@ toml::table& subtable(toml::table& root, const std::vector<std::string>& parts) 
   return *t;
 }
 
-// Writes every declared key (resolved optionals included) into a TOML table.
+// Writes every declared key (resolved optionals included) into a TOML table; the keys in
+// `derived` into the table `derived_table` instead (under the same section names).
 class Writer {
  public:
+  explicit Writer(const std::set<std::string>& derived) : derived_(derived) {}
   toml::table table;
+  toml::table derived_table;
 
   template <class T>
   void value(const std::string& path, const T& field, const std::string&, const Rule&) {
     const auto parts = split_path(path);
-    toml::table& t = subtable(table, parts);
+    toml::table& t = subtable(derived_.count(path) ? derived_table : table, parts);
     if constexpr (std::is_same_v<T, std::optional<double>>) {
       if (field) t.insert_or_assign(parts.back(), *field);
     } else if constexpr (std::is_same_v<T, std::array<double, 3>>) {
@@ -214,13 +222,35 @@ class Writer {
   template <class T, class F>
   void table_array(const std::string& path, const std::vector<T>& field, const std::string&, F visit_element) {
     toml::array arr;
+    const std::set<std::string> none;
     for (const T& e : field) {
-      Writer sub;
+      Writer sub(none);
       visit_element(sub, const_cast<T&>(e));
       arr.push_back(std::move(sub.table));
     }
     table.insert_or_assign(path, std::move(arr));
   }
+
+ private:
+  const std::set<std::string>& derived_;
+};
+
+// Resets the optional keys named in `derived` to absent.
+class DerivedForgetter {
+ public:
+  explicit DerivedForgetter(const std::set<std::string>& derived) : derived_(derived) {}
+
+  template <class T>
+  void value(const std::string& path, T& field, const std::string&, const Rule&) {
+    if constexpr (std::is_same_v<T, std::optional<double>>) {
+      if (derived_.count(path)) field.reset();
+    }
+  }
+  template <class T, class F>
+  void table_array(const std::string&, std::vector<T>&, const std::string&, F) {}
+
+ private:
+  const std::set<std::string>& derived_;
 };
 
 // Lists every key with its type, default and meaning.
@@ -265,6 +295,19 @@ Config config_from_toml(const toml::table& table) {
   Reader reader(table);
   visit_config(reader, c);
   reader.reject_unknown();
+  if (const toml::node* derived = table.get(kDerivedTable); derived && !derived->is_table()) {
+    throw ConfigError(kDerivedTable, fmt::format("expected a table (granseg writes the values it derived there), got {}",
+                                                 type_name(*derived)));
+  }
+  // The double cell counts crossings of its divider window, not collisions with virtual
+  // windows: windows given for it would be silently ignored, so they are refused.
+  if (c.cell.kind == "double") {
+    if (const toml::array* windows = table["virtual_windows"].as_array(); windows && !windows->empty()) {
+      throw ConfigError("virtual_windows",
+                        "the double cell (cell.kind = \"double\") has no virtual windows: it measures the crossings "
+                        "of its divider window (window.*); remove [[virtual_windows]], or use cell.kind = \"single\"");
+    }
+  }
   return c;
 }
 
@@ -286,25 +329,48 @@ Config load_config(const std::filesystem::path& file, const std::vector<std::str
   std::stringstream ss;
   ss << in.rdbuf();
   try {
-    return load_config_string(ss.str(), overrides);
+    Config c = load_config_string(ss.str(), overrides);
+    // An empty file is a valid config (every default), but more often a mistake: say so.
+    if (toml::parse(ss.str()).empty()) {
+      fmt::print(stderr, "granseg: {} sets no keys: every key {}takes its default (docs/config.md)\n", file.string(),
+                 overrides.empty() ? "" : "not given with --set ");
+    }
+    return c;
   } catch (const ConfigError& e) {
     throw ConfigError(e.key(), fmt::format("{} (in {})", e.message(), file.string()));
   }
 }
 
 toml::table config_to_toml(const Config& config) {
-  Writer w;
+  Writer w(config.derived);
   Config copy = config;
   visit_config(w, copy);
+  if (!w.derived_table.empty()) w.table.insert_or_assign(kDerivedTable, std::move(w.derived_table));
   return std::move(w.table);
 }
 
 std::string config_to_string(const Config& config) {
+  Writer w(config.derived);
+  Config copy = config;
+  visit_config(w, copy);
   std::ostringstream s;
   s << "# Resolved configuration written by granseg " << build_version() << ": every key, defaults written out.\n"
     << "# SI units. Rerunning this file with the same build reproduces the run bitwise.\n\n"
-    << config_to_toml(config) << "\n";
+    << w.table << "\n";
+  if (!w.derived_table.empty()) {
+    s << "\n# [derived]: values granseg computed from the keys above (run.dt from run.dt_fraction and the contact\n"
+      << "# duration, gamma_t = gamma_n / 2, ...), written for the record. Reading this file ignores them and\n"
+      << "# derives them again, so a changed key (--set contact.particle.restitution=0.6) changes them too.\n"
+      << "# To fix one of them, set it in its own section above.\n"
+      << toml::table{{kDerivedTable, std::move(w.derived_table)}} << "\n";
+  }
   return s.str();
+}
+
+void forget_derived_values(Config& config) {
+  DerivedForgetter f(config.derived);
+  visit_config(f, config);
+  config.derived.clear();
 }
 
 std::string config_reference_markdown() {

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <optional>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -106,6 +107,12 @@ struct Config {
   } measure;
   std::vector<VirtualWindowConfig> virtual_windows = {
       {"near_cool_end", 0.010, 0.012}, {"middle", 0.025, 0.012}, {"far", 0.040, 0.012}};
+
+  // The keys resolve_config() computed rather than read (run.dt from run.dt_fraction, gamma_t
+  // from gamma_n, ...). config.toml writes them under [derived], for the record only: reading
+  // the file derives them again, so that a rerun with a changed key (a new restitution) does
+  // not keep values computed from the old one. Not a config key itself.
+  std::set<std::string> derived;
 };
 
 // Parse TOML text (with `--set key=value` overrides applied on top) into a Config.
@@ -118,9 +125,14 @@ Config load_config_string(std::string_view text, const std::vector<std::string>&
 // value (number, string, array, inline table); anything that does not parse is a string.
 void apply_override(toml::table& table, const std::string& assignment);
 
-// The config as TOML, every key written out.
+// The config as TOML, every key written out: the keys in config.derived under a [derived]
+// table of their own (which config_from_toml reads past), the others in their sections.
 toml::table config_to_toml(const Config& config);
 std::string config_to_string(const Config& config);
+
+// Forget every derived value (each optional key in config.derived is reset to absent), so
+// that resolve_config() computes it again from the keys it depends on.
+void forget_derived_values(Config& config);
 
 // Markdown table of every key: name, type, default, meaning.
 std::string config_reference_markdown();

@@ -85,7 +85,7 @@ std::vector<EnsembleOutcome> run_ensemble(const std::vector<EnsembleRun>& runs, 
 
   std::mutex mutex;
   std::condition_variable changed;
-  std::size_t next = 0, finished = 0, failed = 0, reused = 0;
+  std::size_t next = 0, finished = 0, failed = 0, interrupted = 0, reused = 0;
   double done_cost = 0.0, reused_cost = 0.0;
   std::vector<std::string> running;
   const auto begin = std::chrono::steady_clock::now();
@@ -99,8 +99,9 @@ std::vector<EnsembleOutcome> run_ensemble(const std::vector<EnsembleRun>& runs, 
     std::string in_flight;
     for (const auto& l : running) in_flight += (in_flight.empty() ? "" : ", ") + l;
     const std::string line =
-        fmt::format("granseg: {}runs {}/{} done{}{}  wall {}  ETA {}{}{}", options.tag, finished, runs.size(),
+        fmt::format("granseg: {}runs {}/{} done{}{}{}  wall {}  ETA {}{}{}", options.tag, finished, runs.size(),
                     reused ? fmt::format(" ({} reused)", reused) : "", failed ? fmt::format(", {} FAILED", failed) : "",
+                    interrupted ? fmt::format(", {} interrupted (resumable)", interrupted) : "",
                     clock_text(wall), eta, event.empty() ? "" : "  " + event,
                     in_flight.empty() ? "" : "  running: " + in_flight);
     std::fprintf(stderr, "%s\n", line.c_str());
@@ -139,6 +140,10 @@ std::vector<EnsembleOutcome> run_ensemble(const std::vector<EnsembleRun>& runs, 
             out.summary = run_to_directory(run.config, run.dir);
           }
         }
+      } catch (const RunInterrupted&) {
+        out.summary = nullptr;
+        out.interrupted = true;
+        out.error = "interrupted, resumable (checkpoint written)";
       } catch (const std::exception& e) {
         out.summary = nullptr;
         out.error = e.what();
@@ -151,8 +156,10 @@ std::vector<EnsembleOutcome> run_ensemble(const std::vector<EnsembleRun>& runs, 
         ++reused;
         reused_cost += costs[i];
       }
-      if (!out.error.empty()) ++failed;
-      const std::string event = !out.error.empty() ? fmt::format("{} FAILED: {}", run.label, out.error)
+      if (out.interrupted) ++interrupted;
+      else if (!out.error.empty()) ++failed;
+      const std::string event = out.interrupted     ? fmt::format("{} {}", run.label, out.error)
+                                : !out.error.empty() ? fmt::format("{} FAILED: {}", run.label, out.error)
                                 : out.reused       ? fmt::format("{} reused", run.label)
                                                    : fmt::format("{} finished", run.label);
       outcomes[i] = std::move(out);
@@ -181,7 +188,10 @@ std::vector<EnsembleOutcome> run_ensemble(const std::vector<EnsembleRun>& runs, 
     }
   }
   for (auto& t : pool) t.join();
-  for (std::size_t k = next; k < order.size(); ++k) outcomes[order[k]].error = "not started: stopped by a signal";
+  for (std::size_t k = next; k < order.size(); ++k) {
+    outcomes[order[k]].error = "not started: stopped by a signal";
+    outcomes[order[k]].interrupted = true;
+  }
   return outcomes;
 }
 

@@ -24,7 +24,8 @@ struct EnsembleRun {
 struct EnsembleOutcome {
   nlohmann::json summary;  // empty when the run failed
   bool reused = false;     // finished earlier, read back
-  std::string error;       // non-empty when the run failed
+  std::string error;       // non-empty when the run failed or was interrupted
+  bool interrupted = false;  // stopped by SIGINT/SIGTERM (checkpoint written) or not started: resumable
 };
 
 struct EnsembleOptions {

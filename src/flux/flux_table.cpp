@@ -84,13 +84,15 @@ FluxTable parse_flux_csv(const std::string& text, const std::string& source) {
       return v;
     };
     const double n = number(col_n, "N");
-    if (n < 1 || n != std::floor(n) || n > 1e9) throw fail(fmt::format("N = {} is not a positive whole number", f[static_cast<std::size_t>(col_n)]));
+    if (n < 0 || n != std::floor(n) || n > 1e9) throw fail(fmt::format("N = {} is not a whole number >= 0", f[static_cast<std::size_t>(col_n)]));
     FluxPoint p;
     p.n = static_cast<std::int64_t>(n);
     p.rate = number(col_rate, "rate");
     p.rate_stderr = number(col_err, "rate_stderr");
     if (p.rate < 0) throw fail(fmt::format("rate {} is negative", p.rate));
     if (p.rate_stderr < 0) throw fail(fmt::format("rate_stderr {} is negative", p.rate_stderr));
+    // F(0) = 0 is a valid point (an empty cell has no collisions), and only that.
+    if (p.n == 0 && p.rate != 0) throw fail(fmt::format("rate {} at N = 0: an empty cell has no collisions, F(0) = 0", p.rate));
     const std::string& window = f[static_cast<std::size_t>(col_window)];
     if (window.empty()) throw fail("empty window name");
     auto& list = table.points[window];

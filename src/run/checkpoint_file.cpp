@@ -13,7 +13,7 @@
 namespace granseg {
 namespace {
 
-constexpr std::string_view kMagic = "GRANSEG-CHECKPOINT 1\n";
+constexpr std::string_view kMagic = "GRANSEG-CHECKPOINT 2\n";  // 2: with the run's cost
 
 std::uint64_t fnv1a(std::string_view bytes) {
   std::uint64_t h = 1469598103934665603ull;
@@ -24,7 +24,8 @@ std::uint64_t fnv1a(std::string_view bytes) {
   return h;
 }
 
-void visit(StateArchive& a, const std::string& config_text, System& system, std::span<Observer* const> observers) {
+void visit(StateArchive& a, const std::string& config_text, System& system, std::span<Observer* const> observers,
+           RunCost& cost) {
   std::string version = build_version();
   a.field("build", version);
   if (a.reading() && version != build_version()) {
@@ -38,6 +39,8 @@ void visit(StateArchive& a, const std::string& config_text, System& system, std:
   if (a.reading() && config != config_text) {
     throw CheckpointError("checkpoint belongs to another config than the run directory's config.toml");
   }
+  a.field("wall_time_s", cost.wall_time_s);
+  a.field("segments", cost.segments);
   system.checkpoint(a);
   for (std::size_t k = 0; k < observers.size(); ++k) {
     a.expect("observer", static_cast<std::uint64_t>(k));
@@ -51,9 +54,9 @@ void visit(StateArchive& a, const std::string& config_text, System& system, std:
 std::filesystem::path checkpoint_path(const std::filesystem::path& dir) { return dir / "checkpoint.bin"; }
 
 void write_checkpoint(const std::filesystem::path& dir, const std::string& config_text, System& system,
-                      std::span<Observer* const> observers) {
+                      std::span<Observer* const> observers, RunCost cost) {
   StateArchive a = StateArchive::for_writing();
-  visit(a, config_text, system, observers);
+  visit(a, config_text, system, observers, cost);
   const std::string& payload = a.bytes();
   std::string file(kMagic);
   const std::uint64_t size = payload.size(), sum = fnv1a(payload);
@@ -63,8 +66,8 @@ void write_checkpoint(const std::filesystem::path& dir, const std::string& confi
   write_file_atomic(checkpoint_path(dir), file);
 }
 
-void read_checkpoint(const std::filesystem::path& dir, const std::string& config_text, System& system,
-                     std::span<Observer* const> observers) {
+RunCost read_checkpoint(const std::filesystem::path& dir, const std::string& config_text, System& system,
+                        std::span<Observer* const> observers) {
   const auto path = checkpoint_path(dir);
   const auto contents = read_whole_file(path);
   if (!contents) throw CheckpointError("cannot read " + path.string());
@@ -79,8 +82,10 @@ void read_checkpoint(const std::filesystem::path& dir, const std::string& config
   std::memcpy(&sum, file.data() + file.size() - sizeof sum, sizeof sum);
   if (sum != fnv1a(payload)) throw damaged("checksum mismatch");
   StateArchive a = StateArchive::for_reading(std::move(payload), path.string());
-  visit(a, config_text, system, observers);
+  RunCost cost;
+  visit(a, config_text, system, observers, cost);
   a.expect_end();
+  return cost;
 }
 
 }  // namespace granseg

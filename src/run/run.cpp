@@ -1,5 +1,6 @@
 #include "run/run.hpp"
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -41,10 +42,25 @@ bool resumable(const std::filesystem::path& dir, const Config& resolved) {
   return config_text && same_config(*config_text, resolved);
 }
 
+// The wall time of a run over its segments: those before this process (from the checkpoint)
+// and this one's, from the moment it began stepping.
+class RunClock {
+ public:
+  explicit RunClock(RunCost earlier) : earlier_(earlier) {}
+  RunCost cost() const {
+    return {earlier_.wall_time_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(),
+            earlier_.segments + 1};
+  }
+
+ private:
+  RunCost earlier_;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
+
 // Steps the run to its end, in slices, with a checkpoint every checkpoint_steps (0: none) and
 // a look at the stop flag between slices.
 void step_to_end(Scenario& sc, const std::filesystem::path& out_dir, const std::string& config_text,
-                 std::span<Observer* const> observers) {
+                 std::span<Observer* const> observers, const RunClock& clock) {
   System& sys = *sc.system;
   const std::uint64_t every = sc.config.run.checkpoint_interval > 0.0
                                   ? steps_in(sc.config.run.checkpoint_interval, sys.dt())
@@ -67,16 +83,32 @@ void step_to_end(Scenario& sc, const std::filesystem::path& out_dir, const std::
                                                : std::string("; no checkpoint was written before it")));
       }
       if (const int sig = stop_signal()) {
-        write_checkpoint(out_dir, config_text, sys, observers);
+        write_checkpoint(out_dir, config_text, sys, observers, clock.cost());
         throw RunInterrupted(sig, out_dir, sys.time());
       }
     }
-    if (sys.step_count() < sc.total_steps) write_checkpoint(out_dir, config_text, sys, observers);
+    if (sys.step_count() < sc.total_steps) write_checkpoint(out_dir, config_text, sys, observers, clock.cost());
   }
-  // At the end too: a resume of a finished run rewrites its outputs from here.
-  write_checkpoint(out_dir, config_text, sys, observers);
+  // At the end too: should summary.json be lost, a resume writes the outputs again from here.
+  write_checkpoint(out_dir, config_text, sys, observers, clock.cost());
 }
+
+// Every file and directory a run writes (the observers' files included).
+constexpr std::array kRunOutputs = {"summary.json",    "config.toml",      "timeseries.csv", "profile.csv",
+                                    "final_state.csv", "failed_state.csv", "checkpoint.bin", "snapshots"};
 }  // namespace
+
+RunDirectoryContents inspect_run_directory(const std::filesystem::path& dir) {
+  RunDirectoryContents c;
+  c.finished = std::filesystem::exists(dir / "summary.json");
+  c.started = !c.finished && std::filesystem::exists(dir / "config.toml");
+  c.has_checkpoint = std::filesystem::exists(checkpoint_path(dir));
+  return c;
+}
+
+void remove_run_outputs(const std::filesystem::path& dir) {
+  for (const char* name : kRunOutputs) std::filesystem::remove_all(dir / name);
+}
 
 RunInterrupted::RunInterrupted(int signal, std::filesystem::path dir, double time)
     : std::runtime_error(fmt::format("interrupted by {} at t = {:.6g} s; checkpoint written. Resume with: granseg run "
@@ -87,6 +119,13 @@ RunInterrupted::RunInterrupted(int signal, std::filesystem::path dir, double tim
 
 nlohmann::json run_to_directory(const Config& config, const std::filesystem::path& out_dir, const RunOptions& options) {
   const Config resolved = resolve_config(config);
+  // Built before anything is written: reading the initial state (its file, columns, row count,
+  // positions) is the last check a config can fail, and a refused run must leave nothing.
+  Scenario sc = build_scenario(resolved, out_dir);
+  System& sys = *sc.system;
+  const auto observers = sc.observer_list();
+
+  if (options.replace_earlier_run) remove_run_outputs(out_dir);
   std::filesystem::create_directories(out_dir);
   const bool resuming = options.resume && resumable(out_dir, resolved);
   const std::string config_text = config_to_string(resolved);
@@ -96,34 +135,29 @@ nlohmann::json run_to_directory(const Config& config, const std::filesystem::pat
     // run starts, so even an interrupted run says what it was.
     std::filesystem::remove(out_dir / "summary.json");
     std::filesystem::remove(checkpoint_path(out_dir));
-    write_file_atomic(out_dir / "config.toml", config_to_string(resolved));
+    write_file_atomic(out_dir / "config.toml", config_text);
   }
 
-  Scenario sc = build_scenario(resolved, out_dir);
-  System& sys = *sc.system;
-  const auto observers = sc.observer_list();
-
-  const auto t0 = std::chrono::steady_clock::now();
-  const std::uint64_t first_step = [&] {
-    if (!resuming) {
-      for (Observer* o : observers) o->start(sys);
-      return std::uint64_t{0};
-    }
-    read_checkpoint(out_dir, config_text, sys, observers);
+  RunCost earlier;
+  if (!resuming) {
+    for (Observer* o : observers) o->start(sys);
+  } else {
+    earlier = read_checkpoint(out_dir, config_text, sys, observers);
     for (Observer* o : observers) o->resume(sys);
     if (options.announce_resume) {
       fmt::print(stderr, "granseg: resuming {} at t = {:.6g} s (step {} of {})\n", out_dir.string(), sys.time(),
                  sys.step_count(), sc.total_steps);
     }
-    return sys.step_count();
-  }();
-  step_to_end(sc, out_dir, config_text, observers);
+  }
+  const RunClock clock(earlier);
+  step_to_end(sc, out_dir, config_text, observers, clock);
   for (Observer* o : observers) o->finish(sys);
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const RunCost cost = clock.cost();
+  const double wall = cost.wall_time_s;
 
   const double n = static_cast<double>(sys.particles().size());
-  // Of this process: a resumed run counts the steps since its resume.
-  const double particle_steps = n * static_cast<double>(sc.total_steps - first_step);
+  // Every step of the run, over all its segments, as is the wall time.
+  const double particle_steps = n * static_cast<double>(sc.total_steps);
   nlohmann::json summary;
   summary["granseg_version"] = build_version();
   summary["cell"] = resolved.cell.kind;
@@ -136,6 +170,7 @@ nlohmann::json run_to_directory(const Config& config, const std::filesystem::pat
   summary["steps"] = sc.total_steps;
   summary["simulated_time"] = sys.time();
   summary["wall_time_s"] = wall;
+  summary["run_segments"] = cost.segments;
   summary["particle_steps_per_second"] = wall > 0 ? particle_steps / wall : 0.0;
   summary["ns_per_particle_step"] = particle_steps > 0 ? 1e9 * wall / particle_steps : 0.0;
   summary["neighbor_list_builds"] = sys.neighbor_list().builds();
@@ -168,10 +203,21 @@ nlohmann::json run_to_directory(const Config& config, const std::filesystem::pat
   return summary;
 }
 
-nlohmann::json resume_directory(const std::filesystem::path& dir) {
+ResumeOutcome resume_directory(const std::filesystem::path& dir) {
   const auto config_file = dir / "config.toml";
   if (!std::filesystem::exists(config_file)) {
     throw ConfigError("--resume", dir.string() + " has no config.toml: not a granseg run directory");
+  }
+  if (const auto summary_text = read_whole_file(dir / "summary.json")) {
+    // Finished: rerunning it from the final checkpoint would only rewrite the same outputs
+    // (and the summary's wall time with that of a run of zero steps).
+    try {
+      return {nlohmann::json::parse(*summary_text), true};
+    } catch (const nlohmann::json::exception& e) {
+      throw ConfigError("--resume", fmt::format("{} holds a summary.json that is not JSON ({}): the run finished, but "
+                                                "its summary is damaged",
+                                                dir.string(), e.what()));
+    }
   }
   const Config config = load_config(config_file);
   if (!std::filesystem::exists(checkpoint_path(dir))) {
@@ -180,7 +226,7 @@ nlohmann::json resume_directory(const std::filesystem::path& dir) {
   RunOptions o;
   o.resume = true;
   o.announce_resume = true;
-  return run_to_directory(config, dir, o);
+  return {run_to_directory(config, dir, o), false};
 }
 
 }  // namespace granseg

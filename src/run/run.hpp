@@ -16,7 +16,22 @@ struct RunOptions {
   // at t = 0). A resumed run ends bitwise as the uninterrupted one would.
   bool resume = false;
   bool announce_resume = false;  // say so on stderr
+  // Remove the outputs of an earlier run in DIR first (remove_run_outputs), once the new
+  // config has passed every check: `granseg run --overwrite`.
+  bool replace_earlier_run = false;
 };
+
+// What a directory holds, as far as granseg's runs go.
+struct RunDirectoryContents {
+  bool finished = false;        // summary.json: a run completed there
+  bool started = false;         // config.toml without summary.json: a run was interrupted (or is running)
+  bool has_checkpoint = false;  // checkpoint.bin: `granseg run --resume` can go on from it
+};
+RunDirectoryContents inspect_run_directory(const std::filesystem::path& dir);
+
+// Removes every file and directory a run writes into DIR (config.toml, the outputs, the
+// checkpoint, snapshots/), so that nothing of an earlier run is mistaken for the new one's.
+void remove_run_outputs(const std::filesystem::path& dir);
 
 // SIGINT/SIGTERM stopped the run after writing a checkpoint.
 class RunInterrupted : public std::runtime_error {
@@ -32,13 +47,20 @@ class RunInterrupted : public std::runtime_error {
 };
 
 // Outputs in out_dir: config.toml (resolved), timeseries.csv, profile.csv, summary.json,
-// final_state.csv, checkpoint.bin. Returns the summary. Throws ConfigError for bad input,
+// final_state.csv, checkpoint.bin. Returns the summary. Throws ConfigError for bad input
+// (checked in full, initial state file included, before out_dir is created or written to),
 // ContainmentError when a guard stops the run, RunInterrupted on a stop signal.
 nlohmann::json run_to_directory(const Config& config, const std::filesystem::path& out_dir,
                                 const RunOptions& options = {});
 
-// `granseg run --resume DIR`: the run of DIR/config.toml, from its last checkpoint.
-nlohmann::json resume_directory(const std::filesystem::path& dir);
+struct ResumeOutcome {
+  nlohmann::json summary;
+  bool already_complete = false;  // DIR held a finished run: nothing was run or written
+};
+
+// `granseg run --resume DIR`: the run of DIR/config.toml, from its last checkpoint. A
+// finished run is left as it is.
+ResumeOutcome resume_directory(const std::filesystem::path& dir);
 
 // Whether a config.toml's text holds this resolved config (whatever build wrote it).
 bool same_config(const std::string& file_text, const Config& resolved);

@@ -38,17 +38,25 @@ void resolve_double_cell(Config& c) {
     throw ConfigError("cell.width", fmt::format("{:g} m leaves no room for a particle of radius {:g} m", W, R));
   if (H <= 2.0 * R)
     throw ConfigError("cell.height", fmt::format("{:g} m leaves no room for a particle of radius {:g} m", H, R));
-  for (PistonConfig* left : {&c.pistons.left_1, &c.pistons.left_2}) {
-    if (!left->amplitude) left->amplitude = 0.0;
-    if (!left->frequency) left->frequency = 0.0;
-    if (!left->phase) left->phase = 0.0;
+  // Absent piston values follow drive.* (right pistons) or make a static wall (left ones);
+  // each one filled in is a derived key.
+  const auto fill = [&c](std::optional<double>& value, double from, const std::string& key) {
+    if (value) return;
+    value = from;
+    c.derived.insert(key);
+  };
+  for (const auto& [name, piston] : {std::pair{"left_1", &c.pistons.left_1}, std::pair{"left_2", &c.pistons.left_2},
+                                     std::pair{"right_1", &c.pistons.right_1}, std::pair{"right_2", &c.pistons.right_2}}) {
+    const bool driven = name[0] == 'r';
+    const std::string key = std::string("pistons.") + name;
+    fill(piston->amplitude, driven ? c.drive.amplitude : 0.0, key + ".amplitude");
+    fill(piston->frequency, driven ? c.drive.frequency : 0.0, key + ".frequency");
+    fill(piston->phase, driven ? c.drive.phase : 0.0, key + ".phase");
   }
-  for (PistonConfig* right : {&c.pistons.right_1, &c.pistons.right_2}) {
-    if (!right->amplitude) right->amplitude = c.drive.amplitude;
-    if (!right->frequency) right->frequency = c.drive.frequency;
-    if (!right->phase) right->phase = c.drive.phase;
-  }
-  if (!c.window.height) c.window.height = H;
+  fill(c.window.height, H, "window.height");
+  // Virtual windows are a single-cell measurement (config_from_toml refuses them for this
+  // cell); the defaults are dropped so the resolved config does not list windows it ignores.
+  c.virtual_windows.clear();
 
   const auto& w = c.window;
   if (w.center - 0.5 * w.width < 0.0 || w.center + 0.5 * w.width > L)

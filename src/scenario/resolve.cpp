@@ -23,23 +23,33 @@ std::uint64_t steps_in(double interval, double dt) {
 
 Config resolve_config(const Config& in) {
   Config c = in;
+  // Values derived by an earlier resolve are derived again: the keys they came from may have
+  // changed since (a resolved config.toml rerun with --set contact.particle.restitution=0.6).
+  forget_derived_values(c);
+  const auto derived = [&c](const char* key) { c.derived.insert(key); };
+
   const ParticleStore spheres = ParticleStore::spheres(c.particles.radius, c.particles.density);
   const SpringDashpot pair = SpringDashpot::from(material_of(c.contact.particle), 0.5 * spheres.mass);
   const SpringDashpot wall = SpringDashpot::from(material_of(c.contact.wall), spheres.mass);
+  if (!c.contact.particle.tangential_damping) derived("contact.particle.tangential_damping");
+  if (!c.contact.wall.tangential_damping) derived("contact.wall.tangential_damping");
   c.contact.particle.tangential_damping = pair.gamma_t;
   c.contact.wall.tangential_damping = wall.gamma_t;
 
   // dt is set by the shortest contact duration: the pair contact (smaller reduced mass).
+  // Given run.dt, run.dt_fraction is what it amounts to; else run.dt comes from the fraction.
   const double tc = std::min(pair.duration(), wall.duration());
   if (c.run.dt) {
     if (*c.run.dt > tc / 5.0)
       throw ConfigError("run.dt", fmt::format("{:g} s is above t_c/5 = {:g} s (contact duration t_c = {:g} s): "
                                               "contacts would not be resolved",
                                               *c.run.dt, tc / 5.0, tc));
+    c.run.dt_fraction = *c.run.dt / tc;
+    derived("run.dt_fraction");
   } else {
     c.run.dt = c.run.dt_fraction * tc;
+    derived("run.dt");
   }
-  c.run.dt_fraction = *c.run.dt / tc;
   // Time is step * dt with an integer step count: beyond 2^53 steps it is no longer exact.
   if (c.run.duration / *c.run.dt > 9.0e15) {
     throw ConfigError("run.duration", fmt::format("{:g} s is {:.3g} steps of dt = {:g} s, more than a run can count "
@@ -54,7 +64,10 @@ Config resolve_config(const Config& in) {
   if (c.measure.sample_interval < dt)
     throw ConfigError("measure.sample_interval",
                       fmt::format("{:g} s is shorter than the time step dt = {:g} s", c.measure.sample_interval, dt));
-  if (!c.measure.steady_start) c.measure.steady_start = 0.5 * c.run.duration;
+  if (!c.measure.steady_start) {
+    c.measure.steady_start = 0.5 * c.run.duration;
+    derived("measure.steady_start");
+  }
   if (!(*c.measure.steady_start < c.run.duration))
     throw ConfigError("measure.steady_start", fmt::format("{:g} s is not before the end of the run (run.duration = {:g} s)",
                                                           *c.measure.steady_start, c.run.duration));

@@ -1,0 +1,59 @@
+#pragma once
+// Usage errors and the argument checks of the command line. Every usage error exits with
+// status 2, as config errors do; CLI11's own checks are replaced where their messages print
+// the limits of a double (PositiveNumber: "not in range 0.000000 to 1797...").
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <stdexcept>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+namespace granseg::cli {
+
+// The exit status of every usage or config error.
+inline constexpr int kUsageErrorExit = 2;
+
+// A command line that asks for something granseg will not do (an --out holding a finished
+// run, --resume with a config): main() prints it and exits with kUsageErrorExit.
+class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// A CLI11 error with exactly this message (RequiredError(name) would append " is required").
+inline CLI::RequiredError missing_arguments(const std::string& message) {
+  return CLI::RequiredError(message, CLI::ExitCodes::RequiredError);
+}
+
+namespace detail {
+inline CLI::Validator number_check(const char* name, bool (*allowed)(double), const char* rule) {
+  return CLI::Validator(
+      [allowed, rule](std::string& text) -> std::string {
+        errno = 0;
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (text.empty() || *end != '\0' || errno == ERANGE || !std::isfinite(v))
+          return "'" + text + "' is not a number";
+        if (!allowed(v)) return "'" + text + "' is not allowed: must be " + rule;
+        return {};
+      },
+      name);
+}
+}  // namespace detail
+
+// A finite number > 0.
+inline CLI::Validator positive_number() {
+  return detail::number_check("POSITIVE", [](double v) { return v > 0.0; }, "> 0");
+}
+// A finite number >= 0.
+inline CLI::Validator non_negative_number() {
+  return detail::number_check("NON-NEGATIVE", [](double v) { return v >= 0.0; }, ">= 0");
+}
+
+// --jobs of flux, sweep and reproduce: 0 (the default) means one run per core.
+inline constexpr const char* kJobsHelp = "runs at the same time; 0 (the default): one per core";
+inline CLI::Validator jobs_range() { return CLI::Range(0, 4096); }
+
+}  // namespace granseg::cli
