@@ -23,7 +23,9 @@ For a flux-model directory (granseg model):
 A plot whose inputs are missing is skipped with a message.
 """
 import csv
+import glob
 import json
+import math
 import os
 import sys
 
@@ -35,6 +37,7 @@ from matplotlib.collections import PatchCollection  # noqa: E402
 from matplotlib.patches import Circle, Rectangle  # noqa: E402
 
 FLUX_MEAN_WINDOW = 1.0  # [s] running mean of the fluxes, long against the drive period
+ELASTIC_MEAN_WINDOW = 1.0  # [s] running mean of the elastic energy, long against a contact
 
 
 def skip(name, why):
@@ -78,11 +81,10 @@ def plot_flux_scan(flux_dir):
                     capsize=2, lw=1, color=WINDOW_COLORS[k % len(WINDOW_COLORS)], label=f"window {w}")
     ax.set_xlabel("N (particles in the single cell)")
     ax.set_ylabel("F(N): window collisions per second")
-    title = "Flux function"
-    base = os.path.join(flux_dir, "base_config.toml")
-    if os.path.exists(base):
-        title += " (" + drive_from_toml(base) + ")"
-    ax.set_title(title)
+    base = read_toml(os.path.join(flux_dir, "base_config.toml"))
+    counts = sorted({int(r["N"]) for r in rows})
+    ax.set_title(f"Flux function, N = {counts[0]}-{counts[-1]} ({len(counts)} counts)\n"
+                 + config_caption(base, n=False), fontsize="medium")
     ax.set_xlim(left=0)
     ax.set_ylim(bottom=0)
     ax.legend(fontsize="small")
@@ -90,16 +92,51 @@ def plot_flux_scan(flux_dir):
     return save(fig, flux_dir, "flux.png")
 
 
-def drive_from_toml(path):
-    """'A = .. mm, f = .. Hz' from a resolved config, without a TOML parser (Python 3.11 has tomllib,
-    Debian 12's python3 does; fall back to a line scan elsewhere)."""
+def read_toml(path):
+    """A resolved config (config.toml, base_config.toml) as a dict, or None when unreadable."""
     try:
-        import tomllib
+        import tomllib  # Python 3.11 (Debian 12's python3)
+    except ImportError:
+        return None
+    try:
         with open(path, "rb") as f:
-            d = tomllib.load(f)["drive"]
-        return f"A = {1e3 * d['amplitude']:g} mm, f = {d['frequency']:g} Hz"
-    except Exception:  # noqa: BLE001 - a title is not worth failing the plot for
-        return "see base_config.toml"
+            return tomllib.load(f)
+    except (OSError, ValueError):
+        return None
+
+
+def gamma_of(drive):
+    """Gamma = A (2 pi f)^2 / g, the drive's peak acceleration in units of g."""
+    return drive["amplitude"] * (2.0 * math.pi * drive["frequency"]) ** 2 / 9.80665
+
+
+def config_caption(config, n=True, seeds=None, duration=True):
+    """'N = 2000, f = 10 Hz, A = 3 mm (Gamma = 1.21), 60 s, seed 1' from a resolved config."""
+    if not config:
+        return "(no resolved config found)"
+    parts = []
+    if n:
+        parts.append(f"N = {config['particles']['count']}")
+    drive = config.get("drive", {})
+    if "frequency" in drive and "amplitude" in drive:
+        parts.append(f"f = {drive['frequency']:g} Hz, A = {1e3 * drive['amplitude']:g} mm "
+                     f"($\\Gamma$ = {gamma_of(drive):.3g})")
+    gravity = config.get("gravity", {}).get("vector")
+    if gravity and any(gravity):
+        parts.append(f"g = ({', '.join(f'{v:g}' for v in gravity)}) m/s$^2$")
+    if duration:
+        parts.append(f"{config['run']['duration']:g} s")
+    if seeds is None:
+        seeds = [config["run"]["seed"]]
+    if seeds:
+        seeds = sorted(seeds)
+        if len(seeds) == 1:
+            parts.append(f"seed {seeds[0]}")
+        elif seeds == list(range(seeds[0], seeds[-1] + 1)):
+            parts.append(f"seeds {seeds[0]}-{seeds[-1]}")
+        else:
+            parts.append("seeds " + ", ".join(str(x) for x in seeds))
+    return ", ".join(parts)
 
 
 def plot_sweep(sweep_dir, model_dir=None):
@@ -161,14 +198,34 @@ def plot_sweep(sweep_dir, model_dir=None):
         if others:
             ax.legend(fontsize="small")
     runs = sum(int(r["runs"]) for r in rows)
-    fig.suptitle(f"Sweep over {x_key}: {len(rows)} points, {runs} runs (error bars: standard error over seeds)")
+    configs = sorted(glob.glob(os.path.join(sweep_dir, "runs", "*", "s*", "config.toml")))
+    seeds = None
+    results = os.path.join(sweep_dir, "results.csv")
+    if os.path.exists(results):
+        seeds = sorted({int(r["seed"]) for r in read_rows(results) if r.get("seed", "").isdigit()})
+    swept = set(keys)
+    caption = config_caption(read_toml(configs[0]) if configs else None, n="particles.count" not in swept,
+                             seeds=seeds, duration="run.duration" not in swept)
+    fig.suptitle(f"Sweep over {x_key}: {len(rows)} points, {runs} runs (error bars: standard error over seeds)\n"
+                 f"{caption}" + (" (first run's config; the swept keys vary)" if configs else ""), fontsize="medium")
     fig.tight_layout()
     return save(fig, sweep_dir, "sweep.png")
+
+
+def flux_scan_caption(flux_file):
+    """What the flux table was measured on (its scan's base_config.toml), for the model's titles."""
+    base = read_toml(os.path.join(os.path.dirname(flux_file), "base_config.toml")) if flux_file else None
+    if not base:
+        return f"F(N) from {flux_file}"
+    return "F(N) measured at " + config_caption(base, n=False)
 
 
 def plot_model(model_dir):
     with open(os.path.join(model_dir, "summary.json")) as f:
         summary = json.load(f)
+    with open(os.path.join(model_dir, "model_config.json")) as f:
+        model_config = json.load(f)
+    flux_caption = flux_scan_caption(model_config.get("flux"))
     written = []
     window = summary.get("window", "?")
     # The measured points and the interpolant.
@@ -192,7 +249,7 @@ def plot_model(model_dir):
     ax.set_xlim(left=0)
     ax.set_ylim(bottom=0)
     ax.legend(fontsize="small")
-    ax.set_title("Flux function fed to the flux model")
+    ax.set_title(f"Flux function fed to the flux model, window {window}\n{flux_caption}", fontsize="medium")
     fig.tight_layout()
     written.append(save(fig, model_dir, "model_flux.png"))
 
@@ -218,12 +275,27 @@ def plot_model(model_dir):
         seg = summary.get("segregation", {})
         if seg.get("segregated"):
             ax.axhline(seg["eps"], color="#cc3311", ls=":", lw=1, label=f"model steady $\\varepsilon$ = {seg['eps']:.3f}")
+        else:
+            note = f"flux model: no segregation at N = {summary.get('N', 0):.0f} within {summary.get('duration', 0):g} s"
+            nc = summary.get("critical_total_N")
+            if nc is None or summary.get("N", 0) < nc:
+                note += ("\n(N below $N_c$" + (f" = {nc:.0f}" if nc is not None else "")
+                         + ": the symmetric state $N_1 = N/2$ is stable)")
+            ax.text(0.5, 0.6, note, transform=ax.transAxes, ha="center", va="center", color="#cc3311",
+                    fontsize="large")
         ax.set_xlabel("t [s]")
         ax.set_ylabel("$|\\varepsilon_1|$")
         ax.set_ylim(0, 0.52)
         ax.set_xlim(ts["t"][0], ts["t"][-1])
-        ax.set_title(f"N = {summary.get('N', '?'):.0f}, window {window}: flux model"
-                     + (" vs double-cell DEM" if os.path.exists(cmp_path) else ""))
+        dem_config = None
+        if os.path.exists(cmp_path):
+            dem_config = read_toml(os.path.join(cmp["dem_dir"], "config.toml"))
+        title = (f"N = {summary.get('N', 0):.0f}, {summary.get('duration', 0):g} s, window {window}: flux model"
+                 + (" vs double-cell DEM" if os.path.exists(cmp_path) else ""))
+        title += "\n" + flux_caption
+        if dem_config:
+            title += "\nDEM: " + config_caption(dem_config)
+        ax.set_title(title, fontsize="medium")
         ax.legend(loc="lower right", fontsize="small")
         fig.tight_layout()
         written.append(save(fig, model_dir, "model_eps.png"))
@@ -244,72 +316,92 @@ def plot_model(model_dir):
         ax.set_xlabel("total N")
         ax.set_ylabel("steady $\\varepsilon$ (fixed points of Eq. 10)")
         ax.set_ylim(-0.01, 0.52)
-        ax.set_title(f"Flux-model bifurcation, window {window}")
+        ax.set_title(f"Flux-model bifurcation, window {window}\n{flux_caption}", fontsize="medium")
         ax.legend(fontsize="small")
         fig.tight_layout()
         written.append(save(fig, model_dir, "bifurcation.png"))
     return written
 
 
-def plot_profile(run_dir, summary):
+def steady_label(summary):
+    """The steady interval (measure.steady_start to the end: profile, window rates) in words."""
+    steady = summary.get("steady_interval", {})
+    return f"steady interval t = {steady.get('start', 0):g}-{steady.get('end', 0):g} s"
+
+
+def plot_profile(run_dir, summary, config):
     prof = read_csv(os.path.join(run_dir, "profile.csv"))
     x_mm = [1e3 * x for x in prof["x_center"]]
     width_mm = 1e3 * (prof["x_hi"][0] - prof["x_lo"][0])
-    n = summary.get("N", "?")
-    steady = summary.get("steady_interval", {})
-    fig, (ax, axl) = plt.subplots(1, 2, figsize=(10, 4))
+    double = summary.get("geometry", {}).get("kind") == "double"
+    fig, (ax, axl) = plt.subplots(1, 2, figsize=(10, 4.4))
     for a, log in ((ax, False), (axl, True)):
         a.bar(x_mm, prof["fraction"], width=0.9 * width_mm, yerr=prof["fraction_stderr"],
-              color="#4477aa", ecolor="k", capsize=2)
+              color="#4477aa", ecolor="k", capsize=2, label=f"mean over the {steady_label(summary)}")
         a.axhline(1.0 / len(x_mm), color="gray", ls="--", lw=1, label="uniform")
         a.set_xlabel("x from the cool end [mm]  (piston at x = L)")
         a.set_ylabel("fraction of particles per slab")
         if log:
             a.set_yscale("log")
-            a.set_title("log scale: a straight line is exponential")
+            a.set_title("log scale: a straight line is exponential", fontsize="medium")
         else:
-            a.set_title(f"N = {n}, steady state {steady.get('start', 0):g}-{steady.get('end', 0):g} s")
-        a.legend()
+            a.set_title("linear scale", fontsize="medium")
+        a.legend(fontsize="small")
+    what = ("Density profile of both compartments together (along x; $N_1$ and $N_2$ are not told apart)"
+            if double else "Density profile")
+    fig.suptitle(f"{what}\n{config_caption(config)}", fontsize="medium")
     fig.tight_layout()
     return save(fig, run_dir, "profile.png")
 
 
-def plot_energy(run_dir, ts):
+def plot_energy(run_dir, ts, config):
     need = ["kinetic_translational", "kinetic_rotational", "elastic", "work_by_walls", "dissipated",
             "energy_balance_drift"]
     missing = [c for c in need if c not in ts]
     if missing:
         skip("energy.png", f"timeseries.csv has no column {', '.join(missing)}")
         return None
+    if not ts["t"]:
+        skip("energy.png", "timeseries.csv has no rows")
+        return None
     t = ts["t"]
-    fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
+    potential = ts.get("potential_gravity", [0.0] * len(t))
+    initial = ts["kinetic_translational"][0] + ts["kinetic_rotational"][0] + ts["elastic"][0] + potential[0]
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 8.5), sharex=True)
     a1.plot(t, ts["kinetic_translational"], label="kinetic (translation)")
     a1.plot(t, ts["kinetic_rotational"], label="kinetic (rotation)")
-    a1.plot(t, ts["elastic"], label="elastic (contacts)")
+    # Elastic energy is stored only while particles touch: row by row it is a train of spikes
+    # between zeros, unreadable on a log axis, so its running mean is drawn instead.
+    elastic = running_mean(t, ts["elastic"], ELASTIC_MEAN_WINDOW)
+    a1.plot(t, [e if e > 0 else float("nan") for e in elastic],
+            label=f"elastic in contacts (running mean over {ELASTIC_MEAN_WINDOW:g} s)")
+    if any(potential):
+        a1.plot(t, potential, label="gravitational potential")
     a1.set_ylabel("energy [J]")
     a1.set_yscale("log")
-    a1.legend()
-    a2.plot(t, ts["work_by_walls"], label="work done by the walls")
-    a2.plot(t, ts["dissipated"], label="dissipated in contacts")
-    a2.plot(t, ts["energy_balance_drift"], label="balance drift (integration error)")
-    a2.set_xlabel("t [s]")
+    a1.set_title("Energy of the particles E(t)", fontsize="medium")
+    a1.legend(fontsize="small")
+
+    a2.plot(t, ts["work_by_walls"], label="W: work done by the walls")
+    a2.plot(t, ts["dissipated"], label="D: dissipated in contacts")
+    a2.plot(t, [initial + w for w in ts["work_by_walls"]], color="#228833", ls="--", lw=1,
+            label=f"W + E(0), E(0) = {initial:.3g} J: D exceeds W by the energy the gas lost")
+    a2.plot(t, ts["energy_balance_drift"], color="#cc3311",
+            label="balance drift E(t) - E(0) - (W - D): the integration error, ideally 0")
     a2.set_ylabel("cumulative energy [J]")
-    a2.legend()
+    a2.set_title("Energy books: E(t) - E(0) = W - D", fontsize="medium")
+    a2.legend(fontsize="small", loc="upper left")
+
+    a2.set_xlabel("t [s]")
+    a1.tick_params(labelbottom=True)
+    if t[-1] > t[0]:
+        a2.set_xlim(t[0], t[-1])
+    fig.suptitle(f"Energy budget\n{config_caption(config)}", fontsize="medium")
     fig.tight_layout()
     return save(fig, run_dir, "energy.png")
 
 
-def drive_label(summary):
-    drive = summary.get("drive")
-    if not drive:
-        return ""
-    text = f", A = {1e3 * drive['amplitude']:g} mm, f = {drive['frequency']:g} Hz"
-    if "Gamma" in drive:
-        text += f" ($\\Gamma$ = {drive['Gamma']:.3g})"
-    return text
-
-
-def plot_eps1(run_dir, summary, ts):
+def plot_eps1(run_dir, summary, ts, config):
     if "eps_1" not in ts:
         skip("eps1.png", "timeseries.csv has no column eps_1")
         return None
@@ -318,9 +410,11 @@ def plot_eps1(run_dir, summary, ts):
         return None
     t, eps1 = ts["t"], ts["eps_1"]
     seg = summary.get("segregation")
-    fig, ax = plt.subplots(figsize=(8, 4.5))
+    fig, ax = plt.subplots(figsize=(8, 4.8))
     if seg and seg.get("steady_start") is not None:
-        ax.axvspan(seg["steady_start"], t[-1], color="0.92", label="steady part")
+        # Where eps is averaged (the last quarter), not the steady interval of profile.png.
+        ax.axvspan(seg["steady_start"], t[-1], color="0.92",
+                   label=f"eps interval t = {seg['steady_start']:.3g}-{t[-1]:.3g} s (the last quarter)")
     ax.axhline(0.0, color="gray", lw=0.8)
     ax.plot(t, [abs(e) for e in eps1], color="#4477aa", alpha=0.3, lw=1, label="$|\\varepsilon_1|$")
     ax.plot(t, eps1, color="#223355", lw=1.2, label="$\\varepsilon_1 = (N_1 - N/2)/N$")
@@ -332,7 +426,8 @@ def plot_eps1(run_dir, summary, ts):
             verdict += " (still changing at the end: eps is a lower bound)"
         for sign in (1.0, -1.0):
             ax.axhline(sign * eps, color="#cc3311", ls="--", lw=1,
-                       label=f"steady $\\varepsilon$ = {eps:.3g}" if sign > 0 else None)
+                       label=f"$\\varepsilon$ = {eps:.3g}, mean $|\\varepsilon_1|$ over the eps interval"
+                       if sign > 0 else None)
         if seg.get("tau") is not None:
             ax.axvline(seg["tau"], color="#228833", ls=":", lw=1.5, label=f"$\\tau$ = {seg['tau']:.3g} s")
     # |eps_1| <= 1/2; zoom in on small imbalances so that the steady level is readable.
@@ -343,8 +438,7 @@ def plot_eps1(run_dir, summary, ts):
         ax.set_xlim(t[0], t[-1])
     ax.set_xlabel("t [s]")
     ax.set_ylabel("$\\varepsilon_1$")
-    title = f"N = {summary.get('N', '?')}{drive_label(summary)}"
-    ax.set_title(title + (f": {verdict}" if verdict else ""))
+    ax.set_title(f"Segregation{': ' + verdict if verdict else ''}\n{config_caption(config)}", fontsize="medium")
     ax.legend(loc="upper left", fontsize="small")
     fig.tight_layout()
     return save(fig, run_dir, "eps1.png")
@@ -367,7 +461,7 @@ def running_mean(t, values, window):
     return out
 
 
-def plot_fluxes(run_dir, summary, ts):
+def plot_fluxes(run_dir, summary, ts, config):
     missing = [c for c in ("flux_12", "flux_21") if c not in ts]
     if missing:
         skip("fluxes.png", f"timeseries.csv has no column {', '.join(missing)}")
@@ -386,7 +480,7 @@ def plot_fluxes(run_dir, summary, ts):
     ax.set_ylim(bottom=0)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("particles through the window per second [1/s]")
-    ax.set_title(f"N = {summary.get('N', '?')}{drive_label(summary)}")
+    ax.set_title(f"Window fluxes\n{config_caption(config)}", fontsize="medium")
     ax.legend(loc="upper right", fontsize="small")
     fig.tight_layout()
     return save(fig, run_dir, "fluxes.png")
@@ -440,7 +534,7 @@ def pick_snapshots(index, count=4):
     return chosen
 
 
-def plot_topview(run_dir, summary):
+def plot_topview(run_dir, summary, config):
     geo = summary.get("geometry", {})
     need = ["length", "width", "window_center", "window_width"]
     if geo.get("kind") != "double" or any(k not in geo for k in need):
@@ -480,7 +574,7 @@ def plot_topview(run_dir, summary):
         ax.set_title(f"t = {t:.3g} s\n$N_1$ = {n1}, $N_2$ = {len(points) - n1}", fontsize="medium")
         ax.set_xlabel("x [mm] (driven pistons at x = L)")
     axes[0][0].set_ylabel("y [mm] (1: y < W, 2: y > W)")
-    fig.suptitle(f"top view, N = {summary.get('N', '?')}{drive_label(summary)}", fontsize="medium")
+    fig.suptitle(f"Top view, {config_caption(config)}", fontsize="medium")
     fig.tight_layout()
     return save(fig, run_dir, "topview.png")
 
@@ -516,21 +610,22 @@ def main(argv):
     with open(summary_path) as f:
         summary = json.load(f)
     written = []
+    config = read_toml(os.path.join(run_dir, "config.toml"))
     if os.path.exists(os.path.join(run_dir, "profile.csv")):
-        written.append(plot_profile(run_dir, summary))
+        written.append(plot_profile(run_dir, summary, config))
     ts_path = os.path.join(run_dir, "timeseries.csv")
     ts = read_csv(ts_path) if os.path.exists(ts_path) else None
     if ts is None:
         skip("energy.png", "no timeseries.csv")
     else:
-        written.append(plot_energy(run_dir, ts))
+        written.append(plot_energy(run_dir, ts, config))
     if is_double_cell(summary, ts):
         if ts is None:
             skip("eps1.png and fluxes.png", "no timeseries.csv")
         else:
-            written.append(plot_eps1(run_dir, summary, ts))
-            written.append(plot_fluxes(run_dir, summary, ts))
-        written.append(plot_topview(run_dir, summary))
+            written.append(plot_eps1(run_dir, summary, ts, config))
+            written.append(plot_fluxes(run_dir, summary, ts, config))
+        written.append(plot_topview(run_dir, summary, config))
     for w in filter(None, written):
         print(f"granseg plot: wrote {w}")
     return 0

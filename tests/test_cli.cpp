@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <sstream>
 #include <sys/wait.h>
 
 #include <nlohmann/json.hpp>
@@ -156,4 +157,196 @@ TEST(Cli, BadInputFilesGiveAClearErrorAndNoCrash) {
     EXPECT_LT(r.exit_code, 128) << c.args << ": " << r.output;
     EXPECT_NE(r.output.find(c.mentions), std::string::npos) << c.args << ": " << r.output;
   }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The CLI table: every usage error exits 2 with a message a user can act on, and a refused
+// command leaves no file or directory behind.
+namespace {
+namespace fs = std::filesystem;
+
+const std::string kShortRun = " --set run.duration=0.02 --set particles.count=200 --set run.progress_interval=0";
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("granseg_cli_table_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// F(N) = N (1000 - N) at N = 50, 100, ..., 950.
+std::string write_parabola_flux_table(const fs::path& dir) {
+  std::ofstream f(dir / "flux.csv");
+  f << "N,window,rate,rate_stderr\n";
+  for (int n = 50; n < 1000; n += 50) f << n << ",w," << n * (1000 - n) << ",1\n";
+  return (dir / "flux.csv").string();
+}
+
+struct UsageCase {
+  std::string what;     // the mistake, as a user makes it
+  std::string args;     // OUT stands for a directory that must not be created
+  std::string mention;  // the message must say this
+};
+}  // namespace
+
+TEST(CliTable, EveryUsageErrorExitsTwoAndCreatesNothing) {
+  const fs::path dir = scratch("usage");
+  const std::string flux = write_parabola_flux_table(dir);
+  const std::string csv_header = "x,y,z,vx,vy,vz,wx,wy,wz\n";
+  std::ofstream(dir / "columns.csv") << "x,y,z\n0.01,0.01,0.01\n";
+  std::ofstream(dir / "three.csv") << csv_header << "0.01,0.01,0.01,0,0,0,0,0,0\n0.02,0.01,0.01,0,0,0,0,0,0\n"
+                                   << "0.03,0.01,0.01,0,0,0,0,0,0\n";
+  const std::vector<UsageCase> cases{
+      {"nothing to run", "run", "needs a config file and --out DIR"},
+      {"a config that does not exist (CLI11: 105)", "run /no/such/file.toml --out OUT", "/no/such/file.toml"},
+      {"no --out (CLI11: 106)", "run " + kScenario, "needs --out DIR"},
+      {"--resume with a config (CLI11: 108)", "run " + kScenario + " --resume " + dir.string(), "takes no config"},
+      {"an unknown flag (CLI11: 109)", "run " + kScenario + " --out OUT --frobnicate", "--frobnicate"},
+      {"no subcommand", "", "subcommand"},
+      {"reproduce without a mode", "reproduce --out OUT", "needs --quick (short runs) or --full"},
+      {"reproduce with both modes", "reproduce --quick --full --out OUT", "not both"},
+      {"--jobs below 0", "flux " + kScenario + " --counts 30 --jobs -1 --out OUT", "--jobs"},
+      {"a missing initial state", "run " + kScenario + " --out OUT --set particles.initial_state=/no/such.csv",
+       "/no/such.csv"},
+      {"an initial state without the velocity columns",
+       "run " + kScenario + " --out OUT --set particles.initial_state=" + (dir / "columns.csv").string(),
+       "missing column 'vx'"},
+      {"an initial state with another particle count",
+       "run " + kScenario + " --out OUT --set particles.initial_state=" + (dir / "three.csv").string(),
+       "holds 3 particles"},
+      {"virtual windows in a double cell", "run " + kScenario + " --out OUT --set cell.kind=double", "virtual_windows"},
+      {"a model total beyond the flux table",
+       "model --flux " + flux + " --smooth pchip --total 5000 --duration 1 --out OUT", "exceeds the flux table"},
+      {"an initial N_1 above the total",
+       "model --flux " + flux + " --smooth pchip --total 500 --n1 900 --duration 1 --out OUT", "--n1"},
+      {"a negative model total", "model --flux " + flux + " --total -5 --duration 1 --out OUT", "must be > 0"},
+      {"a sample interval longer than the duration",
+       "model --flux " + flux + " --smooth pchip --total 500 --duration 1 --sample-interval 2 --out OUT",
+       "--sample-interval"},
+  };
+  for (const auto& c : cases) {
+    const fs::path out = dir / "out";
+    std::string args = c.args;
+    if (const auto at = args.find("OUT"); at != std::string::npos) args.replace(at, 3, out.string());
+    const Result r = run(args);
+    EXPECT_EQ(r.exit_code, 2) << c.what << ": " << r.output;
+    EXPECT_NE(r.output.find(c.mention), std::string::npos) << c.what << ": " << r.output;
+    // A limit printed in full ("0.000000 to 179769313486231570...") is not a message.
+    EXPECT_EQ(r.output.find("1797693"), std::string::npos) << c.what << ": " << r.output;
+    EXPECT_FALSE(fs::exists(out)) << c.what << ": left " << out;
+  }
+}
+
+TEST(CliTable, RunNeverReplacesARunWithoutOverwrite) {
+  const fs::path dir = scratch("overwrite");
+  const fs::path out = dir / "run";
+  const std::string first = "run " + kScenario + " --out " + out.string() + kShortRun;
+  ASSERT_EQ(run(first).exit_code, 0);
+  const std::string summary = slurp(out / "summary.json");
+
+  // Into the finished run: refused, naming the directory and what it holds; nothing changes.
+  const Result again = run("run " + kScenario + " --out " + out.string() + kShortRun + " --set run.seed=2");
+  EXPECT_EQ(again.exit_code, 2) << again.output;
+  EXPECT_NE(again.output.find(out.string()), std::string::npos) << again.output;
+  EXPECT_NE(again.output.find("finished run"), std::string::npos) << again.output;
+  EXPECT_NE(again.output.find("--overwrite"), std::string::npos) << again.output;
+  EXPECT_EQ(slurp(out / "summary.json"), summary);
+
+  // --resume of the finished run: complete, and nothing is rewritten.
+  const Result resumed = run("run --resume " + out.string());
+  EXPECT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_NE(resumed.output.find("finished run"), std::string::npos) << resumed.output;
+  EXPECT_EQ(slurp(out / "summary.json"), summary);
+
+  // With --overwrite the new run replaces the old one, leftovers included.
+  std::ofstream(out / "failed_state.csv") << "x,y,z,vx,vy,vz,wx,wy,wz\n";
+  const Result replaced = run("run " + kScenario + " --out " + out.string() + kShortRun + " --set run.seed=2 --overwrite");
+  ASSERT_EQ(replaced.exit_code, 0) << replaced.output;
+  EXPECT_NE(slurp(out / "summary.json"), summary);
+  EXPECT_FALSE(fs::exists(out / "failed_state.csv"));
+
+  // An interrupted run (config.toml, a checkpoint, no summary.json) points to --resume.
+  fs::remove(out / "summary.json");
+  const Result interrupted = run(first);
+  EXPECT_EQ(interrupted.exit_code, 2) << interrupted.output;
+  EXPECT_NE(interrupted.output.find("interrupted run"), std::string::npos) << interrupted.output;
+  EXPECT_NE(interrupted.output.find("granseg run --resume " + out.string()), std::string::npos) << interrupted.output;
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
+
+  // A file given as --out.
+  std::ofstream(dir / "a_file") << "x";
+  const Result file = run("run " + kScenario + " --out " + (dir / "a_file").string() + kShortRun);
+  EXPECT_EQ(file.exit_code, 2) << file.output;
+  EXPECT_NE(file.output.find("not a directory"), std::string::npos) << file.output;
+}
+
+TEST(CliTable, AResumedRunReportsTheWallTimeAndSpeedOfAllItsSegments) {
+  const fs::path out = scratch("segments") / "run";
+  ASSERT_EQ(run("run " + kScenario + " --out " + out.string() + kShortRun).exit_code, 0);
+  const auto whole = nlohmann::json::parse(slurp(out / "summary.json"));
+  // Lose the summary: the run's final checkpoint is then where a resume goes on from, with
+  // all the steps already done by the first segment.
+  fs::remove(out / "summary.json");
+  const Result resumed = run("run --resume " + out.string());
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  const auto again = nlohmann::json::parse(slurp(out / "summary.json"));
+  EXPECT_EQ(again["run_segments"], 2);
+  EXPECT_GE(again["wall_time_s"].get<double>(), 0.9 * whole["wall_time_s"].get<double>());
+  const double particle_steps = 200.0 * again["steps"].get<double>();
+  EXPECT_NEAR(again["particle_steps_per_second"].get<double>() * again["wall_time_s"].get<double>(), particle_steps,
+              1e-9 * particle_steps);
+}
+
+TEST(CliTable, AnEmptyConfigFileSaysEveryKeyTakesItsDefault) {
+  const fs::path dir = scratch("empty");
+  std::ofstream(dir / "empty.toml") << "";
+  const Result r = run("run " + (dir / "empty.toml").string() + " --out " + (dir / "out").string() +
+                       " --set run.duration=0.002 --set run.progress_interval=0");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("sets no keys"), std::string::npos) << r.output;
+  // A config that sets a key says nothing of the kind.
+  const Result set = run("run " + kScenario + " --out " + (dir / "out2").string() + kShortRun);
+  EXPECT_EQ(set.exit_code, 0) << set.output;
+  EXPECT_EQ(set.output.find("sets no keys"), std::string::npos) << set.output;
+}
+
+TEST(CliTable, AFluxTableRowAtNZeroIsAcceptedWhenItsRateIsZero) {
+  const fs::path dir = scratch("origin");
+  {
+    std::ofstream f(dir / "flux.csv");
+    f << "N,window,rate,rate_stderr\n0,w,0,0\n";
+    for (int n = 50; n < 1000; n += 50) f << n << ",w," << n * (1000 - n) << ",1\n";
+  }
+  const Result ok = run("model --flux " + (dir / "flux.csv").string() + " --smooth pchip --total 900 --duration 1 --out " +
+                        (dir / "out").string());
+  EXPECT_EQ(ok.exit_code, 0) << ok.output;
+  std::ofstream(dir / "bad.csv") << "N,window,rate,rate_stderr\n0,w,5,1\n100,w,9,1\n200,w,12,1\n300,w,8,1\n";
+  const Result bad = run("model --flux " + (dir / "bad.csv").string() + " --smooth pchip --total 200 --duration 1 --out " +
+                         (dir / "out2").string());
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("N = 0"), std::string::npos) << bad.output;
+  EXPECT_FALSE(fs::exists(dir / "out2"));
+}
+
+TEST(CliTable, HelpGivesAnExamplePerSubcommandAndNoCli11Noise) {
+  const Result top = run("--help");
+  EXPECT_EQ(top.exit_code, 0);
+  EXPECT_NE(top.output.find("scenarios"), std::string::npos) << top.output;
+  EXPECT_NE(top.output.find("docs/config.md"), std::string::npos) << top.output;
+  for (const char* sub : {"run", "plot", "flux", "model", "sweep", "reproduce", "config-reference"}) {
+    const Result r = run(std::string(sub) + " --help");
+    EXPECT_EQ(r.exit_code, 0) << sub;
+    EXPECT_NE(r.output.find("Example"), std::string::npos) << sub << ": " << r.output;
+    EXPECT_EQ(r.output.find("Excludes:"), std::string::npos) << sub << ": " << r.output;
+  }
+  EXPECT_NE(run("flux --help").output.find("runs/N00200"), std::string::npos);
+  EXPECT_NE(run("sweep --help").output.find("runs/<point>/s<seed>"), std::string::npos);
+  EXPECT_NE(run("flux --help").output.find("0 (the default): one per core"), std::string::npos);
 }

@@ -110,3 +110,49 @@ TEST(Config, DocsListEveryKeyAsTheCodeDoes) {
   EXPECT_NE(ss.str().find(config_reference_markdown()), std::string::npos)
       << "docs/config.md is out of date: regenerate its table with `build/granseg config-reference`";
 }
+
+// Issue 13, item 7: a resolved config.toml must not freeze the values granseg derived.
+TEST(Config, DerivedValuesAreMarkedAndDerivedAgainWhenAResolvedConfigIsRerun) {
+  const Config first = resolve_config(load_config_string(""));
+  const std::string text = config_to_string(first);
+  EXPECT_NE(text.find("[derived.contact.particle]"), std::string::npos) << text;
+  EXPECT_NE(text.find("[derived.run]"), std::string::npos) << text;
+  // gamma_t is no longer written as if the user had set it.
+  const toml::table written = toml::parse(text);
+  EXPECT_FALSE(written.at_path("contact.particle.tangential_damping").node());
+  EXPECT_TRUE(written.at_path("derived.contact.particle.tangential_damping").node());
+
+  const std::vector<std::string> restitution{"contact.particle.restitution=0.6"};
+  const Config rerun = resolve_config(load_config_string(text, restitution));
+  const Config fresh = resolve_config(load_config_string("", restitution));
+  EXPECT_EQ(*rerun.contact.particle.tangential_damping, *fresh.contact.particle.tangential_damping);
+  EXPECT_NE(*rerun.contact.particle.tangential_damping, *first.contact.particle.tangential_damping);
+  EXPECT_EQ(config_to_string(rerun), config_to_string(fresh));
+
+  // The same for the time step (a new stiffness) and the steady interval (a new duration).
+  const Config stiffer = resolve_config(load_config_string(text, {"contact.particle.stiffness=4e4", "run.duration=8"}));
+  EXPECT_EQ(*stiffer.run.dt, *resolve_config(load_config_string("", {"contact.particle.stiffness=4e4"})).run.dt);
+  EXPECT_EQ(*stiffer.measure.steady_start, 4.0);
+
+  // A value the user set stays set, through any number of reruns.
+  const Config set = resolve_config(load_config_string("[contact.particle]\ntangential_damping = 0.001\n"));
+  const Config set_rerun = resolve_config(load_config_string(config_to_string(set), restitution));
+  EXPECT_EQ(*set_rerun.contact.particle.tangential_damping, 0.001);
+  EXPECT_EQ(set_rerun.derived.count("contact.particle.tangential_damping"), 0u);
+}
+
+TEST(Config, DoubleCellPistonsFollowTheDriveOfARerun) {
+  const Config first = resolve_config(load_config_string("[cell]\nkind = \"double\"\n"));
+  const Config rerun = resolve_config(load_config_string(config_to_string(first), {"drive.frequency=20"}));
+  EXPECT_EQ(*rerun.pistons.right_1.frequency, 20.0);
+  EXPECT_EQ(*rerun.pistons.left_2.frequency, 0.0);
+  EXPECT_TRUE(rerun.virtual_windows.empty());
+}
+
+TEST(Config, VirtualWindowsGivenForADoubleCellAreRefusedNamingTheKey) {
+  std::string message;
+  EXPECT_EQ(error_key("[[virtual_windows]]\nname = \"w\"\ncenter = 0.01\nwidth = 0.012\n", {"cell.kind=double"}, &message),
+            "virtual_windows");
+  EXPECT_NE(message.find("double cell"), std::string::npos) << message;
+  EXPECT_EQ(error_key("", {"cell.kind=double"}), "");  // the default windows are not "given"
+}
