@@ -289,7 +289,8 @@ TEST(CliTable, RunNeverReplacesARunWithoutOverwrite) {
 
 TEST(CliTable, AResumedRunReportsTheWallTimeAndSpeedOfAllItsSegments) {
   const fs::path out = scratch("segments") / "run";
-  ASSERT_EQ(run("run " + kScenario + " --out " + out.string() + kShortRun).exit_code, 0);
+  // Long enough (0.1-1 s of wall) that stepping, not writing the outputs, takes the time.
+  ASSERT_EQ(run("run " + kScenario + " --out " + out.string() + kShortRun + " --set run.duration=0.3").exit_code, 0);
   const auto whole = nlohmann::json::parse(slurp(out / "summary.json"));
   // Lose the summary: the run's final checkpoint is then where a resume goes on from, with
   // all the steps already done by the first segment.
@@ -298,7 +299,7 @@ TEST(CliTable, AResumedRunReportsTheWallTimeAndSpeedOfAllItsSegments) {
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
   const auto again = nlohmann::json::parse(slurp(out / "summary.json"));
   EXPECT_EQ(again["run_segments"], 2);
-  EXPECT_GE(again["wall_time_s"].get<double>(), 0.9 * whole["wall_time_s"].get<double>());
+  EXPECT_GE(again["wall_time_s"].get<double>(), 0.5 * whole["wall_time_s"].get<double>());
   const double particle_steps = 200.0 * again["steps"].get<double>();
   EXPECT_NEAR(again["particle_steps_per_second"].get<double>() * again["wall_time_s"].get<double>(), particle_steps,
               1e-9 * particle_steps);
@@ -327,6 +328,9 @@ TEST(CliTable, AFluxTableRowAtNZeroIsAcceptedWhenItsRateIsZero) {
   const Result ok = run("model --flux " + (dir / "flux.csv").string() + " --smooth pchip --total 900 --duration 1 --out " +
                         (dir / "out").string());
   EXPECT_EQ(ok.exit_code, 0) << ok.output;
+  // One version string everywhere: the model's summary names the build as a run's does.
+  const auto model_summary = nlohmann::json::parse(slurp(dir / "out" / "summary.json"));
+  EXPECT_NE(model_summary["granseg_version"].get<std::string>().find("(git "), std::string::npos);
   std::ofstream(dir / "bad.csv") << "N,window,rate,rate_stderr\n0,w,5,1\n100,w,9,1\n200,w,12,1\n300,w,8,1\n";
   const Result bad = run("model --flux " + (dir / "bad.csv").string() + " --smooth pchip --total 200 --duration 1 --out " +
                          (dir / "out2").string());

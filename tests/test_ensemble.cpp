@@ -2,12 +2,16 @@
 // and a finished run is reused, not rerun.
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include "config/config.hpp"
 #include "ensemble/ensemble.hpp"
+#include "run/stop_signal.hpp"
 
 using namespace granseg;
 
@@ -91,4 +95,31 @@ TEST(Ensemble, ARunWithAnUnusableCheckpointStartsAgain) {
   EXPECT_TRUE(again[0].error.empty()) << again[0].error;
   EXPECT_FALSE(again[0].reused);
   EXPECT_EQ(read(root / "seed1" / "final_state.csv"), reference);
+}
+
+// A Ctrl-C during an ensemble (a flux scan, a sweep) stops its runs with a checkpoint: they
+// are "interrupted, resumable", not FAILED.
+TEST(Ensemble, RunsStoppedByASignalAreInterruptedAndResumableNotFailed) {
+  const auto root = std::filesystem::temp_directory_path() / "granseg_ensemble_interrupted";
+  std::filesystem::remove_all(root);
+  const Config c = load_config(std::string(GRANSEG_TEST_SOURCE_DIR) + "/scenarios/single_cell.toml",
+                               {"particles.count=200", "run.duration=30", "run.checkpoint_interval=0"});
+  const std::vector<EnsembleRun> runs{{"first", c, root / "first"}, {"second", c, root / "second"}};
+  EnsembleOptions o;
+  o.workers = 1;
+  o.quiet = true;
+  install_stop_handlers();
+  std::thread ctrl_c([] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    std::raise(SIGINT);
+  });
+  const auto out = run_ensemble(runs, o);
+  ctrl_c.join();
+  clear_stop_request();
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_TRUE(out[0].interrupted);  // in flight: stopped with a checkpoint
+  EXPECT_NE(out[0].error.find("interrupted, resumable"), std::string::npos) << out[0].error;
+  EXPECT_TRUE(std::filesystem::exists(root / "first" / "checkpoint.bin"));
+  EXPECT_TRUE(out[1].interrupted);  // never started
+  EXPECT_EQ(out[1].error.find("FAILED"), std::string::npos) << out[1].error;
 }
