@@ -162,6 +162,7 @@ TEST(Checkpoint, DamagedOrForeignCheckpointsAreRefusedWithAMessage) {
   const fs::path dir = fs::temp_directory_path() / "granseg_ckpt_damaged";
   fs::remove_all(dir);
   fs::copy(ref.dir, dir, fs::copy_options::recursive);
+  fs::remove(dir / "summary.json");  // unfinished, so --resume reads the checkpoint (a finished run is left alone)
   const std::string good = read(dir / "checkpoint.bin");
   ASSERT_GT(good.size(), 1000u);
   const auto resume_output = [&] {

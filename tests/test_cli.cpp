@@ -265,6 +265,12 @@ TEST(CliTable, RunNeverReplacesARunWithoutOverwrite) {
   EXPECT_NE(resumed.output.find("finished run"), std::string::npos) << resumed.output;
   EXPECT_EQ(slurp(out / "summary.json"), summary);
 
+  // --overwrite with a config that fails its checks: the old run stays as it was.
+  const Result refused = run("run " + kScenario + " --out " + out.string() + kShortRun +
+                             " --overwrite --set particles.initial_state=/no/such.csv");
+  EXPECT_EQ(refused.exit_code, 2) << refused.output;
+  EXPECT_EQ(slurp(out / "summary.json"), summary);
+
   // With --overwrite the new run replaces the old one, leftovers included.
   std::ofstream(out / "failed_state.csv") << "x,y,z,vx,vy,vz,wx,wy,wz\n";
   const Result replaced = run("run " + kScenario + " --out " + out.string() + kShortRun + " --set run.seed=2 --overwrite");
