@@ -341,14 +341,6 @@ Config load_config(const std::filesystem::path& file, const std::vector<std::str
   }
 }
 
-toml::table config_to_toml(const Config& config) {
-  Writer w(config.derived);
-  Config copy = config;
-  visit_config(w, copy);
-  if (!w.derived_table.empty()) w.table.insert_or_assign(kDerivedTable, std::move(w.derived_table));
-  return std::move(w.table);
-}
-
 std::string config_to_string(const Config& config) {
   Writer w(config.derived);
   Config copy = config;

@@ -125,9 +125,9 @@ Config load_config_string(std::string_view text, const std::vector<std::string>&
 // value (number, string, array, inline table); anything that does not parse is a string.
 void apply_override(toml::table& table, const std::string& assignment);
 
-// The config as TOML, every key written out: the keys in config.derived under a [derived]
-// table of their own (which config_from_toml reads past), the others in their sections.
-toml::table config_to_toml(const Config& config);
+// The config as TOML text, every key written out: the keys in config.derived under a
+// [derived] table of their own (which config_from_toml reads past), the others in their
+// sections.
 std::string config_to_string(const Config& config);
 
 // Forget every derived value (each optional key in config.derived is reset to absent), so

@@ -107,7 +107,10 @@ RunDirectoryContents inspect_run_directory(const std::filesystem::path& dir) {
 }
 
 void remove_run_outputs(const std::filesystem::path& dir) {
-  for (const char* name : kRunOutputs) std::filesystem::remove_all(dir / name);
+  for (const char* name : kRunOutputs) {
+    std::filesystem::remove_all(dir / name);
+    std::filesystem::remove(dir / (std::string(name) + ".tmp"));  // left by a kill during an atomic write
+  }
 }
 
 RunInterrupted::RunInterrupted(int signal, std::filesystem::path dir, double time)
