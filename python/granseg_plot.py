@@ -269,6 +269,8 @@ def plot_model(model_dir):
                 if cmp["dem"]["segregated"]:
                     ax.axhline(cmp["dem"]["eps"], color="#4477aa", ls="--", lw=1,
                                label=f"DEM steady $\\varepsilon$ = {cmp['dem']['eps']:.3f}")
+                else:
+                    ax.plot([], [], " ", label="DEM: no segregation")
             else:
                 skip("DEM curve in model_eps.png", f"{dem_ts} not found")
         ax.plot(ts["t"], [abs(e) for e in ts["eps_1"]], color="#cc3311", lw=1.8, label="flux model (Eq. 10)")
