@@ -73,7 +73,14 @@ RunCost read_checkpoint(const std::filesystem::path& dir, const std::string& con
   if (!contents) throw CheckpointError("cannot read " + path.string());
   const std::string& file = *contents;
   const auto damaged = [&](const char* why) { return CheckpointError(path.string() + " is damaged: " + why); };
-  if (file.compare(0, kMagic.size(), kMagic) != 0) throw damaged("not a granseg checkpoint");
+  if (file.compare(0, kMagic.size(), kMagic) != 0) {
+    constexpr std::string_view kFamily = "GRANSEG-CHECKPOINT ";
+    if (file.compare(0, kFamily.size(), kFamily) == 0) {
+      throw CheckpointError(path.string() + " is a checkpoint of another granseg build (another format): resume with "
+                                            "that build, or start the run again");
+    }
+    throw damaged("not a granseg checkpoint");
+  }
   std::uint64_t size = 0, sum = 0;
   if (file.size() < kMagic.size() + 2 * sizeof(std::uint64_t)) throw damaged("truncated");
   std::memcpy(&size, file.data() + kMagic.size(), sizeof size);
