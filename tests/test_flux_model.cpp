@@ -87,7 +87,7 @@ TEST(FluxModel, AboveCriticalTheSymmetricStateIsUnstableAndEpsSolvesTheFixedPoin
   ModelOptions o;
   o.total = total;
   o.n1_initial = 0.5 * total + 1.0;
-  o.duration = 2.0;  // F ~ 1e5 /s here: the escape from N/2 takes well under a second
+  o.duration = 10.0;  // F ~ 1e5 /s here: the escape from N/2 takes well under a second
   o.sample_interval = 1e-3;
   const auto sol = solve_flux_model(f, o);
   const auto seg = analyze_segregation(sol.t, [&] {
@@ -96,7 +96,8 @@ TEST(FluxModel, AboveCriticalTheSymmetricStateIsUnstableAndEpsSolvesTheFixedPoin
     return e;
   }(), segregation_settings_for(total));
   EXPECT_TRUE(seg.segregated);
-  EXPECT_NEAR(seg.eps, eps_ref, 2e-3 * eps_ref);
+  ASSERT_TRUE(seg.eps.has_value());
+  EXPECT_NEAR(*seg.eps, eps_ref, 2e-3 * eps_ref);
   EXPECT_NEAR(sol.n1.back(), total - a, 1e-3 * total);  // seeded towards compartment 1: it fills up
   ASSERT_TRUE(seg.tau.has_value());
   EXPECT_GT(*seg.tau, 0.0);
@@ -123,6 +124,7 @@ TEST(FluxModel, BelowCriticalTheEvenStateIsStableAndEpsIsZero) {
   for (double n1 : sol.n1) e.push_back(eps1_of(n1, total));
   const auto seg = analyze_segregation(sol.t, e, segregation_settings_for(total));
   EXPECT_FALSE(seg.segregated);
+  EXPECT_EQ(seg.verdict, SegregationVerdict::not_segregated);
   EXPECT_EQ(seg.eps, 0.0);
   EXPECT_FALSE(seg.tau.has_value());
   EXPECT_NEAR(sol.n1.back(), 0.5 * total, 1e-3);

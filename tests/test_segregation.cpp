@@ -1,7 +1,11 @@
 // The segregation measures (physics-brief section 5) on series whose answer follows from the
-// definitions: a tanh rise with noise (tau from the analytic curve, computed here by brute
-// force), its mirror image, pure noise, a step (tau = step + level * window), non-uniform
-// sampling, time weighting, and bad input.
+// definitions or from the statistics of the noise put in: a tanh rise with noise (tau from the
+// analytic curve with the centred window, computed here by brute force), its mirror image, AR(1)
+// noise about 0 with short and long correlation times (the false-positive rate of the test, and
+// the rate of the old uncorrelated rule on the same series, to show the cases can fail), a step
+// to a small plateau (not resolved in a short run, segregated in a long one), a censored rise, a
+// ramp, a step (tau = step + (level - 1/2) window), non-uniform sampling, time weighting, and
+// bad input.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -66,18 +70,19 @@ Series noisy_rise(double sign) {
   return s;
 }
 
-// Average of |rise| over [max(0, t - w), t] by the midpoint rule, directly.
+// Average of |rise| over the centred window [t - w/2, t + w/2] cut to [0, 300], by the midpoint
+// rule, directly.
 double analytic_window_average(double t, double w) {
-  const double a = std::max(0.0, t - w);
-  if (t <= a) return rise(t);
+  const double a = std::max(0.0, t - 0.5 * w), b = std::min(300.0, t + 0.5 * w);
+  if (b <= a) return rise(t);
   constexpr int kSteps = 2000;
-  const double h = (t - a) / kSteps;
+  const double h = (b - a) / kSteps;
   double sum = 0.0;
   for (int k = 0; k < kSteps; ++k) sum += std::abs(rise(a + (k + 0.5) * h));
   return sum / kSteps;
 }
 
-// First t at which the analytic 5 s average reaches 0.9 * 0.4: scan, then bisect.
+// First t at which the analytic centred 5 s average reaches 0.9 * 0.4: scan, then bisect.
 double analytic_tau() {
   const double level = 0.9 * 0.4;
   const double w = 5.0;
@@ -96,6 +101,36 @@ double analytic_tau() {
     (analytic_window_average(mid, w) >= level ? hi : lo) = mid;
   }
   return hi;
+}
+
+// AR(1) about 0 with standard deviation sd and correlation time tau (rho_k = exp(-k dt / tau)),
+// started from its stationary distribution, sampled every dt over [0, t_end].
+Series ar1(double t_end, double dt, double sd, double tau, Gaussian& g) {
+  Series s;
+  s.t = uniform_times(t_end, dt);
+  const double phi = std::exp(-dt / tau), kick = sd * std::sqrt(1.0 - phi * phi);
+  double x = g(sd);
+  for (std::size_t i = 0; i < s.t.size(); ++i) {
+    s.eps1.push_back(x);
+    x = phi * x + g(kick);
+  }
+  return s;
+}
+
+// The rule granseg used before: |mean eps_1| over the last quarter beyond 3 standard deviations
+// of eps_1 there, blind to the correlation time.
+bool uncorrelated_rule_says_segregated(const Series& s) {
+  const double start = 0.75 * s.t.back();
+  double sum = 0.0, sq = 0.0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < s.t.size(); ++i) {
+    if (s.t[i] < start) continue;
+    sum += s.eps1[i];
+    sq += s.eps1[i] * s.eps1[i];
+    ++n;
+  }
+  const double mean = sum / static_cast<double>(n);
+  return std::abs(mean) > 3.0 * std::sqrt(std::max(0.0, sq / static_cast<double>(n) - mean * mean));
 }
 
 Series step_uniform() {
@@ -132,33 +167,160 @@ TEST(Segregation, NoisyTanhRiseGivesPlateauAndAnalyticTau) {
   const Series s = noisy_rise(+1.0);
   const auto r = analyze_segregation(s.t, s.eps1);
   const double expected_tau = analytic_tau();
-  // The 5 s average lags the curve, whose instantaneous 90 % point is 100 + 15 atanh(0.8).
-  ASSERT_GT(expected_tau, 100.0 + 15.0 * std::atanh(0.8));
-  ASSERT_LT(expected_tau, 100.0 + 15.0 * std::atanh(0.8) + 5.0);
+  // A centred window has no lag on the (locally linear) rise: the averaged curve crosses its
+  // 90 % level within a fraction of a second of the instantaneous 90 % point 100 + 15 atanh(0.8).
+  ASSERT_NEAR(expected_tau, 100.0 + 15.0 * std::atanh(0.8), 0.5);
 
+  EXPECT_EQ(r.verdict, SegregationVerdict::segregated);
   EXPECT_TRUE(r.segregated);
-  EXPECT_NEAR(r.eps, 0.4, 0.005);
-  EXPECT_DOUBLE_EQ(r.eps, r.eps_raw);
+  ASSERT_TRUE(r.eps.has_value());
+  EXPECT_NEAR(*r.eps, 0.4, 0.005);
+  EXPECT_DOUBLE_EQ(*r.eps, r.eps_raw);
   EXPECT_NEAR(r.eps_fluctuation, 0.01, 0.001);  // the noise; the plateau is flat to 1e-7
+  // White noise: correlation time of order half a sample, so thousands of samples' worth of
+  // blocks, and the standard error of eps_raw about 0.01 / sqrt(7500).
+  EXPECT_TRUE(r.correlation_time_resolved);
+  EXPECT_LT(r.correlation_time, 0.02);
+  EXPECT_GE(r.blocks, 1000u);
+  EXPECT_NEAR(r.eps_raw_stderr, 0.01 / std::sqrt(7500.0), 0.5 * 0.01 / std::sqrt(7500.0));
   EXPECT_NEAR(r.steady_start, 225.0, 0.01);
   ASSERT_TRUE(r.tau.has_value());
-  EXPECT_NEAR(*r.tau, expected_tau, 1.0);
+  EXPECT_FALSE(r.tau_censored);
+  EXPECT_NEAR(*r.tau, expected_tau, 0.5);
   EXPECT_FALSE(r.still_changing);  // a plateau: the fitted drift is noise, far below 0.04
   EXPECT_LT(std::abs(r.steady_drift), 0.005);
 }
 
+// AR(1) noise about 0 (the even state) whose correlation time, 200 s, exceeds the 75 s steady
+// window of a 300 s run: within the window the series sits at a random offset of order its
+// standard deviation 0.03 and moves little. Three binomial fluctuations at N = 2400 are 0.031,
+// so the floor alone would let about a third through; the old rule, which compares the offset
+// with the window's own small spread, calls about half of them segregated. The test must call
+// at most 5 % of 200 such series segregated.
+TEST(Segregation, SlowAr1NoiseAboutZeroIsRarelyCalledSegregated) {
+  Gaussian g(424242);
+  int segregated = 0, uncorrelated_rule = 0, not_resolved = 0;
+  for (int k = 0; k < 200; ++k) {
+    const Series s = ar1(300.0, 0.05, 0.03, 200.0, g);
+    const auto r = analyze_segregation(s.t, s.eps1, segregation_settings_for(2400.0));
+    segregated += r.segregated ? 1 : 0;
+    not_resolved += r.verdict == SegregationVerdict::not_resolved ? 1 : 0;
+    uncorrelated_rule += uncorrelated_rule_says_segregated(s) ? 1 : 0;
+    EXPECT_EQ(r.eps.has_value(), r.verdict != SegregationVerdict::not_resolved);
+    EXPECT_GT(r.eps_raw, 0.0);  // reported whatever the verdict
+  }
+  RecordProperty("segregated_of_200", segregated);
+  RecordProperty("not_resolved_of_200", not_resolved);
+  RecordProperty("uncorrelated_rule_of_200", uncorrelated_rule);
+  EXPECT_LE(segregated, 10);
+  EXPECT_GE(uncorrelated_rule, 40) << "the series should be hard: the rule blind to correlation fails on them";
+  EXPECT_GE(not_resolved, 100) << "a window shorter than the correlation time cannot tell";
+}
+
+// AR(1) about 0 with a 2 s correlation time in the 150 s window of a 600 s run (75 correlation
+// times, 15 blocks), no floor
+// (particles unknown): the block test alone must hold its nominal level (0.27 %; at most 5 % of
+// 200 allowed for the block-length bias) and resolve most series as not segregated.
+TEST(Segregation, FastAr1NoiseAboutZeroIsResolvedAsNotSegregated) {
+  Gaussian g(777);
+  int segregated = 0, not_segregated = 0, uncorrelated_rule = 0;
+  double correlation_time_sum = 0.0;
+  for (int k = 0; k < 200; ++k) {
+    const Series s = ar1(600.0, 0.05, 0.03, 2.0, g);
+    const auto r = analyze_segregation(s.t, s.eps1);
+    segregated += r.segregated ? 1 : 0;
+    not_segregated += r.verdict == SegregationVerdict::not_segregated ? 1 : 0;
+    uncorrelated_rule += uncorrelated_rule_says_segregated(s) ? 1 : 0;
+    correlation_time_sum += r.correlation_time;
+  }
+  RecordProperty("segregated_of_200", segregated);
+  RecordProperty("not_segregated_of_200", not_segregated);
+  EXPECT_LE(segregated, 10);
+  EXPECT_GE(not_segregated, 170);
+  // The estimate of the correlation time: 2 s, low by the finite window (mean subtraction) by
+  // up to a third.
+  EXPECT_NEAR(correlation_time_sum / 200.0, 2.0, 0.7);
+  EXPECT_EQ(uncorrelated_rule, 0);  // fast noise is easy for either rule
+}
+
+// eps_1 = 0.05 (five binomial fluctuations at N = 2400, small against the paper's 0.3-0.4)
+// from t = 10 s on, plus AR(1) noise of 0.01 with a 1 s correlation time. A 20 s run's 5 s
+// window holds one block of 5 correlation times: not resolved (the few exceptions are windows
+// whose short stretch hides the correlation; they are called segregated, which they are, and
+// never not segregated). An 800 s run's 200 s window holds about 40 blocks (the estimated
+// correlation time scatters by about 50 % at this length, so fewer than 10 is far off):
+// segregated, eps within 3 standard errors of 0.05, tau after the step.
+TEST(Segregation, StepToSmallPlateauIsDetectedOnceTheWindowHoldsEnoughCorrelationTimes) {
+  Gaussian g(31337);
+  int short_not_resolved = 0;
+  for (int k = 0; k < 50; ++k) {
+    for (const double t_end : {20.0, 800.0}) {
+      Series s = ar1(t_end, 0.05, 0.01, 1.0, g);
+      for (std::size_t i = 0; i < s.t.size(); ++i) s.eps1[i] += s.t[i] >= 10.0 ? 0.05 : 0.0;
+      const auto r = analyze_segregation(s.t, s.eps1, segregation_settings_for(2400.0));
+      EXPECT_NE(r.verdict, SegregationVerdict::not_segregated) << "series " << k << ", " << t_end << " s";
+      if (t_end < 100.0) {
+        if (r.verdict != SegregationVerdict::not_resolved) continue;
+        ++short_not_resolved;
+        EXPECT_FALSE(r.eps.has_value());
+        EXPECT_FALSE(r.tau.has_value());
+        EXPECT_FALSE(r.reason.empty());
+      } else {
+        ASSERT_EQ(r.verdict, SegregationVerdict::segregated) << "series " << k << ": " << r.reason;
+        EXPECT_GE(r.blocks, 10u);
+        EXPECT_NEAR(*r.eps, 0.05, 3.0 * r.eps_raw_stderr + 0.002);  // + the |.| of noise near 0.05: < 0.001
+        ASSERT_TRUE(r.tau.has_value());
+        // A step at 10 s: 10 + 0.4 x 5 s; the 5 s mean of the noise (sd about 0.006) is within
+        // 0.005 of the 0.045 level, so crossing can wait for a favourable stretch.
+        EXPECT_GE(*r.tau, 10.0);
+        EXPECT_LE(*r.tau, 25.0);
+      }
+    }
+  }
+  RecordProperty("short_not_resolved_of_50", short_not_resolved);
+  EXPECT_GE(short_not_resolved, 40);
+}
+
+// A 5 s run still rising: eps_1 = 0.06 t plus white noise 0.1. eps = mean over [3.75, 5] =
+// 0.2625; the centred 5 s window fits in the run up to t = 2.5 s, where it averages [0, 5] to
+// 0.15 < 0.9 eps = 0.236, so the level is never reached: tau censored, lower bound 2.5 s, never
+// the run's end as a value.
+TEST(Segregation, RiseCutOffByTheRunEndGivesACensoredTau) {
+  Series s;
+  s.t = uniform_times(5.0, 0.001);
+  Gaussian g(5);
+  for (double t : s.t) s.eps1.push_back(0.06 * t + g(0.1));
+  const auto r = analyze_segregation(s.t, s.eps1, segregation_settings_for(2400.0));
+  ASSERT_EQ(r.verdict, SegregationVerdict::segregated);
+  EXPECT_NEAR(*r.eps, 0.2625, 0.01);
+  EXPECT_FALSE(r.tau.has_value());
+  EXPECT_TRUE(r.tau_censored);
+  ASSERT_TRUE(r.tau_lower_bound.has_value());
+  EXPECT_DOUBLE_EQ(*r.tau_lower_bound, 2.5);
+  EXPECT_TRUE(r.still_changing);  // 0.075 across the window, 29 % of eps
+}
+
 // A run that ends while eps_1 still climbs: a linear ramp 0 -> 0.3 over [0, 300] s. Over the
-// last quarter [225, 300] the fitted line rises by exactly 0.001 * 75 = 0.075, 29 % of eps
-// (the quarter's mean, 0.2625): still changing.
-TEST(Segregation, RampWithoutPlateauIsFlaggedStillChanging) {
+// last quarter the noise-free ramp has no stationary fluctuation to measure an error with (its
+// autocorrelation never decays): not resolved. With white noise of 0.1 on top, the noise sets
+// the errors: segregated, and the fitted line rises by 0.001 x 75 = 0.075, 29 % of eps
+// (0.2625): still changing, eps a lower bound.
+TEST(Segregation, RampWithoutPlateauIsNotResolvedOrStillChanging) {
   Series s;
   s.t = uniform_times(300.0, 0.1);
   for (double t : s.t) s.eps1.push_back(0.001 * t);
-  const auto r = analyze_segregation(s.t, s.eps1);
-  ASSERT_TRUE(r.segregated);
-  EXPECT_NEAR(r.eps, 0.2625, 1e-9);  // mean of 0.001 t over [225, 300]
-  EXPECT_NEAR(r.steady_drift, 0.075, 1e-9);
-  EXPECT_TRUE(r.still_changing);
+  const auto clean = analyze_segregation(s.t, s.eps1, segregation_settings_for(2400.0));
+  EXPECT_EQ(clean.verdict, SegregationVerdict::not_resolved);
+  EXPECT_FALSE(clean.correlation_time_resolved);
+  EXPECT_NEAR(clean.eps_raw, 0.2625, 1e-9);  // mean of 0.001 t over [225, 300]
+
+  Gaussian g(11);
+  for (auto& e : s.eps1) e += g(0.1);
+  const auto noisy = analyze_segregation(s.t, s.eps1, segregation_settings_for(2400.0));
+  ASSERT_EQ(noisy.verdict, SegregationVerdict::segregated);
+  EXPECT_NEAR(*noisy.eps, 0.2625, 0.01);
+  EXPECT_NEAR(noisy.steady_drift, 0.075, 0.02);
+  EXPECT_TRUE(noisy.still_changing);
 }
 
 TEST(Segregation, MirroredRiseGivesSameEpsAndTau) {
@@ -166,60 +328,72 @@ TEST(Segregation, MirroredRiseGivesSameEpsAndTau) {
   const Series down = noisy_rise(-1.0);
   const auto ru = analyze_segregation(up.t, up.eps1);
   const auto rd = analyze_segregation(down.t, down.eps1);
-  EXPECT_TRUE(rd.segregated);
-  EXPECT_NEAR(rd.eps, 0.4, 0.005);
-  EXPECT_NEAR(rd.eps, ru.eps, 1e-12);
+  ASSERT_TRUE(rd.segregated);
+  ASSERT_TRUE(ru.segregated);
+  EXPECT_NEAR(*rd.eps, 0.4, 0.005);
+  EXPECT_NEAR(*rd.eps, *ru.eps, 1e-12);
+  EXPECT_NEAR(rd.eps1_mean, -ru.eps1_mean, 1e-12);
   EXPECT_NEAR(rd.eps_fluctuation, ru.eps_fluctuation, 1e-12);
   ASSERT_TRUE(rd.tau.has_value());
   ASSERT_TRUE(ru.tau.has_value());
   EXPECT_NEAR(*rd.tau, *ru.tau, 1e-9);
-  EXPECT_NEAR(*rd.tau, analytic_tau(), 1.0);
+  EXPECT_NEAR(*rd.tau, analytic_tau(), 0.5);
 }
 
-TEST(Segregation, PureNoiseIsNotSegregated) {
+TEST(Segregation, WhiteNoiseIsNotSegregatedAndStillReportsEpsRaw) {
   Series s;
   s.t = uniform_times(300.0, 0.01);
   Gaussian g(99);
   const double sd = 0.02;
   for (std::size_t i = 0; i < s.t.size(); ++i) s.eps1.push_back(g(sd));
   const auto r = analyze_segregation(s.t, s.eps1);
-  EXPECT_FALSE(r.segregated);
-  EXPECT_EQ(r.eps, 0.0);
+  EXPECT_EQ(r.verdict, SegregationVerdict::not_segregated);
+  ASSERT_TRUE(r.eps.has_value());
+  EXPECT_EQ(*r.eps, 0.0);
   EXPECT_FALSE(r.tau.has_value());
+  EXPECT_FALSE(r.tau_censored);
   // Still reported: mean |N(0, sd)| = sd sqrt(2/pi), and the fluctuation sd.
   EXPECT_NEAR(r.eps_raw, sd * std::sqrt(2.0 / std::numbers::pi), 0.1 * sd * std::sqrt(2.0 / std::numbers::pi));
   EXPECT_NEAR(r.eps_fluctuation, sd, 0.05 * sd);
+  EXPECT_NEAR(r.eps1_mean_stderr, sd / std::sqrt(7500.0), 0.3 * sd / std::sqrt(7500.0));
 }
 
-TEST(Segregation, ZeroSeriesIsNotSegregated) {
-  const std::vector<double> t = {0.0, 1.0, 2.0, 3.0};
-  const std::vector<double> e = {0.0, 0.0, 0.0, 0.0};
-  const auto r = analyze_segregation(t, e);
-  EXPECT_FALSE(r.segregated);
-  EXPECT_EQ(r.eps, 0.0);
-  EXPECT_EQ(r.eps_raw, 0.0);
-  EXPECT_FALSE(r.tau.has_value());
+TEST(Segregation, ConstantSeriesNeedNoCorrelationTime) {
+  // Exactly even: not segregated. Constant off-centre by more than 3 binomial fluctuations
+  // (N = 100: 0.15): segregated; within them (0.1): not segregated.
+  const std::vector<double> t = {0.0, 1.0, 2.0, 3.0, 4.0};
+  const auto zero = analyze_segregation(t, std::vector<double>(5, 0.0), segregation_settings_for(100.0));
+  EXPECT_EQ(zero.verdict, SegregationVerdict::not_segregated);
+  EXPECT_EQ(zero.eps_raw, 0.0);
+  EXPECT_EQ(zero.correlation_time, 0.0);
+  EXPECT_EQ(analyze_segregation(t, std::vector<double>(5, 0.2), segregation_settings_for(100.0)).verdict,
+            SegregationVerdict::segregated);
+  EXPECT_EQ(analyze_segregation(t, std::vector<double>(5, -0.1), segregation_settings_for(100.0)).verdict,
+            SegregationVerdict::not_segregated);
+  // Without N there is no floor: any constant offset is segregation.
+  EXPECT_EQ(analyze_segregation(t, std::vector<double>(5, 0.01)).verdict, SegregationVerdict::segregated);
 }
 
-TEST(Segregation, StepReachesNinetyPercentAfterNinetyPercentOfTheWindow) {
+TEST(Segregation, StepReachesNinetyPercentWhenTheCentredWindowHoldsNinetyPercentOfIt) {
   const Series s = step_uniform();
   const auto r = analyze_segregation(s.t, s.eps1);
-  EXPECT_TRUE(r.segregated);
-  EXPECT_NEAR(r.eps, 0.3, 1e-12);
+  ASSERT_TRUE(r.segregated);
+  EXPECT_NEAR(*r.eps, 0.3, 1e-12);
   EXPECT_NEAR(r.eps_fluctuation, 0.0, 1e-12);
   EXPECT_NEAR(r.steady_start, 150.0, 1e-9);
   ASSERT_TRUE(r.tau.has_value());
-  EXPECT_NEAR(*r.tau, 50.0 + 0.9 * 5.0, 0.1);
+  // The window [t - 2.5, t + 2.5] holds 0.3 over t + 2.5 - 50 of its 5 s: 90 % at t = 52.
+  EXPECT_NEAR(*r.tau, 50.0 + (0.9 - 0.5) * 5.0, 0.1);
 }
 
 TEST(Segregation, SettingsChangeWindowAndLevel) {
   const Series s = step_uniform();
   SegregationSettings st;
   st.tau_window = 10.0;
-  st.tau_level = 0.5;
+  st.tau_level = 0.7;
   const auto r = analyze_segregation(s.t, s.eps1, st);
   ASSERT_TRUE(r.tau.has_value());
-  EXPECT_NEAR(*r.tau, 50.0 + 0.5 * 10.0, 0.1);
+  EXPECT_NEAR(*r.tau, 50.0 + (0.7 - 0.5) * 10.0, 0.1);
 
   st = {};
   st.steady_fraction = 0.5;
@@ -227,23 +401,17 @@ TEST(Segregation, SettingsChangeWindowAndLevel) {
 }
 
 TEST(Segregation, EarlyWindowAveragesOverWhatIsThere) {
-  // Segregated from the first interval on: eps_1 = 0 at t_0 = 0, -0.25 from t = 0.1 s. Over
-  // [t_0, t] the trapezoid average of |eps_1| is 0.25 (t - 0.05) / t, which reaches 90 % at
-  // t = 0.5 s; a window padded with zeros to its full 5 s would give 0.05 + 4.5 = 4.55 s.
+  // Segregated from the first interval on: eps_1 = 0 at t_0 = 0, -0.25 from t = 0.1 s. Within
+  // 2.5 s of the start the window shrinks to [0, 2t], which averages 0.25 (2t - 0.05) / (2t):
+  // 90 % at t = 0.25 s. A window padded with zeros to its full 5 s would give 2.05 s.
   std::vector<double> t = uniform_times(100.0, 0.1);
   std::vector<double> e(t.size(), -0.25);
   e[0] = 0.0;
   const auto r = analyze_segregation(t, e);
-  EXPECT_TRUE(r.segregated);
-  EXPECT_NEAR(r.eps, 0.25, 1e-12);
+  ASSERT_TRUE(r.segregated);
+  EXPECT_NEAR(*r.eps, 0.25, 1e-12);
   ASSERT_TRUE(r.tau.has_value());
-  EXPECT_NEAR(*r.tau, 0.5, 1e-6);
-
-  // Constant from the start: the zero-length window at t_0 is the value itself, so tau = t_0.
-  std::fill(e.begin(), e.end(), 0.25);
-  const auto rc = analyze_segregation(t, e);
-  ASSERT_TRUE(rc.tau.has_value());
-  EXPECT_NEAR(*rc.tau, 0.0, 1e-12);
+  EXPECT_NEAR(*r.tau, 0.25, 0.02);  // the crossing is placed linearly between samples 0.1 s apart
 }
 
 TEST(Segregation, NonUniformSamplingMatchesUniformForStep) {
@@ -252,19 +420,19 @@ TEST(Segregation, NonUniformSamplingMatchesUniformForStep) {
   ASSERT_GT(n.t.size(), 1000u);
   const auto ru = analyze_segregation(u.t, u.eps1);
   const auto rn = analyze_segregation(n.t, n.eps1);
-  EXPECT_TRUE(rn.segregated);
-  EXPECT_NEAR(rn.eps, 0.3, 1e-12);
-  EXPECT_NEAR(rn.eps, ru.eps, 1e-12);
+  ASSERT_TRUE(rn.segregated);
+  EXPECT_NEAR(*rn.eps, 0.3, 1e-12);
+  EXPECT_NEAR(*rn.eps, *ru.eps, 1e-12);
   ASSERT_TRUE(rn.tau.has_value());
   ASSERT_TRUE(ru.tau.has_value());
   EXPECT_NEAR(*rn.tau, *ru.tau, 0.1);
-  EXPECT_NEAR(*rn.tau, 54.5, 0.1);
+  EXPECT_NEAR(*rn.tau, 52.0, 0.1);
 }
 
 TEST(Segregation, SteadyMeansAreTimeWeighted) {
   // Steady part [150, 200]: 0.1 on [150, 175) sampled every 0.01 s, 0.3 on [175, 200] every
-  // 1 s. Over time the mean is 0.2 and the standard deviation 0.1; a plain sample mean would
-  // give about 0.102, dominated by the dense stretch.
+  // 1 s. Over time the mean is 0.2; a plain sample mean would give about 0.102, dominated by the
+  // dense stretch.
   Series s;
   for (int i = 0; i < 150; ++i) s.t.push_back(i);
   for (int i = 0; i < 2500; ++i) s.t.push_back(150.0 + 0.01 * i);
@@ -273,10 +441,12 @@ TEST(Segregation, SteadyMeansAreTimeWeighted) {
   const auto r = analyze_segregation(s.t, s.eps1);
   EXPECT_NEAR(r.steady_start, 150.0, 1e-9);
   EXPECT_NEAR(r.eps_raw, 0.2, 1e-3);
-  EXPECT_NEAR(r.eps_fluctuation, 0.1, 1e-3);
-  // |mean| 0.2 < 3 * 0.1: a bimodal steady part is not a settled segregated state.
-  EXPECT_FALSE(r.segregated);
-  EXPECT_EQ(r.eps, 0.0);
+  // The test runs on the uniformly resampled window: mean 0.2, standard deviation 0.1.
+  EXPECT_NEAR(r.eps1_mean, 0.2, 2e-3);
+  EXPECT_NEAR(r.eps_fluctuation, 0.1, 2e-3);
+  // One jump in the window: its autocorrelation never decays, so the test cannot tell.
+  EXPECT_EQ(r.verdict, SegregationVerdict::not_resolved);
+  EXPECT_FALSE(r.eps.has_value());
   EXPECT_FALSE(r.tau.has_value());
 }
 

@@ -7,43 +7,73 @@
 #include <string>
 #include <vector>
 
+#include <boost/math/distributions/normal.hpp>
+#include <boost/math/distributions/students_t.hpp>
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
+
+#include "analysis/block_average.hpp"
 
 // granseg's segregation measures (physics-brief section 5). The paper defines none, so the
 // choices are all here:
 //
-// * Averages are time-weighted (trapezoid rule on the samples), not plain sample means, so a
-//   run written at a non-uniform interval (a denser burst, a restart) is not biased towards
-//   the densely sampled stretch. For uniform sampling they equal the sample mean up to the
-//   half weights of the two end samples.
+// * eps_raw is time-weighted (trapezoid rule on the samples), so a run written at a non-uniform
+//   interval is not biased towards a densely sampled stretch.
 //
-// * Steady part: the samples with t >= t_end - steady_fraction (t_end - t_0). If that leaves
-//   a single sample, the sample before it is taken in as well, so that the mean and the
-//   fluctuation always cover a time interval. steady_start is the time of the first sample
-//   used, i.e. the start of the interval the steady averages actually cover.
+// * Steady window: the samples with t >= t_end - steady_fraction (t_end - t_0); if that leaves a
+//   single sample, the one before it as well. steady_start is the first sample used.
 //
-// * Criterion "segregated": |time mean of the signed eps_1| > 3 * (time standard deviation of
-//   eps_1) over the steady part, and eps_raw > 0. A segregated state sits at one sign with
-//   noise small against its offset; an even state fluctuates around 0, where the mean of the
-//   signed series stays inside its standard deviation, even though the mean of |eps_1| (the
-//   eps_raw reported) is positive, of order the fluctuation. Using the signed mean rather
-//   than eps_raw is what separates the two. A noise-free segregated run (fluctuation 0) counts
-//   as segregated as long as eps_raw exceeds min_eps (half a particle, 0.5/N, in granseg's
-//   runs: segregation_settings_for).
+// * The test against the even state. In the even state eps_1 fluctuates about 0, so the
+//   statistic is m, the mean of the signed eps_1 over the steady window (eps_raw, the mean of
+//   |eps_1|, is positive even then). eps_1 is strongly correlated in time, so m's standard
+//   error is not sd / sqrt(samples):
+//     1. the window is resampled on a uniform grid of as many points (linear interpolation; the
+//        identity for uniformly written runs);
+//     2. the integrated autocorrelation of eps_1 there, g = 1 + 2 sum_{k=1..M} rho_k (in samples),
+//        with the sum cut at the first M >= sokal_window x g(M) (Sokal's automatic window); no
+//        such M within half the window = the correlation time is not resolved;
+//        correlation_time = g dt / 2 (the decay time of an exponential autocorrelation);
+//     3. blocks of block_correlation_times correlation times; the standard errors of m and of
+//        eps_raw are the spread of the block means / sqrt(blocks); fewer than min_blocks blocks
+//        = not resolved (the run is too short to tell);
+//     4. segregated when |m| exceeds the threshold max(t x SE(m), sigmas x 1/(2 sqrt N), 0.5/N),
+//        with t the Student-t quantile (blocks - 1 degrees of freedom) of the two-sided normal
+//        probability beyond `sigmas` standard deviations (3: 0.27 %). The floor 1/(2 sqrt N) is
+//        the even state's own binomial fluctuation (N independent particles): an offset within
+//        3 of them is not called segregation however small its standard error, and half a
+//        particle (0.5/N) is below what a count can show.
+//   A window whose eps_1 varies by no more than half a particle (sd <= 0.5/N; exactly constant
+//   without N), e.g. the flux model at a fixed point, has nothing to correlate: correlation
+//   time 0, standard errors the sd itself, resolved.
+//   Not resolved: eps and tau absent; eps_raw, its error and the correlation time still given.
 //
-// * tau: the first time t at which the time average of |eps_1| over [max(t_0, t - tau_window),
-//   t] reaches tau_level * eps. |eps_1| is taken as piecewise linear between samples (the same
-//   interpolant the trapezoid rule integrates); the window average is evaluated at the
-//   sample times and the crossing is placed by linear interpolation between the last sample
-//   below and the first at or above the level. If the level is never reached, tau is the
-//   last sample time.
+// * tau (segregated runs): the first time t at which the time average of |eps_1| over the
+//   centred window [t - h, t + h], h = tau_window/2, reaches tau_level x eps. Within h of the
+//   start the window shrinks symmetrically to [t_0, 2t - t_0], so it stays centred on t; the
+//   average is evaluated only up to t_end - h, the last time the whole window lies in the run
+//   (a window shrunk at the end would follow the last samples' noise). |eps_1| is piecewise
+//   linear between samples (the interpolant the trapezoid rule integrates); the average is
+//   evaluated at the sample times and the crossing placed by linear interpolation. A centred
+//   window has no lag on a linear rise (a trailing one lags by half its length); a step at t_s
+//   (beyond h from the start) gives t_s + (tau_level - 1/2) tau_window. Never reached: tau is
+//   censored, absent, with tau_lower_bound = t_end - h (the averaged curve stayed below the
+//   level wherever it is known; a longer run could place the crossing anywhere after that).
 //
-// * Still changing: a least-squares line through |eps_1| over the steady part, weighted like
-//   the means; its rise across the part is steady_drift. A segregated run whose drift exceeds
-//   change_tolerance (10 %) of eps has not reached its plateau: the "steady" eps is then a
-//   lower bound, and tau is where the averaged curve crossed 90 % of it, not the waiting time.
+// * still_changing: a least-squares line through |eps_1| over the steady window, weighted like
+//   the means; its rise across the window is steady_drift. A segregated run whose drift exceeds
+//   change_tolerance (10 %) of eps has not reached its plateau: eps is a lower bound, and tau is
+//   where the averaged curve crossed 90 % of it, not yet the waiting time.
 
 namespace granseg {
+
+const char* to_string(SegregationVerdict v) {
+  switch (v) {
+    case SegregationVerdict::segregated: return "segregated";
+    case SegregationVerdict::not_segregated: return "not segregated";
+    case SegregationVerdict::not_resolved: return "not resolved";
+  }
+  return "?";
+}
 
 namespace {
 
@@ -77,33 +107,43 @@ void validate(std::span<const double> t, std::span<const double> eps1, const Seg
     throw std::invalid_argument("analyze_segregation: tau_level must be in (0, 1], got " +
                                 std::to_string(s.tau_level));
   }
+  if (!(s.particles >= 0.0) || !(s.block_correlation_times > 0.0) || s.min_blocks < 2 || !(s.sokal_window > 0.0) ||
+      !(s.sigmas > 0.0)) {
+    throw std::invalid_argument("analyze_segregation: particles >= 0, block_correlation_times > 0, min_blocks >= 2, "
+                                "sokal_window > 0 and sigmas > 0 are required");
+  }
 }
 
-// Integral of the linear interpolant of y over [t[j], x], x in [t[j], t[j+1]].
-double partial_segment(std::span<const double> t, std::span<const double> y, std::size_t j, double x) {
+// Integral of the piecewise-linear y from t[0] to x (x in [t[0], t[n-1]]); prefix[i] is the
+// integral up to t[i].
+double integral_to(std::span<const double> t, std::span<const double> y, const std::vector<double>& prefix, double x) {
+  const auto it = std::upper_bound(t.begin(), t.end(), x);
+  std::size_t j = static_cast<std::size_t>(it - t.begin());
+  if (j == 0) return 0.0;
+  if (j >= t.size()) return prefix.back();
+  --j;  // t[j] <= x < t[j+1]
   const double h = x - t[j];
-  if (h <= 0.0) return 0.0;
   const double yx = y[j] + (y[j + 1] - y[j]) * (h / (t[j + 1] - t[j]));
-  return 0.5 * h * (y[j] + yx);
+  return prefix[j] + 0.5 * h * (y[j] + yx);
 }
 
-double find_tau(std::span<const double> t, std::span<const double> abs_eps, double level, double window) {
+// First time the centred window average reaches `level`, over the times the window fits in the
+// run (see the top); empty when never.
+std::optional<double> find_tau(std::span<const double> t, std::span<const double> abs_eps, double level,
+                               double window) {
   const std::size_t n = t.size();
-  // prefix[i] = integral of |eps_1| from t_0 to t_i, so any window integral costs O(1).
   std::vector<double> prefix(n, 0.0);
   for (std::size_t i = 1; i < n; ++i) {
     prefix[i] = prefix[i - 1] + 0.5 * (t[i] - t[i - 1]) * (abs_eps[i] + abs_eps[i - 1]);
   }
-  std::size_t j = 0;  // segment holding the window start; only moves forward, hence O(n) overall
+  const double last = t[n - 1] - 0.5 * window;
   double prev_avg = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double start = std::max(t[0], t[i] - window);
-    while (j + 1 < i && t[j + 1] <= start) ++j;
-    const double length = t[i] - start;
+  for (std::size_t i = 0; i < n && t[i] <= last; ++i) {
+    const double half = std::min(0.5 * window, t[i] - t[0]);
     double avg = abs_eps[i];  // a window of zero length (t_0, or tau_window = 0) is the value itself
-    if (length > 0.0) {
-      const double at_start = prefix[j] + partial_segment(t, abs_eps, j, start);
-      avg = (prefix[i] - at_start) / length;
+    if (half > 0.0) {
+      avg = (integral_to(t, abs_eps, prefix, t[i] + half) - integral_to(t, abs_eps, prefix, t[i] - half)) /
+            (2.0 * half);
     }
     if (avg >= level) {
       if (i == 0 || !(avg > prev_avg)) return t[i];
@@ -111,7 +151,138 @@ double find_tau(std::span<const double> t, std::span<const double> abs_eps, doub
     }
     prev_avg = avg;
   }
-  return t[n - 1];
+  return std::nullopt;
+}
+
+// The steady window on a uniform grid of as many points (linear interpolation).
+std::vector<double> uniform_resample(std::span<const double> t, std::span<const double> y, std::size_t first) {
+  const std::size_t n = t.size() - first;
+  const double t0 = t[first], t1 = t[t.size() - 1];
+  std::vector<double> out(n);
+  std::size_t j = first;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double x = i + 1 == n ? t1 : t0 + (t1 - t0) * static_cast<double>(i) / static_cast<double>(n - 1);
+    while (j + 2 < t.size() && t[j + 1] <= x) ++j;
+    const double f = std::clamp((x - t[j]) / (t[j + 1] - t[j]), 0.0, 1.0);
+    out[i] = y[j] + (y[j + 1] - y[j]) * f;
+  }
+  return out;
+}
+
+struct Autocorrelation {
+  double inefficiency = 1.0;  // g = 1 + 2 sum rho_k, in samples
+  bool resolved = false;
+};
+
+// Sokal's automatic window on the sample autocorrelation of x (variance > 0).
+Autocorrelation integrated_autocorrelation(const std::vector<double>& x, double c) {
+  const std::size_t n = x.size();
+  double mean = 0.0;
+  for (double v : x) mean += v;
+  mean /= static_cast<double>(n);
+  std::vector<double> d(n);
+  for (std::size_t i = 0; i < n; ++i) d[i] = x[i] - mean;
+  double c0 = 0.0;
+  for (double v : d) c0 += v * v;
+  Autocorrelation a;
+  double g = 1.0;
+  for (std::size_t m = 1; m <= n / 2; ++m) {
+    double cm = 0.0;
+    for (std::size_t i = 0; i + m < n; ++i) cm += d[i] * d[i + m];
+    g += 2.0 * cm / c0;
+    if (static_cast<double>(m) >= c * g) {
+      a.inefficiency = std::max(g, 1.0 / static_cast<double>(n));
+      a.resolved = true;
+      return a;
+    }
+  }
+  a.inefficiency = std::max(g, 1.0);
+  return a;
+}
+
+double standard_deviation(const std::vector<double>& x) {
+  double mean = 0.0;
+  for (double v : x) mean += v;
+  mean /= static_cast<double>(x.size());
+  double ss = 0.0;
+  for (double v : x) ss += (v - mean) * (v - mean);
+  return std::sqrt(ss / static_cast<double>(x.size()));
+}
+
+// The test against the even state (steps 1-4 at the top) into r.
+void test_against_even_state(std::span<const double> t, std::span<const double> eps1, std::size_t first,
+                             const SegregationSettings& s, SegregationResult& r) {
+  const std::vector<double> x = uniform_resample(t, eps1, first);
+  const std::size_t n = x.size();
+  const double dt = (t[t.size() - 1] - t[first]) / static_cast<double>(n - 1);
+  std::vector<double> ax(n);
+  for (std::size_t i = 0; i < n; ++i) ax[i] = std::abs(x[i]);
+  r.eps_fluctuation = standard_deviation(x);
+  r.even_floor = s.particles > 0.0 ? 0.5 / std::sqrt(s.particles) : 0.0;
+  const double half_particle = s.particles > 0.0 ? 0.5 / s.particles : 0.0;
+  double sum = 0.0;
+  for (double v : x) sum += v;
+  r.eps1_mean = sum / static_cast<double>(n);
+
+  if (r.eps_fluctuation <= std::max(half_particle, 1e-12 * std::abs(r.eps1_mean))) {
+    // Nothing to correlate: the window is constant to within half a particle.
+    r.correlation_time = 0.0;
+    r.correlation_time_resolved = true;
+    r.blocks = n;
+    r.block_length = dt;
+    r.eps1_mean_stderr = r.eps_fluctuation;
+    r.eps_raw_stderr = standard_deviation(ax);
+    r.threshold = std::max({s.sigmas * r.eps1_mean_stderr, s.sigmas * r.even_floor, half_particle});
+  } else {
+    const Autocorrelation ac = integrated_autocorrelation(x, s.sokal_window);
+    r.correlation_time = 0.5 * ac.inefficiency * dt;
+    r.correlation_time_resolved = ac.resolved;
+    const auto length = static_cast<std::size_t>(std::ceil(s.block_correlation_times * 0.5 * ac.inefficiency));
+    const std::size_t b = std::max<std::size_t>(1, length);
+    r.blocks = n / b;
+    r.block_length = static_cast<double>(b) * dt;
+    if (r.blocks >= 2) {
+      // The last blocks x b samples; the few left over at the window's start are dropped.
+      std::vector<double> signed_means, abs_means;
+      for (std::size_t k = 0; k < r.blocks; ++k) {
+        double ss = 0.0, sa = 0.0;
+        for (std::size_t i = n - (k + 1) * b; i < n - k * b; ++i) ss += x[i], sa += ax[i];
+        signed_means.push_back(ss / static_cast<double>(b));
+        abs_means.push_back(sa / static_cast<double>(b));
+      }
+      r.eps1_mean_stderr = block_mean(signed_means).standard_error;
+      r.eps_raw_stderr = block_mean(abs_means).standard_error;
+    } else {
+      // The window is shorter than one block: its mean is as uncertain as one sample.
+      r.eps1_mean_stderr = r.eps_fluctuation;
+      r.eps_raw_stderr = standard_deviation(ax);
+    }
+    const double tail = boost::math::cdf(boost::math::complement(boost::math::normal(), s.sigmas));
+    const double t_quantile =
+        r.blocks >= 2
+            ? boost::math::quantile(boost::math::complement(
+                  boost::math::students_t(static_cast<double>(r.blocks - 1)), tail))
+            : s.sigmas;
+    r.threshold = std::max({t_quantile * r.eps1_mean_stderr, s.sigmas * r.even_floor, half_particle});
+    if (!ac.resolved) {
+      r.reason = fmt::format("the autocorrelation of eps_1 does not settle within half the steady window ({:.3g} s): "
+                             "the correlation time is at least comparable to the window; run longer",
+                             t[t.size() - 1] - t[first]);
+    } else if (r.blocks < s.min_blocks) {
+      r.reason = fmt::format("the steady window ({:.3g} s) holds {} blocks of {} correlation times ({:.3g} s), fewer "
+                             "than {}; run about {:.0f} s or longer",
+                             t[t.size() - 1] - t[first], r.blocks, s.block_correlation_times, r.block_length,
+                             s.min_blocks,
+                             static_cast<double>(s.min_blocks) * r.block_length / s.steady_fraction);
+    }
+  }
+  if (!r.reason.empty()) {
+    r.verdict = SegregationVerdict::not_resolved;
+  } else if (std::abs(r.eps1_mean) > r.threshold) {
+    r.verdict = SegregationVerdict::segregated;
+  } else {
+    r.verdict = SegregationVerdict::not_segregated;
+  }
 }
 
 }  // namespace
@@ -122,79 +293,89 @@ SegregationResult analyze_segregation(std::span<const double> t, std::span<const
   const std::size_t n = t.size();
   const double t0 = t[0];
   const double t_end = t[n - 1];
-  const double threshold = t_end - settings.steady_fraction * (t_end - t0);
+  const double start = t_end - settings.steady_fraction * (t_end - t0);
 
   std::size_t first = n - 1;
-  while (first > 0 && t[first - 1] >= threshold) --first;
+  while (first > 0 && t[first - 1] >= start) --first;
   if (first == n - 1) first = n - 2;  // keep an interval, see the comment at the top
 
   std::vector<double> abs_eps(n);
   for (std::size_t i = 0; i < n; ++i) abs_eps[i] = std::abs(eps1[i]);
 
-  // Trapezoid means over [t[first], t_end]; two passes for the variance, which stays accurate
-  // when the fluctuation is tiny against the mean (a clean segregated state).
   const double duration = t_end - t[first];
   double int_abs = 0.0;
-  double int_signed = 0.0;
-  for (std::size_t i = first + 1; i < n; ++i) {
-    const double h = 0.5 * (t[i] - t[i - 1]);
-    int_abs += h * (abs_eps[i] + abs_eps[i - 1]);
-    int_signed += h * (eps1[i] + eps1[i - 1]);
-  }
-  const double mean_abs = int_abs / duration;
-  const double mean_signed = int_signed / duration;
-  double int_sq = 0.0;
-  for (std::size_t i = first + 1; i < n; ++i) {
-    const double a = eps1[i] - mean_signed;
-    const double b = eps1[i - 1] - mean_signed;
-    int_sq += 0.5 * (t[i] - t[i - 1]) * (a * a + b * b);
-  }
+  for (std::size_t i = first + 1; i < n; ++i) int_abs += 0.5 * (t[i] - t[i - 1]) * (abs_eps[i] + abs_eps[i - 1]);
 
   SegregationResult r;
   r.steady_start = t[first];
-  r.eps_raw = mean_abs;
-  r.eps_fluctuation = std::sqrt(int_sq / duration);
-  r.segregated = std::abs(mean_signed) > 3.0 * r.eps_fluctuation && r.eps_raw > settings.min_eps;
+  r.run_end = t_end;
+  r.eps_raw = int_abs / duration;
+  test_against_even_state(t, eps1, first, settings, r);
+  r.segregated = r.verdict == SegregationVerdict::segregated;
+  if (r.verdict == SegregationVerdict::not_segregated) r.eps = 0.0;
   if (!r.segregated) return r;
 
-  // Weighted least squares of |eps_1| against t over the steady part (trapezoid weights).
+  // Weighted least squares of |eps_1| against t over the steady window (trapezoid weights).
+  const auto weight = [&](std::size_t i) {
+    return 0.5 * ((i > first ? t[i] - t[i - 1] : 0.0) + (i + 1 < n ? t[i + 1] - t[i] : 0.0));
+  };
   double sw = 0.0, st = 0.0, sa = 0.0;
   for (std::size_t i = first; i < n; ++i) {
-    const double w = 0.5 * ((i > first ? t[i] - t[i - 1] : 0.0) + (i + 1 < n ? t[i + 1] - t[i] : 0.0));
-    sw += w;
-    st += w * t[i];
-    sa += w * abs_eps[i];
+    sw += weight(i);
+    st += weight(i) * t[i];
+    sa += weight(i) * abs_eps[i];
   }
   const double tm = st / sw, am = sa / sw;
   double stt = 0.0, sta = 0.0;
   for (std::size_t i = first; i < n; ++i) {
-    const double w = 0.5 * ((i > first ? t[i] - t[i - 1] : 0.0) + (i + 1 < n ? t[i + 1] - t[i] : 0.0));
-    stt += w * (t[i] - tm) * (t[i] - tm);
-    sta += w * (t[i] - tm) * (abs_eps[i] - am);
+    stt += weight(i) * (t[i] - tm) * (t[i] - tm);
+    sta += weight(i) * (t[i] - tm) * (abs_eps[i] - am);
   }
   r.steady_drift = stt > 0.0 ? sta / stt * duration : 0.0;
 
   r.eps = r.eps_raw;
-  r.still_changing = std::abs(r.steady_drift) > settings.change_tolerance * r.eps;
-  r.tau = find_tau(t, abs_eps, settings.tau_level * r.eps, settings.tau_window);
+  r.still_changing = std::abs(r.steady_drift) > settings.change_tolerance * r.eps_raw;
+  r.tau = find_tau(t, abs_eps, settings.tau_level * r.eps_raw, settings.tau_window);
+  if (!r.tau) {
+    r.tau_censored = true;
+    r.tau_lower_bound = std::max(t0, t_end - 0.5 * settings.tau_window);
+  }
   return r;
 }
 
 nlohmann::json segregation_json(const SegregationResult& r) {
+  const auto optional = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
   nlohmann::json g;
+  g["verdict"] = to_string(r.verdict);
   g["segregated"] = r.segregated;
-  g["eps"] = r.eps;
+  g["eps"] = optional(r.eps);
   g["eps_raw"] = r.eps_raw;
+  g["eps_raw_stderr"] = r.eps_raw_stderr;
+  g["eps1_mean"] = r.eps1_mean;
+  g["eps1_mean_stderr"] = r.eps1_mean_stderr;
   g["eps_fluctuation"] = r.eps_fluctuation;
-  g["tau"] = r.tau ? nlohmann::json(*r.tau) : nlohmann::json(nullptr);
+  g["correlation_time"] = r.correlation_time;
+  g["correlation_time_resolved"] = r.correlation_time_resolved;
+  g["blocks"] = r.blocks;
+  g["block_length"] = r.block_length;
+  g["even_state_fluctuation"] = r.even_floor;
+  g["threshold"] = r.threshold;
+  g["not_resolved_reason"] = r.reason.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.reason);
+  g["tau"] = optional(r.tau);
+  g["tau_censored"] = r.tau_censored;
+  g["tau_lower_bound"] = optional(r.tau_lower_bound);
   g["steady_start"] = r.steady_start;
   g["steady_drift"] = r.steady_drift;
   g["still_changing"] = r.still_changing;
   g["definition"] =
-      "eps = mean |eps_1| over the last quarter; tau = first time the 5 s sliding mean of |eps_1| reaches "
-      "0.9 eps; segregated when |mean eps_1| over the last quarter exceeds 3 standard deviations of eps_1 there "
-      "and half a particle (0.5/N); still_changing when a line fitted to |eps_1| over the last quarter rises or "
-      "falls by more than 0.1 eps across it (no plateau yet: eps is a lower bound, tau not yet the waiting time)";
+      "eps_raw = mean |eps_1| over the last quarter, with its block standard error; test: m = mean eps_1 there, "
+      "its standard error from blocks of 5 integrated autocorrelation times (Sokal window); segregated when "
+      "|m| > max(t-quantile(blocks-1, 3 sigma two-sided) x SE(m), 3/(2 sqrt N), 0.5/N); not resolved when the "
+      "autocorrelation does not settle or fewer than 10 blocks fit; eps = eps_raw (segregated), 0 (not segregated), "
+      "null (not resolved); tau = first time the centred 5 s mean of |eps_1| reaches 0.9 eps (segregated only; "
+      "the window shrinks symmetrically near the start and is used up to 2.5 s before the end), censored (tau "
+      "null, tau_lower_bound = the run's end - 2.5 s) when never reached; still_changing when a line fitted "
+      "to |eps_1| over the last quarter rises or falls by more than 0.1 eps across it (eps a lower bound)";
   return g;
 }
 

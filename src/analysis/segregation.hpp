@@ -1,15 +1,20 @@
 #pragma once
 // The one definition of the segregation measures (physics-brief section 5), used by the
-// double-cell DEM, the flux model and the studies alike. Works on time series only.
+// double-cell DEM, the flux model, the sweeps and the studies alike. Works on time series only.
 //
 //   eps_1(t) = (N_1 - N/2) / N                                  (paper Eq. 11)
-//   eps      = mean of |eps_1| over the last quarter of the run (the steady state)
-//   tau      = first time at which |eps_1|, averaged over a sliding window of 5 s,
-//              reaches 90 % of eps
-//   "no segregation" when eps is not clearly above the fluctuations; then eps is reported
-//   as 0 and tau is absent. See segregation.cpp for the criterion.
+//   eps_raw  = mean of |eps_1| over the last quarter of the run (the steady window)
+//   verdict  = segregated / not segregated / not resolved, from a test of the steady window's
+//              mean of eps_1 against the even state (mean 0) that accounts for the series'
+//              correlation time; see segregation.cpp for the test
+//   eps      = eps_raw when segregated, 0 when not segregated, absent when not resolved
+//   tau      = first time at which |eps_1|, averaged over a centred window of 5 s, reaches
+//              90 % of eps (segregated runs only); censored (absent, with the last time the
+//              window fits in the run as a lower bound) when the level is never reached
+#include <cstddef>
 #include <optional>
 #include <span>
+#include <string>
 
 #include <nlohmann/json_fwd.hpp>
 
@@ -20,30 +25,54 @@ inline double eps1_of(double n1, double n_total) { return (n1 - 0.5 * n_total) /
 
 struct SegregationSettings {
   double steady_fraction = 0.25;  // last quarter of the run
-  double tau_window = 5.0;        // sliding-average window for tau [s]
+  double tau_window = 5.0;        // centred averaging window for tau [s]
   double tau_level = 0.9;         // tau: the averaged |eps_1| reaches this fraction of eps
   double change_tolerance = 0.1;  // "still changing": the steady part drifts by more than this fraction of eps
-  double min_eps = 0.0;           // eps_raw at or below this is no segregation (see for_particles)
+  // Total particle number N, for the even state's binomial fluctuation 1/(2 sqrt N) (the floor
+  // of the test) and the count resolution 0.5/N; 0 = not a particle count (no floor).
+  double particles = 0.0;
+  double block_correlation_times = 5.0;  // block length, in correlation times
+  std::size_t min_blocks = 10;           // fewer blocks in the steady window: not resolved
+  double sokal_window = 5.0;             // autocorrelation sum cut at the first lag M >= this x (1 + 2 sum rho)
+  double sigmas = 3.0;                   // significance: the two-sided normal tail beyond 3 sd (0.27 %)
 };
 
-// The settings granseg uses for N particles: an eps below half a particle (0.5/N) is not
-// segregation. A DEM eps_1 moves in steps of 1/N; the flux model's N_1 is continuous and
-// relaxes toward N/2 without ever reaching it, so without this floor an even state whose
-// last particle-fraction is still decaying would count as segregated.
+// The settings granseg uses for N particles.
 inline SegregationSettings segregation_settings_for(double n_total) {
   SegregationSettings s;
-  s.min_eps = 0.5 / n_total;
+  s.particles = n_total;
   return s;
 }
 
+enum class SegregationVerdict { segregated, not_segregated, not_resolved };
+const char* to_string(SegregationVerdict v);
+
 struct SegregationResult {
-  bool segregated = false;
-  double eps = 0.0;            // steady |eps_1|; 0 when not segregated
-  double eps_raw = 0.0;        // mean |eps_1| over the steady part, whatever the verdict
-  double eps_fluctuation = 0.0;  // standard deviation of eps_1 over the steady part
-  std::optional<double> tau;   // waiting time [s]; absent when not segregated
-  double steady_start = 0.0;   // start of the steady part [s]
-  // Change of |eps_1| across the steady part, from a least-squares line through it; and
+  SegregationVerdict verdict = SegregationVerdict::not_resolved;
+  bool segregated = false;    // verdict == segregated
+  std::optional<double> eps;  // eps_raw when segregated, 0 when not segregated, absent when not resolved
+  double eps_raw = 0.0;       // mean |eps_1| over the steady window, whatever the verdict
+  double eps_raw_stderr = 0.0;  // its standard error (blocks; see segregation.cpp)
+  double eps1_mean = 0.0;       // mean of the signed eps_1 over the steady window (the test statistic)
+  double eps1_mean_stderr = 0.0;  // its block standard error
+  double eps_fluctuation = 0.0;   // standard deviation of eps_1 over the steady window
+  // Integrated autocorrelation time of eps_1 over the steady window [s]: (dt/2)(1 + 2 sum rho_k),
+  // which for an exponential autocorrelation is its decay time. correlation_time_resolved is
+  // false when the autocorrelation sum never settled within half the window: the value is then
+  // only what the window shows (a lower bound in practice) and the verdict is not resolved.
+  double correlation_time = 0.0;
+  bool correlation_time_resolved = false;
+  std::size_t blocks = 0;        // blocks in the steady window
+  double block_length = 0.0;     // [s]
+  double even_floor = 0.0;       // 1/(2 sqrt N), the even state's binomial fluctuation (0 without N)
+  double threshold = 0.0;        // |eps1_mean| above this is segregation (when resolved)
+  std::string reason;            // why not resolved; empty otherwise
+  std::optional<double> tau;     // waiting time [s]; segregated runs whose level was reached
+  bool tau_censored = false;     // segregated, but the level was never reached before the end
+  std::optional<double> tau_lower_bound;  // when censored: the run's end - tau_window/2
+  double steady_start = 0.0;     // start of the steady window [s]
+  double run_end = 0.0;          // last sample time [s]
+  // Change of |eps_1| across the steady window, from a least-squares line through it; and
   // whether that change exceeds change_tolerance x eps (segregated runs only): then the run
   // ended before a plateau, eps is a lower bound and tau is not yet the waiting time.
   double steady_drift = 0.0;

@@ -201,7 +201,7 @@ void run_model(const ModelCommandOptions& o) {
                              {"rel_tolerance", mo.rel_tolerance},
                              {"steps", sol.steps}};
     summary["segregation"] = segregation_json(seg);
-    summary["eps_steady"] = seg.eps;
+    summary["eps_steady"] = seg.eps ? nlohmann::json(*seg.eps) : nlohmann::json(nullptr);
     summary["tau"] = seg.tau ? nlohmann::json(*seg.tau) : nlohmann::json(nullptr);
     summary["fixed_points"] = fixed_points_json(fps);
     const auto at = reached(fps, sol.n1.back());
@@ -210,16 +210,18 @@ void run_model(const ModelCommandOptions& o) {
       const auto& g = dem.at("segregation");
       nlohmann::json cmp = {{"dem_dir", std::filesystem::absolute(o.dem_dir).string()},
                             {"N", mo.total},
-                            {"dem", {{"eps", g.at("eps")}, {"tau", g.at("tau")}, {"segregated", g.at("segregated")},
-                                     {"still_changing", g.at("still_changing")}, {"eps_fluctuation", g.at("eps_fluctuation")}}},
-                            {"model", {{"eps", seg.eps}, {"tau", summary["tau"]}, {"segregated", seg.segregated}}}};
+                            {"dem", g},
+                            {"model", {{"eps", summary["eps_steady"]}, {"tau", summary["tau"]},
+                                       {"verdict", to_string(seg.verdict)}, {"segregated", seg.segregated}}}};
       if (dem.contains("geometry")) cmp["dem_window_center"] = dem["geometry"].value("window_center", 0.0);
       cmp["flux_window"] = window;
       write_file_atomic(out / "comparison.json", cmp.dump(2) + "\n");
       summary["comparison"] = "comparison.json";
     }
-    fmt::print(stderr, "granseg: N = {}: eps = {:.4f}{}, fixed points:", mo.total, seg.eps,
-               seg.tau ? fmt::format(", tau = {:.1f} s", *seg.tau) : std::string(" (no segregation)"));
+    fmt::print(stderr, "granseg: N = {}: {}, eps_raw = {:.4f}{}, fixed points:", mo.total, to_string(seg.verdict),
+               seg.eps_raw,
+               seg.tau ? fmt::format(", tau = {:.1f} s", *seg.tau)
+                       : seg.tau_censored ? fmt::format(", tau > {:.1f} s (censored)", *seg.tau_lower_bound) : std::string());
     for (const auto& p : fps) fmt::print(stderr, " {:.1f} ({})", p.n1, to_string(p.stability));
     fmt::print(stderr, "\n");
   }
