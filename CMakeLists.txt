@@ -71,6 +71,7 @@ add_library(granseg_lib STATIC
   src/measure/snapshot_writer.cpp
   src/analysis/block_average.cpp
   src/analysis/segregation.cpp
+  src/analysis/seed_statistics.cpp
   src/scenario/initial_state.cpp
   src/scenario/resolve.cpp
   src/scenario/scenario_parts.cpp

@@ -19,6 +19,13 @@ namespace {
 constexpr double kN0 = 600.0;
 double analytic_f(double n) { return n * n * std::exp(-(n / kN0) * (n / kN0)); }
 
+// The segregation settings of `granseg model`: N particles, a deterministic series.
+SegregationSettings model_settings(double total) {
+  SegregationSettings s = segregation_settings_for(total);
+  s.deterministic = true;
+  return s;
+}
+
 std::vector<FluxPoint> fine_table(double step = 10.0, double n_max = 3000.0) {
   std::vector<FluxPoint> t;
   for (double n = step; n <= n_max + 1e-9; n += step) t.push_back({static_cast<std::int64_t>(n), analytic_f(n), 0.0});
@@ -94,7 +101,7 @@ TEST(FluxModel, AboveCriticalTheSymmetricStateIsUnstableAndEpsSolvesTheFixedPoin
     std::vector<double> e;
     for (double n1 : sol.n1) e.push_back(eps1_of(n1, total));
     return e;
-  }(), segregation_settings_for(total));
+  }(), model_settings(total));
   EXPECT_TRUE(seg.segregated);
   ASSERT_TRUE(seg.eps.has_value());
   EXPECT_NEAR(*seg.eps, eps_ref, 2e-3 * eps_ref);
@@ -122,7 +129,7 @@ TEST(FluxModel, BelowCriticalTheEvenStateIsStableAndEpsIsZero) {
   const auto sol = solve_flux_model(f, o);
   std::vector<double> e;
   for (double n1 : sol.n1) e.push_back(eps1_of(n1, total));
-  const auto seg = analyze_segregation(sol.t, e, segregation_settings_for(total));
+  const auto seg = analyze_segregation(sol.t, e, model_settings(total));
   EXPECT_FALSE(seg.segregated);
   EXPECT_EQ(seg.verdict, SegregationVerdict::not_segregated);
   EXPECT_EQ(seg.eps, 0.0);

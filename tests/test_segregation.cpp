@@ -278,7 +278,7 @@ TEST(Segregation, StepToSmallPlateauIsDetectedOnceTheWindowHoldsEnoughCorrelatio
     }
   }
   RecordProperty("short_not_resolved_of_50", short_not_resolved);
-  EXPECT_GE(short_not_resolved, 40);
+  EXPECT_GE(short_not_resolved, 35);  // about 90 % in a scan of 200 such series
 }
 
 // A 5 s run still rising: eps_1 = 0.06 t plus white noise 0.1. eps = mean over [3.75, 5] =
@@ -359,17 +359,21 @@ TEST(Segregation, WhiteNoiseIsNotSegregatedAndStillReportsEpsRaw) {
 }
 
 TEST(Segregation, ConstantSeriesNeedNoCorrelationTime) {
-  // Exactly even: not segregated. Constant off-centre by more than 3 binomial fluctuations
-  // (N = 100: 0.15): segregated; within them (0.1): not segregated.
+  // Constant off-centre by more than 3 binomial fluctuations (N = 100: 0.15): segregated. Within
+  // them (0.1, or exactly even): a deterministic series (the flux model) is not segregated; a
+  // DEM count that never moved cannot tell: not resolved.
   const std::vector<double> t = {0.0, 1.0, 2.0, 3.0, 4.0};
-  const auto zero = analyze_segregation(t, std::vector<double>(5, 0.0), segregation_settings_for(100.0));
-  EXPECT_EQ(zero.verdict, SegregationVerdict::not_segregated);
-  EXPECT_EQ(zero.eps_raw, 0.0);
-  EXPECT_EQ(zero.correlation_time, 0.0);
-  EXPECT_EQ(analyze_segregation(t, std::vector<double>(5, 0.2), segregation_settings_for(100.0)).verdict,
-            SegregationVerdict::segregated);
-  EXPECT_EQ(analyze_segregation(t, std::vector<double>(5, -0.1), segregation_settings_for(100.0)).verdict,
-            SegregationVerdict::not_segregated);
+  SegregationSettings model = segregation_settings_for(100.0);
+  model.deterministic = true;
+  for (const auto& settings : {model, segregation_settings_for(100.0)}) {
+    EXPECT_EQ(analyze_segregation(t, std::vector<double>(5, 0.2), settings).verdict, SegregationVerdict::segregated);
+    const auto zero = analyze_segregation(t, std::vector<double>(5, 0.0), settings);
+    EXPECT_EQ(zero.eps_raw, 0.0);
+    EXPECT_EQ(zero.correlation_time, 0.0);
+    const auto expected = settings.deterministic ? SegregationVerdict::not_segregated : SegregationVerdict::not_resolved;
+    EXPECT_EQ(zero.verdict, expected);
+    EXPECT_EQ(analyze_segregation(t, std::vector<double>(5, -0.1), settings).verdict, expected);
+  }
   // Without N there is no floor: any constant offset is segregation.
   EXPECT_EQ(analyze_segregation(t, std::vector<double>(5, 0.01)).verdict, SegregationVerdict::segregated);
 }

@@ -3,6 +3,7 @@
 // holds the mean and standard error of results.csv's rows.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +12,7 @@
 
 #include "config/config.hpp"
 #include "scenario/scenario.hpp"
+#include "analysis/seed_statistics.hpp"
 #include "sweep/sweep.hpp"
 
 using namespace granseg;
@@ -116,7 +118,7 @@ TEST(Sweep, SameResultsSeriallyAndInParallelAndAResumeRunsOnlyWhatIsMissing) {
   EXPECT_EQ(again, a);
 }
 
-TEST(Sweep, PointsHoldTheMeanAndStandardErrorOfTheirRuns) {
+TEST(Sweep, PointsHoldTheSeedStatisticsOfTheirRuns) {
   const auto dir = fs::temp_directory_path() / "granseg_sweep_points";
   fs::remove_all(dir);
   const auto file = write_sweep(dir, std::string(kTiny).replace(kTiny.find("seeds = 2"), 9, "seeds = 3"));
@@ -124,19 +126,101 @@ TEST(Sweep, PointsHoldTheMeanAndStandardErrorOfTheirRuns) {
   o.quiet = true;
   ASSERT_EQ(run_sweep(read_sweep(file), file, dir / "out", o).failed, 0u);
   const auto results = read_csv(dir / "out" / "results.csv"), points = read_csv(dir / "out" / "points.csv");
-  // Columns: point, particles.count, seed, eps, ... and point, particles.count, runs, eps_mean, eps_stderr.
-  std::map<std::string, std::vector<double>> eps;
-  for (std::size_t r = 1; r < results.size(); ++r) eps[results[r][0]].push_back(std::stod(results[r][3]));
+  const auto column = [](const std::vector<std::string>& header, const std::string& name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    EXPECT_NE(it, header.end()) << name;
+    return static_cast<std::size_t>(it - header.begin());
+  };
+  // eps_raw of each run, as results.csv has it, and the verdicts counted.
+  std::map<std::string, std::vector<double>> eps_raw;
+  std::map<std::string, int> verdicts;
+  for (std::size_t r = 1; r < results.size(); ++r) {
+    eps_raw[results[r][0]].push_back(std::stod(results[r][column(results[0], "eps_raw")]));
+    ++verdicts[results[r][0] + "/" + results[r][column(results[0], "verdict")]];
+  }
   ASSERT_EQ(points.size(), 3u);
   for (std::size_t r = 1; r < points.size(); ++r) {
-    const auto& v = eps.at(points[r][0]);
+    const auto& p = points[r];
+    const auto& v = eps_raw.at(p[0]);
     ASSERT_EQ(v.size(), 3u);
-    EXPECT_EQ(std::stoul(points[r][2]), 3u);
+    EXPECT_EQ(std::stoul(p[column(points[0], "runs")]), 3u);
     const double mean = (v[0] + v[1] + v[2]) / 3.0;
     const double var = ((v[0] - mean) * (v[0] - mean) + (v[1] - mean) * (v[1] - mean) + (v[2] - mean) * (v[2] - mean)) / 2.0;
-    EXPECT_NEAR(std::stod(points[r][3]), mean, 1e-8 * std::max(1.0, mean));
-    EXPECT_NEAR(std::stod(points[r][4]), std::sqrt(var / 3.0), 1e-8);
+    EXPECT_NEAR(std::stod(p[column(points[0], "eps_raw_mean")]), mean, 1e-8 * std::max(1.0, mean));
+    EXPECT_NEAR(std::stod(p[column(points[0], "eps_raw_stderr")]), std::sqrt(var / 3.0), 1e-8);
+    // 0.15 s runs are far too short to tell: every seed not resolved, so no eps and no tau.
+    EXPECT_EQ(verdicts[p[0] + "/not resolved"], 3);
+    EXPECT_EQ(p[column(points[0], "not_resolved_runs")], "3");
+    EXPECT_EQ(p[column(points[0], "not_resolved_fraction")], "1");
+    EXPECT_EQ(p[column(points[0], "eps_runs")], "0");
+    EXPECT_EQ(p[column(points[0], "eps_mean")], "");
+    EXPECT_EQ(p[column(points[0], "tau_median")], "");
   }
+}
+
+namespace {
+SeedOutcome seed(SegregationVerdict v, std::optional<double> eps, std::optional<double> tau = std::nullopt,
+                 bool changing = false, std::optional<double> bound = std::nullopt) {
+  SeedOutcome o;
+  o.verdict = v;
+  o.eps = eps;
+  o.eps_raw = eps.value_or(0.01);
+  o.tau = tau;
+  o.still_changing = changing;
+  o.tau_lower_bound = bound;
+  return o;
+}
+constexpr auto kSeg = SegregationVerdict::segregated;
+constexpr auto kNot = SegregationVerdict::not_segregated;
+constexpr auto kUnres = SegregationVerdict::not_resolved;
+}  // namespace
+
+// The censoring rules of analysis/seed_statistics.hpp on outcomes whose answer is counted by hand.
+TEST(SeedStatistics, CountsVerdictsAndHandlesCensoredWaitingTimes) {
+  // Three reached (100, 120, 300) and one censored (lower bound 200) of four segregated runs,
+  // plus one not segregated and one not resolved: the median over the four with the censored
+  // run above every reached one is (120 + 300) / 2; no mean, since one is censored.
+  const auto a = seed_statistics({seed(kSeg, 0.3, 100.0), seed(kSeg, 0.32, 120.0), seed(kSeg, 0.34, 300.0),
+                                  seed(kSeg, 0.31, std::nullopt, false, 200.0), seed(kNot, 0.0), seed(kUnres, {})});
+  EXPECT_EQ(a.runs, 6u);
+  EXPECT_EQ(a.segregated, 4u);
+  EXPECT_EQ(a.not_segregated, 1u);
+  EXPECT_EQ(a.not_resolved, 1u);
+  EXPECT_EQ(a.eps_runs, 5u);  // four segregated and the not segregated one (eps 0)
+  EXPECT_NEAR(*a.eps_mean, (0.3 + 0.32 + 0.34 + 0.31 + 0.0) / 5.0, 1e-12);
+  EXPECT_EQ(a.tau_runs, 4u);
+  EXPECT_EQ(a.tau_reached, 3u);
+  ASSERT_TRUE(a.tau_median.has_value());
+  EXPECT_DOUBLE_EQ(*a.tau_median, 210.0);
+  EXPECT_FALSE(a.tau_lower_bound.has_value());
+  EXPECT_FALSE(a.tau_mean.has_value());
+
+  // One reached (50) of three: a lower bound, the median with the censored at their bounds
+  // (a still-changing run's own tau 80, a censored run's 290): 80.
+  const auto b = seed_statistics({seed(kSeg, 0.2, 50.0), seed(kSeg, 0.25, 80.0, true),
+                                  seed(kSeg, 0.1, std::nullopt, true, 290.0)});
+  EXPECT_EQ(b.still_changing, 2u);
+  EXPECT_EQ(b.eps_runs, 1u);  // the still-changing runs are counted apart
+  EXPECT_DOUBLE_EQ(*b.eps_mean, 0.2);
+  EXPECT_FALSE(b.eps_stderr.has_value());
+  EXPECT_DOUBLE_EQ(*b.eps_lower_bound, 0.175);
+  EXPECT_FALSE(b.tau_median.has_value());
+  ASSERT_TRUE(b.tau_lower_bound.has_value());
+  EXPECT_DOUBLE_EQ(*b.tau_lower_bound, 80.0);
+
+  // All reached: median, and the mean with its standard error.
+  const auto c = seed_statistics({seed(kSeg, 0.3, 100.0), seed(kSeg, 0.3, 140.0)});
+  EXPECT_DOUBLE_EQ(*c.tau_median, 120.0);
+  EXPECT_DOUBLE_EQ(*c.tau_mean, 120.0);
+  EXPECT_DOUBLE_EQ(*c.tau_stderr, 20.0);
+
+  // Nothing resolved: counts only.
+  const auto d = seed_statistics({seed(kUnres, {}), seed(kUnres, {})});
+  EXPECT_EQ(d.not_resolved, 2u);
+  EXPECT_FALSE(d.eps_mean.has_value());
+  EXPECT_EQ(d.tau_runs, 0u);
+  EXPECT_FALSE(d.tau_lower_bound.has_value());
+  EXPECT_TRUE(d.eps_raw_mean.has_value());
 }
 
 TEST(Sweep, QuickTableReplacesSeedsSetAndAxisListsOnlyInQuickMode) {

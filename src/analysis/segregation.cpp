@@ -43,8 +43,10 @@
 //        3 of them is not called segregation however small its standard error, and half a
 //        particle (0.5/N) is below what a count can show.
 //   A window whose eps_1 varies by no more than half a particle (sd <= 0.5/N; exactly constant
-//   without N), e.g. the flux model at a fixed point, has nothing to correlate: correlation
-//   time 0, standard errors the sd itself, resolved.
+//   without N) has nothing to correlate: correlation time 0, standard errors the sd itself. It
+//   is segregated when |m| exceeds the threshold; below it, a deterministic series (the flux
+//   model at its fixed point) is not segregated, while a DEM count that never moved (no
+//   particle crossed, e.g. a run far too short) is not resolved.
 //   Not resolved: eps and tau absent; eps_raw, its error and the correlation time still given.
 //
 // * tau (segregated runs): the first time t at which the time average of |eps_1| over the
@@ -233,6 +235,10 @@ void test_against_even_state(std::span<const double> t, std::span<const double> 
     r.eps1_mean_stderr = r.eps_fluctuation;
     r.eps_raw_stderr = standard_deviation(ax);
     r.threshold = std::max({s.sigmas * r.eps1_mean_stderr, s.sigmas * r.even_floor, half_particle});
+    if (!s.deterministic && !(std::abs(r.eps1_mean) > r.threshold)) {
+      r.reason = "eps_1 does not change over the steady window (no particle crossed): nothing to measure its "
+                 "fluctuation with; run longer";
+    }
   } else {
     const Autocorrelation ac = integrated_autocorrelation(x, s.sokal_window);
     r.correlation_time = 0.5 * ac.inefficiency * dt;

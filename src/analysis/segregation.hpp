@@ -35,6 +35,9 @@ struct SegregationSettings {
   std::size_t min_blocks = 10;           // fewer blocks in the steady window: not resolved
   double sokal_window = 5.0;             // autocorrelation sum cut at the first lag M >= this x (1 + 2 sum rho)
   double sigmas = 3.0;                   // significance: the two-sided normal tail beyond 3 sd (0.27 %)
+  // A deterministic series (the flux model) has no fluctuation to measure: a steady window
+  // constant within the threshold is even, not "too short to tell" as a frozen DEM count is.
+  bool deterministic = false;
 };
 
 // The settings granseg uses for N particles.

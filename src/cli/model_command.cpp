@@ -190,7 +190,9 @@ void run_model(const ModelCommandOptions& o) {
       csv += fmt::format("{:.9g},{:.15g},{:.15g},{:.12g}\n", sol.t[i], sol.n1[i], sol.n2[i], eps1[i]);
     }
     write_file_atomic(out / "timeseries.csv", csv);
-    const auto seg = analyze_segregation(sol.t, eps1, segregation_settings_for(mo.total));
+    SegregationSettings settings = segregation_settings_for(mo.total);
+    settings.deterministic = true;  // the model's N_1(t) has no fluctuation (segregation.cpp)
+    const auto seg = analyze_segregation(sol.t, eps1, settings);
     const auto fps = fixed_points(f, mo.total);
     summary["N"] = mo.total;
     summary["N_1_initial"] = mo.n1_initial;

@@ -3,13 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 #include <toml++/toml.h>
 
-#include "analysis/block_average.hpp"
+#include "analysis/seed_statistics.hpp"
 #include "flux/flux_table.hpp"
 #include "io/atomic_file.hpp"
 
@@ -275,8 +276,19 @@ SweepResult run_sweep(const SweepSpec& spec, const std::filesystem::path& sweep_
     header += ',';  // two appends: GCC 12 warns falsely (-Wrestrict) on "," + string
     header += csv_field(k);
   }
-  std::string results = header + ",seed,eps,tau,segregated,still_changing,wall_time_s\n";
-  std::string summary = header + ",runs,eps_mean,eps_stderr,tau_mean,tau_stderr,tau_runs,segregated_fraction\n";
+  std::string results =
+      header +
+      ",seed,verdict,eps,eps_raw,eps_raw_stderr,correlation_time,tau,tau_censored,tau_lower_bound,segregated,"
+      "still_changing,wall_time_s\n";
+  std::string summary =
+      header +
+      ",runs,segregated_runs,not_segregated_runs,not_resolved_runs,still_changing_runs,segregated_fraction,"
+      "not_segregated_fraction,not_resolved_fraction,eps_runs,eps_mean,eps_stderr,eps_lower_bound,eps_raw_mean,"
+      "eps_raw_stderr,tau_runs,tau_reached,tau_median,tau_lower_bound,tau_mean,tau_stderr\n";
+  const auto number = [](const std::optional<double>& v) { return v ? fmt::format("{:.9g}", *v) : std::string(); };
+  const auto optional_of = [](const nlohmann::json& j) {
+    return j.is_number() ? std::optional<double>(j.get<double>()) : std::nullopt;
+  };
   SweepResult r;
   r.runs = runs.size();
   std::size_t k = 0;
@@ -286,8 +298,8 @@ SweepResult run_sweep(const SweepSpec& spec, const std::filesystem::path& sweep_
       values += ',';
       values += csv_field(v);
     }
-    std::vector<double> eps, tau;
-    std::size_t segregated = 0, done = 0;
+    std::vector<SeedOutcome> seeds;
+    std::size_t done = 0;
     for (const auto seed : spec.seeds) {
       const auto& out = outcomes[k++];
       if (!out.error.empty()) {
@@ -296,35 +308,42 @@ SweepResult run_sweep(const SweepSpec& spec, const std::filesystem::path& sweep_
       }
       const auto& s = out.summary;
       ++done;
-      std::string e, t, g, c;
+      std::string fields = ",,,,,,,,,";
       if (s.contains("segregation")) {
         const auto& seg = s["segregation"];
-        eps.push_back(seg["eps"].get<double>());
-        e = fmt::format("{:.9g}", eps.back());
-        if (!seg["tau"].is_null()) {
-          tau.push_back(seg["tau"].get<double>());
-          t = fmt::format("{:.9g}", tau.back());
-        }
-        segregated += seg["segregated"].get<bool>() ? 1 : 0;
-        g = seg["segregated"].get<bool>() ? "1" : "0";
-        c = seg["still_changing"].get<bool>() ? "1" : "0";
+        SeedOutcome o;
+        const std::string verdict = seg.at("verdict").get<std::string>();
+        o.verdict = verdict == "segregated"       ? SegregationVerdict::segregated
+                    : verdict == "not segregated" ? SegregationVerdict::not_segregated
+                                                  : SegregationVerdict::not_resolved;
+        o.eps = optional_of(seg.at("eps"));
+        o.eps_raw = seg.at("eps_raw").get<double>();
+        o.still_changing = seg.at("still_changing").get<bool>();
+        o.tau = optional_of(seg.at("tau"));
+        o.tau_lower_bound = optional_of(seg.at("tau_lower_bound"));
+        seeds.push_back(o);
+        fields = fmt::format("{},{},{},{},{},{},{},{},{},{}", verdict, number(o.eps), number(o.eps_raw),
+                             number(optional_of(seg.at("eps_raw_stderr"))),
+                             number(optional_of(seg.at("correlation_time"))), number(o.tau),
+                             seg.at("tau_censored").get<bool>() ? 1 : 0, number(o.tau_lower_bound),
+                             o.verdict == SegregationVerdict::segregated ? 1 : 0, o.still_changing ? 1 : 0);
       }
-      results += fmt::format("{}{},{},{},{},{},{},{:.3f}\n", point.name, values, seed, e, t, g, c,
-                             s.value("wall_time_s", 0.0));
+      results += fmt::format("{}{},{},{},{:.3f}\n", point.name, values, seed, fields, s.value("wall_time_s", 0.0));
     }
-    // Mean and standard error of the mean (sample standard deviation / sqrt(n)) over the seeds:
-    // the seeds are independent samples, as block_mean's blocks are.
-    const auto stats = [](const std::vector<double>& v) -> std::pair<std::string, std::string> {
-      if (v.empty()) return {"", ""};
-      const MeanWithError m = block_mean(v);
-      return {fmt::format("{:.9g}", m.mean), v.size() < 2 ? "" : fmt::format("{:.9g}", m.standard_error)};
+    const SeedStatistics st = seed_statistics(seeds);
+    const auto fraction = [&](std::size_t count) {
+      return st.runs == 0 ? std::string()
+                          : fmt::format("{:.9g}", static_cast<double>(count) / static_cast<double>(st.runs));
     };
-    const auto [em, es] = stats(eps);
-    const auto [tm, ts] = stats(tau);
-    summary += fmt::format("{}{},{},{},{},{},{},{},{}\n", point.name, values, done, em, es, tm, ts, tau.size(),
-                           eps.empty() ? std::string()
-                                       : fmt::format("{:.9g}", static_cast<double>(segregated) /
-                                                                   static_cast<double>(eps.size())));
+    const auto counted = [&](std::size_t count) { return st.runs == 0 ? std::string() : std::to_string(count); };
+    summary += fmt::format("{}{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", point.name, values, done,
+                           counted(st.segregated), counted(st.not_segregated), counted(st.not_resolved),
+                           counted(st.still_changing), fraction(st.segregated), fraction(st.not_segregated),
+                           fraction(st.not_resolved), counted(st.eps_runs), number(st.eps_mean),
+                           number(st.eps_stderr), number(st.eps_lower_bound), number(st.eps_raw_mean),
+                           number(st.eps_raw_stderr), counted(st.tau_runs), counted(st.tau_reached),
+                           number(st.tau_median), number(st.tau_lower_bound), number(st.tau_mean),
+                           number(st.tau_stderr));
   }
   write_file_atomic(dir / "results.csv", results);
   write_file_atomic(dir / "points.csv", summary);

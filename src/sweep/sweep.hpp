@@ -21,9 +21,10 @@
 //   model_window = "x20mm"            #   granseg reproduce: the flux model from this window
 //
 // Outputs in DIR: runs/<point>/<seed>/ (each run's usual outputs), results.csv (one row per run:
-// point, swept values, seed, eps, tau, segregated, still_changing, wall time), points.csv (per
-// point: mean and standard error over the seeds), sweep.toml (a copy of the sweep file) and
-// points.json (the values of each point). A repeated sweep reuses finished runs.
+// point, swept values, seed, the segregation verdict, eps, eps_raw with its error, the
+// correlation time, tau or its censoring, segregated, still_changing, wall time), points.csv
+// (per point: the seeds together by analysis/seed_statistics.hpp), sweep.toml (a copy of the
+// sweep file) and points.json (the values of each point). A repeated sweep reuses finished runs.
 #include <cstdint>
 #include <filesystem>
 #include <functional>
