@@ -87,6 +87,7 @@ add_library(granseg_lib STATIC
   src/flux/flux_table.cpp
   src/flux/flux_function.cpp
   src/flux/flux_model.cpp
+  src/flux/flux_uncertainty.cpp
   src/sweep/sweep.cpp
 )
 target_include_directories(granseg_lib PUBLIC src PRIVATE ${CMAKE_BINARY_DIR}/generated)

@@ -5,6 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
+#include <random>
+
+#include <boost/math/tools/minima.hpp>
 #include <string>
 #include <vector>
 
@@ -12,6 +16,7 @@
 #include "flux/flux_function.hpp"
 #include "flux/flux_model.hpp"
 #include "flux/flux_table.hpp"
+#include "flux/flux_uncertainty.hpp"
 
 using namespace granseg;
 
@@ -54,10 +59,10 @@ TEST(FluxFunction, PeakOfTabulatedAnalyticFluxGivesCriticalN) {
   EXPECT_NEAR(peak.rate, analytic_f(kN0), 1e-3 * analytic_f(kN0));
 }
 
-TEST(FluxFunction, PassesThroughTheDataAndZeroWithoutOvershoot) {
+TEST(FluxFunction, PchipPassesThroughTheDataAndZeroWithoutOvershoot) {
   // Coarse, deliberately rough data: between neighbours the interpolant stays within their values.
   const std::vector<FluxPoint> pts{{100, 10.0, 0}, {200, 40.0, 0}, {300, 38.0, 0}, {400, 45.0, 0}, {500, 5.0, 0}};
-  const FluxFunction f(pts);
+  const FluxFunction f(pts, FluxSmoothing::pchip);
   EXPECT_EQ(f(0.0), 0.0);
   for (const auto& p : pts) EXPECT_DOUBLE_EQ(f(static_cast<double>(p.n)), p.rate);
   double prev_n = 0.0, prev_f = 0.0;
@@ -119,7 +124,8 @@ TEST(FluxModel, BelowCriticalTheEvenStateIsStableAndEpsIsZero) {
   EXPECT_EQ(fps[0].stability, Stability::stable);
   // Slope of dN_1/dt at N/2 is -2 F'(N/2), F' from the analytic derivative.
   const double x = 0.5 * total, fprime = 2.0 * x * (1.0 - x * x / (kN0 * kN0)) * std::exp(-(x / kN0) * (x / kN0));
-  EXPECT_NEAR(fps[0].slope, -2.0 * fprime, 2e-3 * 2.0 * fprime);
+  // makima's node slopes are weighted secant averages: F' to a few parts in a thousand.
+  EXPECT_NEAR(fps[0].slope, -2.0 * fprime, 5e-3 * 2.0 * fprime);
 
   ModelOptions o;
   o.total = total;
@@ -302,4 +308,126 @@ TEST(FluxTable, FromRunsAveragesSeedsWithTheLargerOfScatterAndBlockErrors) {
   EXPECT_DOUBLE_EQ(w1[2].rate, 20.0);
   EXPECT_NEAR(w1[2].rate_stderr, 0.25, 1e-12);  // sqrt(0.09 + 0.16) / 2
   EXPECT_NEAR(t.of("w2")[1].rate_stderr, 0.25, 1e-12);  // sqrt(0.09 + 0.16) / 2, no scatter
+}
+
+namespace {
+
+// Three analytic shapes of F (1/s), each with one maximum inside [0, 3000] that lies between
+// the 50-particle nodes of the table: peaked (a rational function), flat-topped (a sigmoid
+// rise times a slow decay) and skewed (a gamma-like hump with a long tail).
+struct Family {
+  const char* name;
+  std::function<double(double)> f;
+};
+const std::vector<Family>& families() {
+  static const std::vector<Family> all = {
+      {"peaked", [](double n) { return 100.0 * n / (1.0 + (n / 725.0) * (n / 725.0)); }},
+      {"flat-topped",
+       [](double n) {
+         const double x4 = std::pow(n / 450.0, 4.0);
+         return 50.0 * x4 / (1.0 + x4) * std::exp(-n / 2500.0);
+       }},
+      {"skewed", [](double n) { return 1e-3 * n * n * std::exp(-n / 360.0); }},
+  };
+  return all;
+}
+
+// The table a user checking the tool would make: every 50 particles to 3000, 1 % errors.
+std::vector<FluxPoint> table_of(const std::function<double(double)>& f, double relative_error = 0.01, int step = 50) {
+  std::vector<FluxPoint> t;
+  for (int n = step; n <= 3000; n += step) t.push_back({n, f(n), relative_error * f(n)});
+  return t;
+}
+
+// The analytic maximum (Brent on a bracket found by scanning) and the largest stable eps at a
+// total: the asymmetric root a < N/2 of F(a) = F(N - a), by bisection, independent of the code
+// under test.
+double analytic_critical_n(const std::function<double(double)>& f) {
+  double best = 1.0;
+  for (double n = 1.0; n <= 3000.0; n += 1.0)
+    if (f(n) > f(best)) best = n;
+  return 2.0 * boost::math::tools::brent_find_minima([&](double n) { return -f(n); }, best - 2.0, best + 2.0, 50).first;
+}
+double analytic_eps(const std::function<double(double)>& f, double total) {
+  const auto g = [&](double a) { return f(total - a) - f(a); };
+  double lo = 1e-6, hi = 0.5 * total - 1e-6;
+  if (!(g(lo) > 0.0 && g(hi) < 0.0)) return 0.0;  // only the even state
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (g(mid) > 0.0 ? lo : hi) = mid;
+  }
+  return (0.5 * total - lo) / total;
+}
+
+}  // namespace
+
+// The default smoothing's bias on the three families: N_c within 2 % and the stable eps within
+// 0.005 at 1.1 N_c and at N = 2000. PCHIP, which pins the maximum to the best node, and the
+// log-cubic fit, which imposes its shape, fail the same bound on some family, so the bound is
+// not loose; and the log-cubic fit then says so (chi^2 p-value below 0.01).
+TEST(FluxFunction, DefaultSmoothingFindsCriticalNAndEpsOfPeakedFlatAndSkewedFamilies) {
+  int pchip_outside = 0, log_cubic_outside = 0, log_cubic_poor_and_outside = 0;
+  for (const auto& fam : families()) {
+    const auto table = table_of(fam.f);
+    const double nc = analytic_critical_n(fam.f);
+    ASSERT_GT(nc, 1000.0) << fam.name;
+    ASSERT_LT(nc, 2000.0) << fam.name;
+    ASSERT_NE(std::fmod(0.5 * nc, 50.0), 0.0) << fam.name << ": the maximum should lie between nodes";
+    const FluxFunction f(table);
+    ASSERT_EQ(f.smoothing(), FluxSmoothing::makima);
+    ASSERT_TRUE(f.first_maximum().has_value()) << fam.name;
+    EXPECT_NEAR(2.0 * f.first_maximum()->n, nc, 0.02 * nc) << fam.name;
+    for (const double total : {1.1 * nc, 2000.0}) {
+      const double eps = analytic_eps(fam.f, total);
+      ASSERT_GT(eps, 0.05) << fam.name << " at " << total;
+      EXPECT_NEAR(largest_stable_eps(f, total), eps, 0.005) << fam.name << " at " << total;
+    }
+    const FluxFunction pchip(table, FluxSmoothing::pchip), fit(table, FluxSmoothing::log_cubic);
+    pchip_outside += std::abs(2.0 * pchip.first_maximum()->n - nc) > 0.02 * nc ? 1 : 0;
+    const bool fit_outside = !fit.first_maximum() || std::abs(2.0 * fit.first_maximum()->n - nc) > 0.02 * nc ||
+                             std::abs(largest_stable_eps(fit, 2000.0) - analytic_eps(fam.f, 2000.0)) > 0.005;
+    log_cubic_outside += fit_outside ? 1 : 0;
+    log_cubic_poor_and_outside += fit_outside && fit.chi2_p_value() < 0.01 ? 1 : 0;
+  }
+  EXPECT_GE(pchip_outside, 1);
+  EXPECT_GE(log_cubic_outside, 1);
+  EXPECT_EQ(log_cubic_poor_and_outside, log_cubic_outside) << "a biased fit must show in its chi^2";
+}
+
+// The bootstrap's N_c uncertainty covers the truth: tables of the peaked family every 100
+// particles (as the measured ones) with 2 % noise drawn at their stated errors; the true N_c
+// lies within 2 bootstrap standard deviations of the measured one in about 95 % of them (at
+// least 24 of 30 asked: a binomial 2.5 sd margin), and the spread is not vacuous (it is about
+// 12 % of N_c for a 2 % table, where F changes by 1 % between nodes near the peak; asked: below
+// 20 %). With errors 0 the spread is 0. (Where the noise is large against F's change between
+// nodes, e.g. 2 % every 50 particles, noise bumps before the peak pull the first maximum early
+// beyond this spread: `granseg model` warns when F has more than one maximum.)
+TEST(FluxUncertainty, BootstrapSpreadOfCriticalNCoversTheTrueValue) {
+  const auto& fam = families().front();
+  const double nc = analytic_critical_n(fam.f);
+  std::mt19937_64 gen(2026);
+  std::normal_distribution<double> normal;
+  int covered = 0;
+  double spread_sum = 0.0;
+  for (int k = 0; k < 30; ++k) {
+    auto table = table_of(fam.f, 0.02, 100);
+    for (auto& p : table) p.rate += p.rate_stderr * normal(gen);
+    const FluxFunction f(table);
+    ASSERT_TRUE(f.first_maximum().has_value());
+    const auto u = bootstrap_flux_model(table, FluxSmoothing::makima, {2000.0}, 100, static_cast<std::uint64_t>(k + 1));
+    ASSERT_TRUE(u.critical_total_n.has_value());
+    const double sd = u.critical_total_n->standard_deviation;
+    covered += std::abs(2.0 * f.first_maximum()->n - nc) <= 2.0 * sd ? 1 : 0;
+    spread_sum += sd;
+    ASSERT_TRUE(u.stable_eps.front().has_value());
+    EXPECT_NEAR(u.stable_eps.front()->mean, analytic_eps(fam.f, 2000.0), 4.0 * u.stable_eps.front()->standard_deviation);
+  }
+  RecordProperty("covered_of_30", covered);
+  EXPECT_GE(covered, 24);
+  EXPECT_LT(spread_sum / 30.0, 0.2 * nc);
+  EXPECT_GT(spread_sum / 30.0, 0.0);
+
+  const auto exact = bootstrap_flux_model(table_of(fam.f, 0.0), FluxSmoothing::makima, {}, 20);
+  ASSERT_TRUE(exact.critical_total_n.has_value());
+  EXPECT_NEAR(exact.critical_total_n->standard_deviation, 0.0, 1e-9 * nc);
 }

@@ -19,13 +19,15 @@
 #include "flux/flux_function.hpp"
 #include "flux/flux_model.hpp"
 #include "flux/flux_table.hpp"
+#include "flux/flux_uncertainty.hpp"
 #include "io/atomic_file.hpp"
 
 namespace granseg::cli {
 namespace {
 
 struct ModelCommandOptions {
-  std::string flux_file, window, out_dir, dem_dir, totals, smooth = "log-cubic";
+  std::string flux_file, window, out_dir, dem_dir, totals, smooth = "makima";
+  std::size_t bootstrap = 200;
   std::optional<double> total, n1, duration;
   double sample_interval = 0.05, abs_tol = 1e-8, rel_tol = 1e-10;
   bool bifurcation = false;
@@ -44,6 +46,15 @@ nlohmann::json fixed_points_json(const std::vector<FixedPoint>& points) {
   }
   return arr;
 }
+
+nlohmann::json spread_json(const std::optional<ReplicateSpread>& s) {
+  if (!s) return nullptr;
+  return {{"mean", s->mean}, {"stderr", s->standard_deviation}, {"p16", s->p16}, {"p84", s->p84},
+          {"replicates", s->replicates}};
+}
+
+// A poor log-cubic fit: chi^2 this large would happen by chance less than once in a hundred.
+constexpr double kPoorFitP = 0.01;
 
 // The stable fixed point a trajectory ending at n1_end sits at, if any is within one particle.
 std::optional<FixedPoint> reached(const std::vector<FixedPoint>& points, double n1_end) {
@@ -68,8 +79,8 @@ void write_flux_curves(const std::filesystem::path& out, const FluxFunction& f, 
   write_file_atomic(out / "flux_input.csv", input);
 }
 
-void write_bifurcation(const std::filesystem::path& out, const FluxFunction& f, const std::string& range,
-                       nlohmann::json& summary) {
+void write_bifurcation(const std::filesystem::path& out, const FluxFunction& f, const std::vector<FluxPoint>& points,
+                       const std::string& range, std::size_t bootstrap, nlohmann::json& summary) {
   double lo = 2.0, hi = std::floor(f.n_max()), step = std::max(1.0, std::round(f.n_max() / 400.0));
   if (!range.empty()) {
     double a = 0, b = 0, c = 0;
@@ -96,6 +107,21 @@ void write_bifurcation(const std::filesystem::path& out, const FluxFunction& f, 
   write_file_atomic(out / "bifurcation.csv", csv);
   summary["bifurcation"] = {{"file", "bifurcation.csv"}, {"total_first", lo}, {"total_last", hi}, {"total_step", step},
                             {"rows", rows}};
+  if (bootstrap == 0) return;
+  // The largest stable eps with its bootstrap spread, on at most about 100 of the totals.
+  std::vector<double> totals;
+  const double every = step * std::max(1.0, std::ceil((hi - lo) / step / 100.0));
+  for (double n = lo; n <= hi + 1e-9; n += every) totals.push_back(n);
+  const auto u = bootstrap_flux_model(points, f.smoothing(), totals, bootstrap);
+  std::string unc = "total_N,eps_stable,eps_stable_stderr,eps_stable_p16,eps_stable_p84\n";
+  for (std::size_t i = 0; i < totals.size(); ++i) {
+    const auto& e = u.stable_eps[i];
+    unc += fmt::format("{:.9g},{:.9g},{},{},{}\n", totals[i], largest_stable_eps(f, totals[i]),
+                       e ? fmt::format("{:.9g}", e->standard_deviation) : "", e ? fmt::format("{:.9g}", e->p16) : "",
+                       e ? fmt::format("{:.9g}", e->p84) : "");
+  }
+  write_file_atomic(out / "bifurcation_uncertainty.csv", unc);
+  summary["bifurcation"]["uncertainty_file"] = "bifurcation_uncertainty.csv";
 }
 
 void run_model(const ModelCommandOptions& o) {
@@ -138,10 +164,21 @@ void run_model(const ModelCommandOptions& o) {
   summary["window"] = window;
   summary["smoothing"] = to_string(f.smoothing());
   summary["smoothing_description"] = f.description();
+  nlohmann::json warnings = nlohmann::json::array();
   if (f.smoothing() == FluxSmoothing::log_cubic) {
+    const auto finite = [](double v) { return std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v); };
     summary["fit"] = {{"coefficients_of_ln_N_powers", f.coefficients()},
-                      {"chi2_per_dof", std::isnan(f.chi2_per_dof()) ? nlohmann::json(nullptr)
-                                                                    : nlohmann::json(f.chi2_per_dof())}};
+                      {"chi2_per_dof", finite(f.chi2_per_dof())},
+                      {"chi2_p_value", finite(f.chi2_p_value())},
+                      {"poor", f.chi2_p_value() < kPoorFitP}};
+    if (f.chi2_p_value() < kPoorFitP) {
+      warnings.push_back(fmt::format(
+          "the log-cubic fit is poor (chi^2/dof = {:.3g}, p = {:.2g} < {}): F is not of that shape within the "
+          "table's errors, so N_c and the fixed points are biased; use --smooth makima",
+          f.chi2_per_dof(), f.chi2_p_value(), kPoorFitP));
+    }
+  } else {
+    summary["fit"] = {{"note", "an interpolant through every point: no chi^2; the bootstrap gives the uncertainty"}};
   }
   {
     const auto top = std::max_element(points.begin(), points.end(),
@@ -156,10 +193,49 @@ void run_model(const ModelCommandOptions& o) {
       "2 x the N of the first maximum of F (the symmetric state is unstable where F'(N/2) < 0); null when F rises "
       "over the whole table";
   if (first_max) summary["flux_first_maximum"] = {{"N", first_max->n}, {"rate", first_max->rate}};
+  {
+    // Noise bumps: an interpolant keeps every maximum of the data, and N_c comes from the first.
+    int maxima = 0;
+    const int cells = 4000;
+    for (int i = 1; i < cells; ++i) {
+      const double h = f.n_max() / cells;
+      if (f(i * h) >= f((i - 1) * h) && f(i * h) > f((i + 1) * h)) ++maxima;
+    }
+    summary["flux_local_maxima"] = maxima;
+    if (maxima > 1) {
+      warnings.push_back(fmt::format("the smoothed F has {} local maxima; N_c is twice the first: if the earlier ones "
+                                     "are noise bumps of the table, N_c is pulled low (see the bootstrap spread; "
+                                     "smaller errors or fewer, better measured counts help)",
+                                     maxima));
+    }
+  }
+  std::optional<FluxModelUncertainty> uncertainty;
+  if (o.bootstrap > 0) {
+    std::vector<double> at;
+    if (total) at.push_back(*total);
+    uncertainty = bootstrap_flux_model(points, f.smoothing(), at, o.bootstrap);
+    const auto& u = *uncertainty;
+    summary["uncertainty"] = {
+        {"method", "parametric bootstrap: each rate drawn from a normal distribution about the table's value with "
+                   "its standard error, smoothed the same way; stderr = standard deviation of the replicates, p16 "
+                   "and p84 their central 68 %"},
+        {"replicates", u.replicates},
+        {"refused_by_the_smoothing", u.failed},
+        {"without_maximum", u.without_maximum},
+        {"critical_total_N", spread_json(u.critical_total_n)}};
+    summary["critical_total_N_stderr"] =
+        u.critical_total_n ? nlohmann::json(u.critical_total_n->standard_deviation) : nlohmann::json(nullptr);
+    if (u.without_maximum > u.replicates / 10) {
+      warnings.push_back(fmt::format("{} of {} bootstrap replicates of F have no maximum within the table: N_c is "
+                                     "not resolved by these errors",
+                                     u.without_maximum, u.replicates));
+    }
+  }
 
   nlohmann::json config = {{"flux", std::filesystem::absolute(o.flux_file).string()},
                            {"window", window},
                            {"smooth", o.smooth},
+                           {"bootstrap", o.bootstrap},
                            {"sample_interval", o.sample_interval},
                            {"abs_tolerance", o.abs_tol},
                            {"rel_tolerance", o.rel_tol},
@@ -206,6 +282,13 @@ void run_model(const ModelCommandOptions& o) {
     summary["eps_steady"] = seg.eps ? nlohmann::json(*seg.eps) : nlohmann::json(nullptr);
     summary["tau"] = seg.tau ? nlohmann::json(*seg.tau) : nlohmann::json(nullptr);
     summary["fixed_points"] = fixed_points_json(fps);
+    summary["eps_stable_fixed_point"] = largest_stable_eps(f, mo.total);
+    if (uncertainty) {
+      summary["uncertainty"]["eps_stable_fixed_point"] = spread_json(uncertainty->stable_eps.front());
+      summary["eps_stable_fixed_point_stderr"] =
+          uncertainty->stable_eps.front() ? nlohmann::json(uncertainty->stable_eps.front()->standard_deviation)
+                                          : nlohmann::json(nullptr);
+    }
     const auto at = reached(fps, sol.n1.back());
     summary["reached_fixed_point"] = at ? nlohmann::json{{"N_1", at->n1}, {"eps", at->eps}} : nlohmann::json(nullptr);
     if (!dem.is_null()) {
@@ -214,7 +297,10 @@ void run_model(const ModelCommandOptions& o) {
                             {"N", mo.total},
                             {"dem", g},
                             {"model", {{"eps", summary["eps_steady"]}, {"tau", summary["tau"]},
-                                       {"verdict", to_string(seg.verdict)}, {"segregated", seg.segregated}}}};
+                                       {"verdict", to_string(seg.verdict)}, {"segregated", seg.segregated},
+                                       {"eps_stable_fixed_point", summary["eps_stable_fixed_point"]},
+                                       {"eps_stable_fixed_point_stderr",
+                                        summary.value("eps_stable_fixed_point_stderr", nlohmann::json(nullptr))}}}};
       if (dem.contains("geometry")) cmp["dem_window_center"] = dem["geometry"].value("window_center", 0.0);
       cmp["flux_window"] = window;
       write_file_atomic(out / "comparison.json", cmp.dump(2) + "\n");
@@ -227,13 +313,18 @@ void run_model(const ModelCommandOptions& o) {
     for (const auto& p : fps) fmt::print(stderr, " {:.1f} ({})", p.n1, to_string(p.stability));
     fmt::print(stderr, "\n");
   }
-  if (o.bifurcation) write_bifurcation(out, f, o.totals, summary);
+  if (o.bifurcation) write_bifurcation(out, f, points, o.totals, o.bootstrap, summary);
+  summary["warnings"] = warnings;
+  for (const auto& w : warnings) fmt::print(stderr, "granseg: warning: {}\n", w.get<std::string>());
   write_flux_curves(out, f, points);
   write_file_atomic(out / "model_config.json", config.dump(2) + "\n");
   write_file_atomic(out / "summary.json", summary.dump(2) + "\n");
+  const auto nc_error = uncertainty && uncertainty->critical_total_n
+                            ? fmt::format(" +- {:.0f}", uncertainty->critical_total_n->standard_deviation)
+                            : std::string();
   fmt::print(stderr, "granseg: window {}: F peaks at N = {:.0f} ({:.3g} /s), critical total N_c = {}; wrote {}\n",
              window, peak.n, peak.rate,
-             first_max ? fmt::format("{:.0f}", 2.0 * first_max->n) : std::string("none (F rises over the table)"),
+             first_max ? fmt::format("{:.0f}{}", 2.0 * first_max->n, nc_error) : std::string("none (F rises over the table)"),
              out.string());
 }
 
@@ -245,10 +336,15 @@ void add_model_command(CLI::App& app) {
   cmd->add_option("--flux", o->flux_file, "flux.csv written by granseg flux")->required()->check(CLI::ExistingFile);
   cmd->add_option("--window", o->window, "window of the table to use (needed when it has several)");
   cmd->add_option("--smooth", o->smooth,
-                  "how F(N) is made smooth: log-cubic (weighted fit of ln F, a cubic in ln N) or pchip (monotone "
-                  "interpolation through every point)")
+                  "how F(N) is made smooth: makima (modified Akima interpolation through every point), pchip "
+                  "(monotone interpolation, extrema pinned to the points) or log-cubic (weighted fit of ln F, a cubic "
+                  "in ln N, biased where F is not of that shape)")
       ->capture_default_str()
-      ->check(CLI::IsMember({"log-cubic", "pchip"}));
+      ->check(CLI::IsMember({"makima", "pchip", "log-cubic"}));
+  cmd->add_option("--bootstrap", o->bootstrap,
+                  "replicates of the parametric bootstrap that gives N_c and the fixed points' eps their uncertainty "
+                  "from the table's errors (0: none)")
+      ->capture_default_str();
   cmd->add_option("--total", o->total, "total particle number N")->check(CLI::PositiveNumber);
   cmd->add_option("--n1", o->n1, "initial N_1 (default N/2 + 1: a one-particle seed asymmetry)")
       ->check(CLI::NonNegativeNumber);

@@ -10,6 +10,8 @@
 namespace boost::math::interpolators {
 using std::isnan;
 }
+#include <boost/math/distributions/chi_squared.hpp>
+#include <boost/math/interpolators/makima.hpp>
 #include <boost/math/interpolators/pchip.hpp>
 #include <boost/math/tools/minima.hpp>
 #include <fmt/format.h>
@@ -17,12 +19,20 @@ using std::isnan;
 namespace granseg {
 
 FluxSmoothing flux_smoothing_from(const std::string& name) {
+  if (name == "makima") return FluxSmoothing::makima;
   if (name == "log-cubic") return FluxSmoothing::log_cubic;
   if (name == "pchip") return FluxSmoothing::pchip;
-  throw FluxTableError("unknown smoothing '" + name + "' (choose log-cubic or pchip)");
+  throw FluxTableError("unknown smoothing '" + name + "' (choose makima, pchip or log-cubic)");
 }
 
-const char* to_string(FluxSmoothing s) { return s == FluxSmoothing::log_cubic ? "log-cubic" : "pchip"; }
+const char* to_string(FluxSmoothing s) {
+  switch (s) {
+    case FluxSmoothing::makima: return "makima";
+    case FluxSmoothing::pchip: return "pchip";
+    case FluxSmoothing::log_cubic: return "log-cubic";
+  }
+  return "?";
+}
 
 namespace {
 
@@ -92,7 +102,11 @@ FluxFunction::FluxFunction(const std::vector<FluxPoint>& points, FluxSmoothing s
   n_max_ = n.back();
   n_min_ = n[1];
   if (smoothing_ == FluxSmoothing::pchip) {
-    f_ = std::make_shared<const boost::math::interpolators::pchip<std::vector<double>>>(std::move(n), std::move(f));
+    pchip_ = std::make_shared<const boost::math::interpolators::pchip<std::vector<double>>>(std::move(n), std::move(f));
+    return;
+  }
+  if (smoothing_ == FluxSmoothing::makima) {
+    makima_ = std::make_shared<const boost::math::interpolators::makima<std::vector<double>>>(std::move(n), std::move(f));
     return;
   }
   if (points.size() < 5) {
@@ -122,9 +136,11 @@ FluxFunction::FluxFunction(const std::vector<FluxPoint>& points, FluxSmoothing s
       const double r = (p.rate - (*this)(static_cast<double>(p.n))) / p.rate_stderr;
       chi2 += r * r;
     }
-    chi2_per_dof_ = chi2 / static_cast<double>(points.size() - 4);
+    const auto dof = static_cast<double>(points.size() - 4);
+    chi2_per_dof_ = chi2 / dof;
+    chi2_p_value_ = boost::math::cdf(boost::math::complement(boost::math::chi_squared(dof), chi2));
   } else {
-    chi2_per_dof_ = std::numeric_limits<double>::quiet_NaN();
+    chi2_per_dof_ = chi2_p_value_ = std::numeric_limits<double>::quiet_NaN();
   }
 }
 
@@ -140,6 +156,10 @@ std::string FluxFunction::description() const {
     return "PCHIP (monotone-preserving piecewise cubic Hermite, Boost.Math) through (0, 0) and the table; no "
            "extrapolation beyond the largest N";
   }
+  if (smoothing_ == FluxSmoothing::makima) {
+    return "makima (modified Akima piecewise cubic Hermite, Boost.Math) through (0, 0) and the table; no "
+           "extrapolation beyond the largest N";
+  }
   return "log-cubic: weighted least-squares fit ln F = c0 + c1 u + c2 u^2 + c3 u^3, u = ln N (weights (F/sigma)^2); "
          "below the smallest N, F(N_min) (N/N_min)^s with the fit's log-slope s; no extrapolation beyond the largest N";
 }
@@ -148,7 +168,8 @@ double FluxFunction::operator()(double n) const {
   if (!(n >= 0.0 && n <= n_max_)) {
     throw std::domain_error(fmt::format("F({}) asked for outside the flux table's range [0, {}]", n, n_max_));
   }
-  if (smoothing_ == FluxSmoothing::pchip) return (*f_)(n);
+  if (smoothing_ == FluxSmoothing::pchip) return (*pchip_)(n);
+  if (smoothing_ == FluxSmoothing::makima) return (*makima_)(n);
   if (n >= n_min_) return std::exp(log_fit(std::log(n)));
   const double u0 = std::log(n_min_);
   return std::exp(log_fit(u0)) * std::pow(n / n_min_, log_fit_slope(u0));
@@ -158,7 +179,8 @@ double FluxFunction::derivative(double n) const {
   if (!(n >= 0.0 && n <= n_max_)) {
     throw std::domain_error(fmt::format("F'({}) asked for outside the flux table's range [0, {}]", n, n_max_));
   }
-  if (smoothing_ == FluxSmoothing::pchip) return f_->prime(n);
+  if (smoothing_ == FluxSmoothing::pchip) return pchip_->prime(n);
+  if (smoothing_ == FluxSmoothing::makima) return makima_->prime(n);
   if (n == 0.0) {
     const double s = log_fit_slope(std::log(n_min_));
     return s > 1.0 ? 0.0 : s == 1.0 ? std::exp(log_fit(std::log(n_min_))) / n_min_

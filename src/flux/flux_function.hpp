@@ -1,14 +1,23 @@
 #pragma once
-// A smooth F(N) from a measured table, for the flux model. Two ways, chosen by the user:
+// A smooth F(N) from a measured table, for the flux model. Three ways, chosen by the user:
 //
-// * log_cubic (default): a weighted least-squares fit of ln F as a cubic polynomial in ln N,
+// * makima (default): the modified Akima interpolant (Boost.Math) through (0, 0) and the
+//   tabulated points. Its node slopes are weighted averages of the neighbouring secants, so a
+//   maximum of F may lie between two nodes (PCHIP pins every extremum of the data to a node) and
+//   it follows a peaked, flat-topped or skewed F alike: on such analytic families sampled every
+//   50 particles N_c is within 0.3 % and the fixed points' eps within 0.001 (tested), where
+//   PCHIP is off by up to half a node spacing (3.5 %) and the log-cubic fit by 11 % on a
+//   rational peak. It interpolates the noise too: the uncertainty that gives N_c comes from
+//   flux/flux_uncertainty.hpp.
+// * log_cubic: a weighted least-squares fit of ln F as a cubic polynomial in ln N,
 //       F(N) = exp(c0 + c1 u + c2 u^2 + c3 u^3),  u = ln N,
 //   weights (F_i / sigma_i)^2 (the variance of ln F_i is (sigma_i / F_i)^2; equal weights when
 //   a table has no errors). Smooth, and it averages the measurement noise out instead of
 //   turning every bump of the data into extra fixed points of the model. Below the smallest
 //   tabulated N it continues as F(N_min) (N / N_min)^s with s the fit's log-slope at N_min
 //   (about 1: a dilute gas hits a window at a rate proportional to N), so F(0) = 0 with F and
-//   F' continuous. The summary reports chi^2 per degree of freedom, to judge the fit.
+//   F' continuous. Biased wherever F is not of that shape: the summary reports chi^2 per degree
+//   of freedom and its p-value, and `granseg model` warns when the fit is poor.
 // * pchip: the monotone-preserving piecewise cubic Hermite interpolant (Fritsch-Carlson;
 //   Boost.Math) through (0, 0) and the tabulated points. Between two neighbouring points F
 //   stays between their values: no maximum or minimum the data lack, but every one they have.
@@ -25,19 +34,21 @@
 namespace boost::math::interpolators {
 template <class RandomAccessContainer>
 class pchip;
+template <class RandomAccessContainer>
+class makima;
 }
 
 namespace granseg {
 
-enum class FluxSmoothing { log_cubic, pchip };
-FluxSmoothing flux_smoothing_from(const std::string& name);  // "log-cubic" or "pchip"; throws FluxTableError
+enum class FluxSmoothing { makima, pchip, log_cubic };
+FluxSmoothing flux_smoothing_from(const std::string& name);  // "makima", "pchip", "log-cubic"; throws FluxTableError
 const char* to_string(FluxSmoothing s);
 
 class FluxFunction {
  public:
   // Needs at least 3 points with distinct N >= 1 (5 for log_cubic, positive rates). Throws
   // FluxTableError otherwise.
-  explicit FluxFunction(const std::vector<FluxPoint>& points, FluxSmoothing smoothing = FluxSmoothing::pchip);
+  explicit FluxFunction(const std::vector<FluxPoint>& points, FluxSmoothing smoothing = FluxSmoothing::makima);
   ~FluxFunction();
   FluxFunction(const FluxFunction&);
   FluxFunction& operator=(const FluxFunction&);
@@ -59,10 +70,13 @@ class FluxFunction {
   // with a single maximum it is the global one. Empty when F rises up to n_max.
   std::optional<Peak> first_maximum() const;
 
-  // log_cubic only: coefficients c0..c3 of ln F in powers of u = ln N, and the fit's chi^2 per
-  // degree of freedom against the table (with its errors; 0 dof or no errors: NaN).
+  // log_cubic only: coefficients c0..c3 of ln F in powers of u = ln N, the fit's chi^2 per
+  // degree of freedom against the table (with its errors; 0 dof or no errors: NaN), and the
+  // probability of a chi^2 at least this large if the fit's shape were right (NaN likewise).
+  // The interpolants pass through every point: no chi^2.
   const std::array<double, 4>& coefficients() const { return c_; }
   double chi2_per_dof() const { return chi2_per_dof_; }
+  double chi2_p_value() const { return chi2_p_value_; }
 
  private:
   Peak refine_maximum(double lo, double hi, double grid_n) const;  // the maximum in [lo, hi] near grid_n
@@ -71,9 +85,10 @@ class FluxFunction {
 
   FluxSmoothing smoothing_;
   double n_max_ = 0.0, n_min_ = 0.0;
-  std::shared_ptr<const boost::math::interpolators::pchip<std::vector<double>>> f_;
+  std::shared_ptr<const boost::math::interpolators::pchip<std::vector<double>>> pchip_;
+  std::shared_ptr<const boost::math::interpolators::makima<std::vector<double>>> makima_;
   std::array<double, 4> c_{};
-  double chi2_per_dof_ = 0.0;
+  double chi2_per_dof_ = 0.0, chi2_p_value_ = 0.0;
 };
 
 }  // namespace granseg
