@@ -9,8 +9,14 @@ granseg wrote; it computes no physical quantity of its own beyond fits to those 
 decay length of a profile, the exponent of 1/tau against Gamma). Writes:
   DIR/figures/*.png   one figure per paper figure, drawn like the paper's
   DIR/report.md       the figures, and a table: each result of the paper (physics brief,
-                      section 6), the value granseg measured with its uncertainty, a verdict
-                      (agrees / differs / not resolved) and the likely reason where it differs.
+                      section 6), the value granseg measured with its uncertainty, the rule that
+                      turns it into a verdict (with its tolerance), the verdict (agrees /
+                      differs / not resolved) and the likely reason where it differs, or what it
+                      would take to resolve it.
+The rules are the functions rule_* below (tests/python/test_report_verdicts.py tests each):
+every one uses the measurement's uncertainty and says *not resolved* rather than *agrees* when
+the evidence cannot tell (runs too short, still changing, censored, a single seed where the
+scatter over seeds is the error).
 A study that is missing (not run, --only) gives "not run" rows and no figure.
 """
 import csv
@@ -82,20 +88,36 @@ class Study:
         n = number(v)
         return n if n is not None else v
 
+    def stat(self, point, key):
+        """A number of points.csv (None when empty)."""
+        return number(self.stats.get(point, {}).get(key))
+
     def eps(self, point):
-        """(mean, standard error over seeds or the run's own fluctuation, segregated fraction,
-        any still changing, runs)."""
-        s = self.stats[point]
-        runs = self.runs.get(point, [])
-        err = number(s["eps_stderr"])
-        if err is None and runs:
-            err = runs[0]["summary"]["segregation"]["eps_fluctuation"]
-        changing = any(r["summary"]["segregation"]["still_changing"] for r in runs)
-        return number(s["eps_mean"]), err, number(s["segregated_fraction"]), changing, len(runs)
+        """(eps, its error, evidence): eps is the mean over the seeds that measured a steady value
+        (points.csv eps_mean), its error the standard error over them, or with one seed that
+        seed's block error of eps_raw; evidence is Evidence for the point."""
+        ev = self.evidence(point)
+        err = self.stat(point, "eps_stderr")
+        if err is None:
+            runs = self.runs.get(point, [])
+            err = runs[0]["summary"]["segregation"].get("eps_raw_stderr") if len(runs) == 1 else None
+        return self.stat(point, "eps_mean"), err, ev
 
     def tau(self, point):
-        s = self.stats[point]
-        return number(s["tau_mean"]), number(s["tau_stderr"]), int(s["tau_runs"] or 0)
+        """(tau median over the seeds or None, its standard error when no run is censored, lower
+        bound when more than half are censored)."""
+        return self.stat(point, "tau_median"), self.stat(point, "tau_stderr"), self.stat(point, "tau_lower_bound")
+
+    def evidence(self, point):
+        runs = self.runs.get(point, [])
+        reasons = [r["summary"]["segregation"].get("not_resolved_reason") for r in runs]
+        return Evidence(runs=len(runs),
+                        segregated=int(self.stat(point, "segregated_runs") or 0),
+                        not_segregated=int(self.stat(point, "not_segregated_runs") or 0),
+                        not_resolved=int(self.stat(point, "not_resolved_runs") or 0),
+                        still_changing=int(self.stat(point, "still_changing_runs") or 0),
+                        duration=runs[0]["summary"]["simulated_time"] if runs else None,
+                        reason=next((r for r in reasons if r), ""))
 
     def duration(self):
         for runs in self.runs.values():
@@ -133,6 +155,177 @@ def fmt(v, err=None, digits=3):
     return f"{v:.{digits}g} ± {err:.2g}"
 
 
+# ---------------------------------------------------------------------------------------------
+# The verdict rules. Each takes numbers with their standard errors and returns (verdict, rule
+# text); the rule text goes into the report's row, so every verdict states its tolerance.
+
+K_INTERVAL = 2.0       # a value lies inside (outside) a range when its ±2 standard error interval does
+K_SIGNIFICANT = 3.0    # a difference is significant beyond 3 combined standard errors
+MIN_SEEDS = 2          # eps and tau claims need the scatter over seeds: at least this many
+NEAR_UNIFORM_RATIO = 1.5  # "near-uniform": first/last slab ratio within [1/1.5, 1.5]
+
+
+def rule_interval(value, err, lo, hi, what="value"):
+    """agrees when value ± 2 err lies inside [lo, hi]; differs when it lies wholly outside;
+    not resolved when it straddles a bound or there is no value or error."""
+    rule = f"{what} ± {K_INTERVAL:g} s.e. inside [{lo:.3g}, {hi:.3g}]"
+    if value is None or err is None or math.isnan(value):
+        return UNRESOLVED, rule
+    if lo <= value - K_INTERVAL * err and value + K_INTERVAL * err <= hi:
+        return AGREES, rule
+    if value + K_INTERVAL * err < lo or value - K_INTERVAL * err > hi:
+        return DIFFERS, rule
+    return UNRESOLVED, rule
+
+
+def ratio_with_error(a, ea, b, eb):
+    """a / b with the first-order propagated error; (None, None) when b is not positive."""
+    if b is None or a is None or b <= 0:
+        return None, None
+    r = a / b
+    rel = math.hypot((ea or 0.0) / a if a else 0.0, (eb or 0.0) / b)
+    return r, abs(r) * rel
+
+
+def rule_near_uniform(first, e_first, last, e_last):
+    """ "near-uniform": the ratio of the first to the last slab within [1/1.5, 1.5], by
+    rule_interval. An empty last slab makes the ratio unbounded: differs when the first slab
+    holds significantly more than nothing, else not resolved."""
+    rule = f"first/last slab ratio ± {K_INTERVAL:g} s.e. inside [{1 / NEAR_UNIFORM_RATIO:.3g}, {NEAR_UNIFORM_RATIO:g}]"
+    if last is None or last <= 0:
+        return (DIFFERS if first and first > K_SIGNIFICANT * (e_first or 0.0) else UNRESOLVED), rule + " (last slab empty)"
+    r, er = ratio_with_error(first, e_first, last, e_last)
+    return rule_interval(r, er, 1 / NEAR_UNIFORM_RATIO, NEAR_UNIFORM_RATIO, "first/last slab ratio")[0], rule
+
+
+def rule_exceeds(a, ea, b, eb, what="a exceeds b"):
+    """agrees when a - b > 3 combined standard errors; differs when b - a does; not resolved
+    in between."""
+    rule = f"{what} by more than {K_SIGNIFICANT:g} combined s.e."
+    if a is None or b is None or ea is None or eb is None:
+        return UNRESOLVED, rule
+    s = math.hypot(ea, eb)
+    d = a - b
+    if s == 0:
+        return (AGREES if d > 0 else DIFFERS), rule
+    if d > K_SIGNIFICANT * s:
+        return AGREES, rule
+    if -d > K_SIGNIFICANT * s:
+        return DIFFERS, rule
+    return UNRESOLVED, rule
+
+
+def rule_non_monotonic(points):
+    """ "F is non-monotonic": points (N, F, s.e.); the highest F exceeds F at the largest N by
+    more than 3 combined standard errors (agrees); the highest F at the largest N (differs);
+    otherwise not resolved."""
+    rule = f"max F exceeds F at the largest N by more than {K_SIGNIFICANT:g} combined s.e."
+    if len(points) < 3:
+        return UNRESOLVED, rule
+    pts = sorted(points)
+    k = max(range(len(pts)), key=lambda i: pts[i][1])
+    if k == len(pts) - 1:
+        return DIFFERS, rule
+    return rule_exceeds(pts[k][1], pts[k][2], pts[-1][1], pts[-1][2], "max F exceeds F at the largest N")[0], rule
+
+
+def rule_independent(values):
+    """ "does not depend on x": values [(eps, s.e.)]; the spread (max - min) is below 3 standard
+    errors of the spread (agrees), else differs. Fewer than two values: not resolved."""
+    rule = f"spread over the values below {K_SIGNIFICANT:g} s.e. of the spread"
+    if len(values) < 2 or any(e is None or v is None for v, e in values):
+        return UNRESOLVED, rule
+    hi = max(values, key=lambda v: v[0])
+    lo = min(values, key=lambda v: v[0])
+    s = math.hypot(hi[1], lo[1])
+    return (AGREES if hi[0] - lo[0] <= K_SIGNIFICANT * s else DIFFERS), rule
+
+
+def rule_grows(points):
+    """ "eps grows with N": points (N, eps, s.e.) sorted by N; no step falls by more than 3
+    combined s.e. and the last exceeds the first by more than 3 (agrees); a significant fall
+    (differs); otherwise not resolved."""
+    rule = f"eps(last) - eps(first) > {K_SIGNIFICANT:g} s.e., no step down by more than {K_SIGNIFICANT:g} s.e."
+    if len(points) < 2:
+        return UNRESOLVED, rule
+    pts = sorted(points)
+    for a, b in zip(pts, pts[1:]):
+        if rule_exceeds(a[1], a[2], b[1], b[2])[0] == AGREES:
+            return DIFFERS, rule
+    return (AGREES if rule_exceeds(pts[-1][1], pts[-1][2], pts[0][1], pts[0][2])[0] == AGREES else UNRESOLVED), rule
+
+
+def rule_onset(quiet, segregated, lo, hi):
+    """The onset of segregation: quiet (not segregated) and segregated N; the onset lies between
+    the largest quiet N below the smallest segregated one and that one. agrees when that
+    bracket lies inside [lo, hi]; differs when it lies wholly outside; not resolved otherwise
+    (no segregated N, or a bracket wider than the range)."""
+    rule = f"onset bracket inside [{lo:g}, {hi:g}]"
+    if not segregated:
+        return (DIFFERS if quiet and max(quiet) > hi else UNRESOLVED), rule
+    top = min(segregated)
+    below = [n for n in quiet if n < top]
+    bottom = max(below) if below else None
+    if bottom is not None and lo <= bottom and top <= hi:
+        return AGREES, rule
+    if top < lo or (bottom is not None and bottom > hi):
+        return DIFFERS, rule
+    return UNRESOLVED, rule
+
+
+def rule_zero_nonzero_zero(flags):
+    """ "zero at low x, nonzero at intermediate, zero again at high": flags per x in order,
+    each "segregated", "not segregated" or "not resolved". Any not resolved: not resolved;
+    else agrees when the first and last are not segregated and one in between is."""
+    rule = "not segregated at the lowest and highest Γ, segregated in between; every Γ resolved"
+    if len(flags) < 3 or any(f == UNRESOLVED for f in flags):
+        return UNRESOLVED, rule
+    ok = flags[0] == "not segregated" and flags[-1] == "not segregated" and "segregated" in flags[1:-1]
+    return (AGREES if ok else DIFFERS), rule
+
+
+class Evidence:
+    """What the seeds of one point can support: counts of the verdicts of its runs."""
+
+    def __init__(self, runs, segregated=0, not_segregated=0, not_resolved=0, still_changing=0, duration=None,
+                 reason=""):
+        self.runs, self.segregated, self.not_segregated = runs, segregated, not_segregated
+        self.not_resolved, self.still_changing, self.duration, self.reason = not_resolved, still_changing, duration, reason
+
+    def unresolved_because(self, single_seed_ok=False):
+        """Empty when the point can carry a verdict about eps; otherwise what it would take."""
+        if self.runs == 0:
+            return "no finished runs"
+        if self.not_resolved:
+            return f"{self.not_resolved} of {self.runs} runs too short to tell ({self.reason})"
+        if self.still_changing:
+            d = f" (longer than {self.duration:.3g} s)" if self.duration else ""
+            return f"eps still changing at the end in {self.still_changing} of {self.runs} runs: run longer{d}"
+        if self.runs < MIN_SEEDS and not single_seed_ok:
+            return f"a single seed: the scatter over seeds is the error; run {MIN_SEEDS + 1} or more seeds"
+        return ""
+
+    def flag(self):
+        """The point's verdict for a pattern rule: segregated / not segregated when all its runs
+        agree and it is resolved, else not resolved."""
+        if self.unresolved_because():
+            return UNRESOLVED
+        if self.segregated == self.runs:
+            return "segregated"
+        if self.not_segregated == self.runs:
+            return "not segregated"
+        return UNRESOLVED
+
+
+def combine(verdicts):
+    """Several rules together: differs if any differs, agrees if all agree, else not resolved."""
+    if any(v == DIFFERS for v in verdicts):
+        return DIFFERS
+    if verdicts and all(v == AGREES for v in verdicts):
+        return AGREES
+    return UNRESOLVED
+
+
 def save(fig, root, name):
     os.makedirs(os.path.join(root, "figures"), exist_ok=True)
     path = os.path.join(root, "figures", name)
@@ -160,8 +353,8 @@ class Report:
         self.quick = self.manifest["mode"] == "quick"
         self.rows, self.figures, self.notes = [], [], []
 
-    def result(self, figure, claim, measured, verdict, reason=""):
-        self.rows.append((figure, claim, measured, verdict, reason))
+    def result(self, figure, claim, measured, verdict, reason="", rule=""):
+        self.rows.append((figure, claim, measured, rule, verdict, reason))
 
     def not_run(self, claims):
         for c in claims:
@@ -173,13 +366,6 @@ class Report:
                 st = Study(self.root, s["name"])
                 return st if st.ok else None
         return None
-
-    def short(self, st, needed):
-        """Why a study's runs are too short for a claim about times up to `needed` seconds."""
-        d = st.duration()
-        if d is not None and d < needed:
-            return f"the runs last {d:.3g} s ({'quick mode' if self.quick else 'as configured'}), less than the {needed:.0f} s this needs"
-        return ""
 
     # -----------------------------------------------------------------------------------------
     def fig4(self):
@@ -217,35 +403,49 @@ class Report:
         fig.tight_layout()
         self.figures.append(("Fig. 4: density profiles", save(fig, self.root, "fig4_profiles.png")))
 
-        # The last slab holds the piston's stroke; the fits use the 19 slabs before it.
-        if 500 in profiles:
-            mean, err, _, _ = profiles[500]
-            ratio = mean[0] / mean[18]
-            v = AGREES if mean[0] < 0.10 else DIFFERS
-            self.result(*claims[0], f"cool-end slab {fmt(mean[0], err[0])} (uniform: 0.05); first/19th slab {ratio:.2f}", v,
-                        "" if v == AGREES else "already clustered at N = 500")
+        # The last slab holds the piston's stroke; the comparisons use the slabs before it.
+        counts = sorted(profiles)
+        low = counts[0] if counts else None
+        if low is not None:
+            mean, err, _, _ = profiles[low]
+            last = len(mean) - 2
+            v, rule = rule_near_uniform(mean[0], err[0], mean[last], err[last])
+            r, er = ratio_with_error(mean[0], err[0], mean[last], err[last])
+            uniform = 1.0 / len(mean)
+            text = (f"N = {low}: cool-end slab {fmt(mean[0], err[0])} (uniform: {uniform:.3g}); first/slab-{last + 1} "
+                    f"ratio {fmt(r, er) if r is not None else 'unbounded (empty slab)'}")
+            self.result(*claims[0], text, v, "" if v == AGREES else
+                        ("already denser at the cool end at this N" if v == DIFFERS else "ratio within errors of the bound"),
+                        rule + f"; the study's smallest N ({low})")
         else:
             self.result(*claims[0], "–", NOT_RUN)
         fits = []
-        for n in sorted(profiles):
+        for n in counts:
             if n < 1000:
                 continue
             mean, _, width, _ = profiles[n]
-            xs = [(i + 0.5) * width * 1e3 for i in range(19)]
-            slope, _, r2 = linear_fit(xs, [math.log(m) for m in mean[:19]])
-            fits.append((n, -1.0 / slope if slope < 0 else None, r2, slope))
+            used = [(i, m) for i, m in enumerate(mean[:-1]) if m > 0]  # an empty slab has no logarithm
+            if len(used) < 3:
+                continue
+            xs = [(i + 0.5) * width * 1e3 for i, _ in used]
+            slope, _, r2 = linear_fit(xs, [math.log(m) for _, m in used])
+            fits.append((n, -1.0 / slope if slope < 0 else None, r2, slope, len(used)))
         if fits:
-            text = "; ".join(f"N = {n}: decay length {fmt(l)} mm, R² = {r2:.2f}" for n, l, r2, _ in fits)
-            ok = all(s < 0 and r2 >= 0.9 for _, _, r2, s in fits)
-            self.result(*claims[1], text + " (fit of ln fraction vs x, slabs 1-19)", AGREES if ok else DIFFERS,
-                        "" if ok else "not exponential over the whole cell: a dense cluster at the cool end and a gas beyond it")
+            text = "; ".join(f"N = {n}: decay length {fmt(l)} mm, R² = {r2:.2f} ({k} slabs)" for n, l, r2, _, k in fits)
+            ok = all(s_ < 0 and r2 >= 0.9 for _, _, r2, s_, _ in fits)
+            self.result(*claims[1], text, AGREES if ok else DIFFERS,
+                        "" if ok else "not exponential over the whole cell: a dense cluster at the cool end and a gas beyond it",
+                        "least-squares line through ln(fraction) vs x over the non-empty slabs but the piston's: "
+                        "slope < 0 and R² ≥ 0.90 at every N ≥ 1000")
         else:
             self.result(*claims[1], "–", NOT_RUN)
         if 2000 in profiles:
-            mean, err, _, _ = profiles[2000]
-            v = AGREES if abs(mean[0] - 0.40) <= 0.10 else DIFFERS
-            self.result(*claims[2], f"{100 * mean[0]:.1f} ± {100 * err[0]:.1f} % in the cool-end slab", v,
-                        "" if v == AGREES else "the cluster is more (or less) compact than the paper's; contact stiffness and restitution are granseg's choices")
+            mean, err, width, _ = profiles[2000]
+            v, rule = rule_interval(mean[0], err[0], 0.30, 0.50, "cool-end slab fraction")
+            self.result(*claims[2], f"{100 * mean[0]:.1f} ± {100 * err[0]:.1f} % in the cool-end slab "
+                        f"({100 / len(mean):.0f} % of the length)", v,
+                        "" if v == AGREES else "the cluster is more (or less) compact than the paper's; contact stiffness and restitution are granseg's choices",
+                        rule + " (about 40 %: ± 10 %)")
         else:
             self.result(*claims[2], "–", NOT_RUN)
 
@@ -280,33 +480,37 @@ class Report:
         fig.tight_layout()
         self.figures.append(("Fig. 6a: flux function", save(fig, self.root, "fig6a_flux.png")))
 
-        gas = {w: pts for w, pts in windows.items() if window_center(w) >= 15}
-        verdicts = []
-        for w, pts in sorted(gas.items(), key=lambda kv: window_center(kv[0])):
+        model_window = study_model_window(st.dir)
+        per_window = []
+        for w, pts in sorted(windows.items(), key=lambda kv: window_center(kv[0])):
             k = max(range(len(pts)), key=lambda i: pts[i][1])
-            peak, last = pts[k], pts[-1]
-            drop = (peak[1] - last[1]) / math.hypot(peak[2], last[2]) if k < len(pts) - 1 else 0.0
-            verdicts.append((w, peak, last, drop))
-        text = "; ".join(f"{w}: peak {fmt(p[1], p[2])} /s at N = {p[0]:.0f}, {fmt(l[1], l[2])} at N = {l[0]:.0f}"
-                         for w, p, l, _ in verdicts)
-        ok = verdicts and all(d > 2 for *_, d in verdicts)
-        self.result(*claims[0], text, AGREES if ok else DIFFERS,
-                    "" if ok else "no significant fall after the maximum within the counts measured")
-        if "x10mm" in windows:
-            self.notes.append("The x10mm window (4-16 mm from the cool end) lies on the dense cluster: its collision "
-                              "rate is not a gas flux there and is left out of the Fig. 6a verdicts.")
-        peaks = [(window_center(w), p[1], p[2]) for w, p, _, _ in verdicts]
+            v, rule = rule_non_monotonic(pts)
+            per_window.append((w, pts[k], pts[-1], v))
+        text = "; ".join(f"{w}: max {fmt(p[1], p[2])} /s at N = {p[0]:.0f}, {fmt(l[1], l[2])} at N = {l[0]:.0f} ({v})"
+                         for w, p, l, v in per_window)
+        chosen = [v for w, _, _, v in per_window if w == model_window] or [v for *_, v in per_window]
+        verdict = combine(chosen)
+        self.result(*claims[0], text, verdict,
+                    {AGREES: "", DIFFERS: "F rises up to the largest N measured",
+                     UNRESOLVED: "the fall after the maximum is within the errors: measure larger N or more seeds"}[verdict],
+                    rule_non_monotonic([])[1] + (f"; verdict from the flux model's window {model_window}" if model_window
+                                                 else "; every window"))
+        peaks = [(window_center(w), p[1], p[2]) for w, p, _, _ in per_window]
         if len(peaks) >= 2:
-            decreasing = all(a[1] > b[1] for a, b in zip(peaks, peaks[1:]))
-            ratio = peaks[-1][1] / peaks[0][1]
-            text = ", ".join(f"x = {c:.0f} mm: {fmt(v, e)}" for c, v, e in peaks) + f" (farthest/nearest-to-piston ratio {1 / ratio:.2f})"
-            if decreasing and ratio > 0.85:
-                self.result(*claims[1], text, AGREES)
-            elif decreasing:
-                self.result(*claims[1], text, DIFFERS,
-                            "same direction, but the dependence is strong, not slight: the window nearer the piston sees a hotter, thinner gas")
-            else:
-                self.result(*claims[1], text, DIFFERS, "peak rates not ordered by window position")
+            # Farther from the driven piston = smaller x (the piston is at x = L).
+            ordered = [rule_exceeds(b_[1], b_[2], a_[1], a_[2])[0] != AGREES for a_, b_ in zip(peaks, peaks[1:])]
+            far, near = peaks[0], peaks[-1]
+            r, er = ratio_with_error(far[1], far[2], near[1], near[2])
+            v_ratio, rule = rule_interval(r, er, 1.0, 1.2, "farthest/nearest max-F ratio")
+            v = v_ratio if all(ordered) else DIFFERS
+            text = ", ".join(f"x = {c:.0f} mm: {fmt(v_, e)}" for c, v_, e in peaks) + f" (farthest/nearest ratio {fmt(r, er)})"
+            self.result(*claims[1], text, v,
+                        "" if v == AGREES else ("peak rates not ordered by window position" if not all(ordered) else
+                                                "same direction, but the dependence is strong, not slight: the window nearer the piston sees a hotter, thinner gas"
+                                                if v == DIFFERS else "ratio within errors of the bound"),
+                        "max F does not rise significantly towards the piston (3 s.e.), and " + rule + " (slightly: up to 20 %)")
+        else:
+            self.result(*claims[1], "fewer than two windows", UNRESOLVED)
         return model_dir if os.path.exists(os.path.join(model_dir, "bifurcation.csv")) else None
 
     # -----------------------------------------------------------------------------------------
@@ -346,68 +550,75 @@ class Report:
         pts = sorted((p["point"] for p in st.points), key=lambda p: st.value(p, "particles.count"))
         fig, (a, b) = plt.subplots(1, 2, figsize=(12, 4.5))
         self.eps_panel(a, st, pts, lambda p: f"N = {st.value(p, 'particles.count'):.0f}", "(a) $|\\varepsilon_1(t)|$")
-        xs, ys, es = [], [], []
         rows = []
         for p in pts:
-            n = st.value(p, "particles.count")
-            e, err, seg, changing, k = st.eps(p)
-            xs.append(n), ys.append(e), es.append(err or 0.0)
-            rows.append((n, e, err, seg, changing))
-        b.errorbar(xs, ys, yerr=es, marker="o", capsize=3, color=COLORS[0], label="DEM (mean ± s.e. over seeds)")
+            e, err, ev = st.eps(p)
+            rows.append((st.value(p, "particles.count"), e, err, ev, st.stat(p, "eps_raw_mean"), st.stat(p, "eps_raw_stderr")))
+        shown = [r for r in rows if r[1] is not None]
+        b.errorbar([r[0] for r in shown], [r[1] for r in shown], yerr=[r[2] or 0.0 for r in shown], marker="o", capsize=3,
+                   color=COLORS[0], label="DEM eps (resolved seeds; mean ± s.e.)")
+        b.plot([r[0] for r in rows], [r[4] for r in rows], ls="none", marker="o", mfc="none", color=COLORS[0],
+               label="DEM mean |eps_1| (every seed)")
         brow = read_rows(os.path.join(model_dir, "bifurcation.csv")) if model_dir else []
         if model_dir:
             for kind, color in (("stable", "0.2"), ("unstable", "0.65")):
                 mp = sorted((float(r["total_N"]), float(r["eps"])) for r in brow if r["stability"] == kind)
                 b.plot([q[0] for q in mp], [q[1] for q in mp], ls="none", marker=".", ms=2, color=color,
                        label=f"flux model, {kind}")
-            b.set_xlim(min(xs) - 100, max(xs) + 100)
+            b.set_xlim(min(r[0] for r in rows) - 100, max(r[0] for r in rows) + 100)
         b.set_xlabel("N")
         b.set_ylabel("steady $\\varepsilon$")
         b.set_ylim(-0.01, 0.52)
         b.set_title("(b) steady $\\varepsilon$ vs N", fontsize="medium")
         b.legend(fontsize="small")
-        fig.suptitle("Double cell, zero g, f = 10 Hz, A = 3 mm, window x_l = 20 mm (Fig. 9, 6b)")
+        fig.suptitle(f"Double cell, {conditions(st)} (Fig. 9, 6b)")
         fig.tight_layout()
         self.figures.append(("Fig. 9 and 6b: eps versus N, DEM and flux model", save(fig, self.root, "fig9_eps_vs_N.png")))
 
-        segregated = [n for n, e, err, seg, ch in rows if seg and seg >= 0.5]
-        quiet = [n for n, e, err, seg, ch in rows if not seg or seg < 0.5]
-        changing = [n for n, e, err, seg, ch in rows if ch and seg]
-        text = ", ".join(f"N = {n:.0f}: {fmt(e, err)}{' (rising)' if ch and seg else ''}" for n, e, err, seg, ch in rows)
-        if self.short(st, 300):
-            # Near N_c the approach takes hundreds of seconds: a short run that has not
-            # segregated says nothing about the onset.
-            self.result(*claims[0], text, UNRESOLVED, self.short(st, 300))
-        elif not segregated:
-            self.result(*claims[0], text + "; none segregated", DIFFERS, "no run segregated")
+        text = ", ".join(f"N = {n:.0f}: {eps_text(e, err, ev, raw, raw_err)}" for n, e, err, ev, raw, raw_err in rows)
+        blocked = [(n, ev.unresolved_because()) for n, e, err, ev, *_ in rows if ev.unresolved_because()]
+        v_onset, rule_on = rule_onset([n for n, e, err, ev, *_ in rows if ev.flag() == "not segregated"],
+                                      [n for n, e, err, ev, *_ in rows if ev.flag() == "segregated"], 900, 1300)
+        beyond = [(n, e, err) for n, e, err, ev, *_ in rows if ev.flag() == "segregated"]
+        v_grow, rule_gr = rule_grows(beyond)
+        if blocked:
+            self.result(*claims[0], text, UNRESOLVED, "; ".join(f"N = {n:.0f}: {why}" for n, why in blocked),
+                        rule_on + " (about 1100: ± 200) and " + rule_gr + ", every N resolved")
         else:
-            onset_lo = max([n for n in quiet if n < min(segregated)], default=None)
-            onset = f"onset between N = {onset_lo:.0f} and {min(segregated):.0f}" if onset_lo else f"segregated from N = {min(segregated):.0f}"
-            inside = 1000 <= min(segregated) <= 1300 and (onset_lo is None or onset_lo >= 900)
-            if changing:
-                self.result(*claims[0], f"{text}; {onset}", UNRESOLVED,
-                            "eps still rising at the end of some runs; " + (self.short(st, 300) or "longer runs needed"))
-            else:
-                self.result(*claims[0], f"{text}; {onset}", AGREES if inside else DIFFERS,
-                            "" if inside else "onset away from the paper's ~1100")
+            self.result(*claims[0], text, combine([v_onset, v_grow]),
+                        "" if combine([v_onset, v_grow]) == AGREES else
+                        ("onset away from the paper's ~1100" if v_onset == DIFFERS else
+                         "eps falls with N beyond the onset" if v_grow == DIFFERS else "onset or growth within the errors"),
+                        rule_on + " (about 1100: ± 200) and " + rule_gr)
         if model_dir:
             with open(os.path.join(model_dir, "summary.json")) as f:
                 msum = json.load(f)
-            nc = msum.get("critical_total_N")
+            nc, nc_err = msum.get("critical_total_N"), msum.get("critical_total_N_stderr")
+            unc_path = os.path.join(model_dir, "bifurcation_uncertainty.csv")
+            unc = read_rows(unc_path) if os.path.exists(unc_path) else []
             diffs = []
-            for n, e, err, seg, ch in rows:
+            for n, e, err, ev, *_ in rows:
                 m = self.model_eps_at(brow, n)
-                if m is not None and e is not None:
-                    diffs.append((n, m, e, err or 0.0, ch and seg))
-            text = f"model N_c = {fmt(nc)}; " + ", ".join(f"N = {n:.0f}: model {m:.3f}, DEM {fmt(e, err)}" for n, m, e, err, _ in diffs)
+                if m is None:
+                    continue
+                m_err = nearest_number(unc, "total_N", n, "eps_stable_stderr")
+                diffs.append((n, m, m_err, e, err, ev))
+            text = f"model N_c = {fmt(nc, nc_err)}; " + ", ".join(
+                f"N = {n:.0f}: model {fmt(m, me)}, DEM {fmt(e, err)}" for n, m, me, e, err, _ in diffs)
+            rule = "model - DEM eps " + rule_interval(0, 0, -0.05, 0.05)[1].split(" ", 1)[1] + " at every N (tolerance 0.05)"
+            blocked = [(n, ev.unresolved_because()) for n, m, me, e, err, ev in diffs if ev.unresolved_because()]
             if not diffs:
-                self.result(*claims[1], text, NOT_RUN, "the model's table does not reach these N")
-            elif any(ch for *_, ch in diffs) or self.short(st, 300):
-                self.result(*claims[1], text, UNRESOLVED, "DEM eps not yet steady; " + (self.short(st, 300) or ""))
+                self.result(*claims[1], text, NOT_RUN, "the model's table does not reach these N", rule)
+            elif blocked:
+                self.result(*claims[1], text, UNRESOLVED, "; ".join(f"DEM N = {n:.0f}: {why}" for n, why in blocked), rule)
             else:
-                worst = max(abs(m - e) - 2 * err for n, m, e, err, _ in diffs)
-                self.result(*claims[1], text, AGREES if worst <= 0.05 else DIFFERS,
-                            "" if worst <= 0.05 else "the mean-field model misses the cluster's effect on the window flux near N_c")
+                verdicts = [rule_interval(m - e, math.hypot(me or 0.0, err or 0.0) if err is not None else None,
+                                          -0.05, 0.05)[0] for n, m, me, e, err, _ in diffs]
+                v = combine(verdicts)
+                self.result(*claims[1], text, v,
+                            "" if v == AGREES else ("the mean-field model misses the cluster's effect on the window flux near N_c"
+                                                    if v == DIFFERS else "the difference is within the errors of the tolerance"),
+                            rule)
         else:
             self.result(*claims[1], "–", NOT_RUN, "no flux model (Fig. 6 study)")
 
@@ -438,21 +649,28 @@ class Report:
         b.set_ylabel("flux through the window [1/s] (1 s mean)")
         b.set_title("(b) window fluxes, seed 1 (Fig. 8)", fontsize="medium")
         b.legend()
-        fig.suptitle("SJ-10 case: N = 2400, f = 7 Hz, A = 2 mm (Γ = 0.39), zero g")
+        fig.suptitle(f"SJ-10 case: N = {runs[0]['summary']['N']}, {conditions(st)}")
         fig.tight_layout()
         self.figures.append(("Fig. 7-8: SJ-10 case, segregation and window fluxes", save(fig, self.root, "fig8_sj10.png")))
         p = next(iter(st.runs))
-        e, err, seg, changing, k = st.eps(p)
-        tau, tau_err, tau_runs = st.tau(p)
-        text = f"eps = {fmt(e, err)}, tau = {fmt(tau, tau_err)} s ({tau_runs} of {k} runs segregated)"
-        if self.short(st, 200):
-            self.result(*claim, text, UNRESOLVED, self.short(st, 200))
-        elif not seg:
-            self.result(*claim, text, DIFFERS, "no segregation within the run")
+        e, err, ev = st.eps(p)
+        tau, tau_err, tau_bound = st.tau(p)
+        text = (f"eps = {eps_text(e, err, ev, st.stat(p, 'eps_raw_mean'), st.stat(p, 'eps_raw_stderr'))}, tau = "
+                + (fmt(tau, tau_err) + " s" if tau is not None else f"≥ {fmt(tau_bound)} s (censored)" if tau_bound else "–")
+                + f" ({ev.segregated} of {ev.runs} runs segregated)")
+        rule = rule_interval(0, 0, 100, 300, "tau (median over seeds)")[1] + " (about 100-200 s, with the paper's tolerance of its own reading)"
+        why = ev.unresolved_because()
+        if why:
+            self.result(*claim, text, UNRESOLVED, why, rule)
+        elif ev.flag() == "not segregated":
+            self.result(*claim, text, DIFFERS, "no segregation within the run", rule)
+        elif tau is None:
+            v = DIFFERS if tau_bound is not None and tau_bound > 300 else UNRESOLVED
+            self.result(*claim, text, v, "tau censored in more than half of the runs: run longer", rule)
         else:
-            ok = 100 <= tau <= 300 and not changing
-            self.result(*claim, text, AGREES if ok else (UNRESOLVED if changing else DIFFERS),
-                        "" if ok else ("still changing at the end" if changing else "waiting time outside 100-300 s"))
+            v, _ = rule_interval(tau, tau_err, 100, 300)
+            self.result(*claim, text, v, "" if v == AGREES else ("waiting time outside 100-300 s" if v == DIFFERS else
+                                                                 "tau within errors of the bounds"), rule)
 
     # -----------------------------------------------------------------------------------------
     def fig10(self):
@@ -476,8 +694,10 @@ class Report:
             if not pts:
                 continue
             g = [gamma(s_, p) for p in pts]
-            e = [s_.eps(p) for p in pts]
-            b.errorbar(g, [x[0] for x in e], yerr=[x[1] or 0 for x in e], marker="o", capsize=3, color=color, label=label)
+            e = [(gg,) + s_.eps(p) for gg, p in zip(g, pts)]
+            e = [x for x in e if x[1] is not None]
+            b.errorbar([x[0] for x in e], [x[1] for x in e], yerr=[x[2] or 0 for x in e], marker="o", capsize=3,
+                       color=color, label=label)
             t = [s_.tau(p) for p in pts]
             tg = [(gg, 1.0 / tt[0], (tt[1] or 0) / tt[0] ** 2) for gg, tt in zip(g, t) if tt[0]]
             if tg:
@@ -495,47 +715,49 @@ class Report:
         c.set_ylabel("1/τ [1/s]")
         c.legend()
         c.set_title("(b) 1/τ vs Γ (segregated runs)", fontsize="medium")
-        fig.suptitle("Double cell, N = 2400, A = 3 mm, f varied (Fig. 10)")
+        first = (st or stg).runs[next(iter((st or stg).runs))][0]["summary"]
+        fig.suptitle(f"Double cell, N = {first['N']}, A = {1e3 * first['drive']['amplitude']:.3g} mm, f varied (Fig. 10)")
         fig.tight_layout()
         self.figures.append(("Fig. 10: eps and tau versus Gamma", save(fig, self.root, "fig10_gamma.png")))
 
-        ze = [(gamma(st, p),) + st.eps(p) for p in zero]
-        text = ", ".join(f"Γ = {g:.2g}: {fmt(e, err)}{' (rising)' if ch and seg else ''}" for g, e, err, seg, ch, k in ze)
-        seg_e = [(e, err or 0) for g, e, err, seg, ch, k in ze if seg and seg >= 0.5]
-        changing = any(ch and seg for g, e, err, seg, ch, k in ze)
+        ze = [(gamma(st, p),) + st.eps(p) + (st.stat(p, "eps_raw_mean"), st.stat(p, "eps_raw_stderr")) for p in zero]
+        text = ", ".join(f"Γ = {g:.2g}: {eps_text(e, err, ev, raw, re_)}" for g, e, err, ev, raw, re_ in ze)
+        blocked = [(g, ev.unresolved_because()) for g, e, err, ev, *_ in ze if ev.unresolved_because()]
+        v, rule = rule_independent([(e, err) for g, e, err, *_ in ze])
+        rule += ", every Γ resolved"
         if not st:
             self.result(*claims[0], "–", NOT_RUN)
-        elif len(seg_e) < 2:
-            self.result(*claims[0], text, UNRESOLVED, self.short(st, 200) or "fewer than two segregated Gamma values")
+        elif blocked:
+            self.result(*claims[0], text, UNRESOLVED, "; ".join(f"Γ = {g:.2g}: {why}" for g, why in blocked), rule)
         else:
-            spread = max(e for e, _ in seg_e) - min(e for e, _ in seg_e)
-            tol = 0.05 + 2 * max(err for _, err in seg_e)
-            v = AGREES if spread <= tol else (UNRESOLVED if changing else DIFFERS)
-            self.result(*claims[0], f"{text}; spread {spread:.3f}", v,
-                        "" if v == AGREES else ("eps still rising in some runs" if changing else "eps varies with Gamma"))
-        taus = [(gamma(st, p),) + st.tau(p) for p in zero]
-        taus = [(g, t, e) for g, t, e, n in taus if t]
-        if len(taus) >= 2:
-            slope, _, _ = linear_fit([math.log(g) for g, _, _ in taus], [-math.log(t) for _, t, _ in taus])
-            text = ", ".join(f"Γ = {g:.2g}: tau {fmt(t, e)} s" for g, t, e in taus)
+            self.result(*claims[0], text, v, "" if v == AGREES else "eps varies with Gamma beyond its errors", rule)
+        taus = [(gamma(st, p),) + st.tau(p) + (st.evidence(p),) for p in zero]
+        rule = "tau (median over seeds) ≥ 10 s at every Γ and inside [30, 300] s for Γ < 1 (± 2 s.e.); 1/tau ∝ Γ^slope reported"
+        blocked = [(g, ev.unresolved_because() or ("tau censored: " + (f"≥ {fmt(b_)} s" if b_ else "no waiting time")))
+                   for g, t, e, b_, ev in taus if ev.unresolved_because() or t is None]
+        if not st:
+            self.result(*claims[1], "–", NOT_RUN)
+        elif blocked or len(taus) < 2:
+            self.result(*claims[1], ", ".join(f"Γ = {g:.2g}: tau {fmt(t, e)}" for g, t, e, *_ in taus) or "–", UNRESOLVED,
+                        "; ".join(f"Γ = {g:.2g}: {why}" for g, why in blocked) or "fewer than two Γ values", rule)
+        else:
+            slope, _, _ = linear_fit([math.log(g) for g, *_ in taus], [-math.log(t) for _, t, *_ in taus])
+            text = ", ".join(f"Γ = {g:.2g}: tau {fmt(t, e)} s" for g, t, e, *_ in taus)
             text += f"; 1/tau ∝ Γ^{slope:.2f} (paper: ~Γ^1 at low Γ; zero-g scaling of the equations, brief §7: Γ^0.5)"
-            low = [t for g, t, _ in taus if g < 1]
-            ok = min(t for _, t, _ in taus) >= 5 and (not low or all(30 <= t <= 300 for t in low))
-            reason = (self.short(st, 200) or "eps still rising") if changing else ""
-            self.result(*claims[1], text, UNRESOLVED if reason else (AGREES if ok else DIFFERS), reason)
-        else:
-            self.result(*claims[1], "fewer than two Gamma values with a waiting time", UNRESOLVED if st else NOT_RUN,
-                        (self.short(st, 200) or "not enough segregated runs") if st else "")
-        ge = [(gamma(stg, p),) + stg.eps(p) for p in grav]
+            verdicts = [rule_interval(t, e, 10, math.inf)[0] for g, t, e, *_ in taus]
+            verdicts += [rule_interval(t, e, 30, 300)[0] for g, t, e, *_ in taus if g < 1]
+            v = combine(verdicts)
+            self.result(*claims[1], text, v, "" if v == AGREES else ("tau outside the ranges" if v == DIFFERS else
+                                                                     "tau within errors of a bound"), rule)
+        ge = [(gamma(stg, p),) + stg.eps(p) + (stg.stat(p, "eps_raw_mean"), stg.stat(p, "eps_raw_stderr")) for p in grav]
         if ge:
-            text = ", ".join(f"Γ = {g:.2g}: {fmt(e, err)}{'' if seg else ' (none)'}" for g, e, err, seg, ch, k in ge)
-            flags = [bool(seg and seg >= 0.5) for g, e, err, seg, ch, k in ge]
-            pattern = len(flags) >= 3 and not flags[0] and not flags[-1] and any(flags[1:-1])
-            if len(flags) < 3:
-                self.result(*claims[2], text, UNRESOLVED, "fewer than three Gamma values with gravity")
-            else:
-                self.result(*claims[2], text, AGREES if pattern else DIFFERS,
-                            "" if pattern else "segregation not confined to intermediate Gamma")
+            text = ", ".join(f"Γ = {g:.2g}: {eps_text(e, err, ev, raw, re_)} ({ev.flag()})" for g, e, err, ev, raw, re_ in ge)
+            v, rule = rule_zero_nonzero_zero([ev.flag() for g, e, err, ev, *_ in ge])
+            blocked = [(g, ev.unresolved_because()) for g, e, err, ev, *_ in ge if ev.unresolved_because()]
+            reason = ("; ".join(f"Γ = {g:.2g}: {why}" for g, why in blocked) if blocked else
+                      "fewer than three Γ values with gravity" if len(ge) < 3 else
+                      "" if v == AGREES else "segregation not confined to intermediate Gamma")
+            self.result(*claims[2], text, v, reason, rule)
         else:
             self.result(*claims[2], "–", NOT_RUN)
 
@@ -562,14 +784,14 @@ class Report:
         for st, color, label in ((zero, COLORS[0], "zero g"), (grav, COLORS[1], "gravity (+x, towards the piston)")):
             if not st:
                 continue
-            cv = curve(st)
+            cv = [x for x in curve(st) if x[1] is not None]
             b.errorbar([x[0] for x in cv], [x[1] for x in cv], yerr=[x[2] or 0 for x in cv], marker="o", capsize=3,
                        color=color, label=f"$\\varepsilon$, {label}")
         if zero:
-            cv = [x for x in curve(zero) if x[6]]
+            cv = [x for x in curve(zero) if x[4]]
             if cv:
                 bt = b.twinx()
-                bt.errorbar([x[0] for x in cv], [x[6] for x in cv], yerr=[x[7] or 0 for x in cv], marker="^",
+                bt.errorbar([x[0] for x in cv], [x[4] for x in cv], yerr=[x[5] or 0 for x in cv], marker="^",
                             capsize=3, color="#ff7f0e", label="τ, zero g")
                 bt.set_ylabel("τ [s]")
                 bt.set_ylim(bottom=0)
@@ -579,39 +801,66 @@ class Report:
         b.set_ylim(-0.01, 0.52)
         b.legend(loc="upper left", fontsize="small")
         b.set_title("(b) $\\varepsilon$ and τ vs x_l (Fig. 11b, 12)", fontsize="medium")
-        fig.suptitle("Double cell, N = 2400, f = 20 Hz, A = 3 mm (Γ = 4.83)")
+        some = zero or grav
+        fig.suptitle(f"Double cell, N = {some.runs[next(iter(some.runs))][0]['summary']['N']}, "
+                     + conditions(some).split(", window")[0])
         fig.tight_layout()
         self.figures.append(("Fig. 11-12: window position", save(fig, self.root, "fig11_12_window.png")))
+        def blocked_by(cv):
+            return [(x, ev.unresolved_because()) for x, e, err, ev, *_ in cv if ev.unresolved_because()]
+
+        def eps_list(cv):
+            return ", ".join(f"x_l = {x:.0f} mm: {fmt(e, err) if e is not None else 'not resolved'}"
+                             for x, e, err, *_ in cv)
+
         if zero:
             cv = curve(zero)
-            text = ", ".join(f"x_l = {x:.0f} mm: {fmt(e, err)}{' (rising)' if ch and seg else ''}"
-                             for x, e, err, seg, ch, k, *_ in cv)
-            changing = any(ch and seg for x, e, err, seg, ch, k, *_ in cv)
-            first, last = cv[0], cv[-1]
-            if changing:
-                self.result(*claims[0], text, UNRESOLVED, "eps still rising; " + (self.short(zero, 150) or ""))
+            text = eps_list(cv)
+            rule = ("eps at the smallest x_l " + rule_interval(0, 0, 0.36, 0.52)[1].split(" ", 1)[1]
+                    + ", at the largest inside [0.28, 0.44] (0.44 and 0.36 ± 0.08), and the first exceeds the last by "
+                    + f"{K_SIGNIFICANT:g} s.e.; every x_l resolved")
+            blocked = blocked_by(cv)
+            if blocked:
+                self.result(*claims[0], text, UNRESOLVED, "; ".join(f"x_l = {x:.0f} mm: {why}" for x, why in blocked), rule)
             else:
-                ok = first[1] > last[1] and abs(first[1] - 0.44) <= 0.08 and abs(last[1] - 0.36) <= 0.08
-                self.result(*claims[0], text, AGREES if ok else DIFFERS,
-                            "" if ok else "different values or trend; N (2400) is granseg's choice, the paper gives none")
-            tv = [(x, t, te) for x, *_, t, te, tn in cv if t]
-            if len(tv) >= 2 and not changing:
-                ok = tv[0][1] > tv[-1][1]
-                self.result(*claims[1], ", ".join(f"x_l = {x:.0f} mm: {fmt(t, te)} s" for x, t, te in tv),
-                            AGREES if ok else DIFFERS, "" if ok else "tau does not fall with x_l")
+                first, last = cv[0], cv[-1]
+                v = combine([rule_interval(first[1], first[2], 0.36, 0.52)[0], rule_interval(last[1], last[2], 0.28, 0.44)[0],
+                             rule_exceeds(first[1], first[2], last[1], last[2])[0]])
+                self.result(*claims[0], text, v,
+                            "" if v == AGREES else ("different values or trend; N is granseg's choice, the paper gives none"
+                                                    if v == DIFFERS else "within the errors of the bounds"), rule)
+            tv = [(x, t, te, b_, ev) for x, e, err, ev, t, te, b_ in cv]
+            text = ", ".join(f"x_l = {x:.0f} mm: " + (f"{fmt(t, te)} s" if t is not None else
+                                                       f"≥ {fmt(b_)} s (censored)" if b_ else "–") for x, t, te, b_, ev in tv)
+            rule = f"tau at the smallest x_l exceeds tau at the largest by {K_SIGNIFICANT:g} combined s.e. (medians over seeds)"
+            blocked = [(x, ev.unresolved_because() or "tau censored") for x, t, te, b_, ev in (tv[0], tv[-1])
+                       if ev.unresolved_because() or t is None]
+            if blocked or len(tv) < 2:
+                self.result(*claims[1], text or "–", UNRESOLVED,
+                            "; ".join(f"x_l = {x:.0f} mm: {why}" for x, why in blocked) or "fewer than two positions", rule)
             else:
-                self.result(*claims[1], ", ".join(f"x_l = {x:.0f} mm: {fmt(t, te)} s" for x, t, te in tv) or "–",
-                            UNRESOLVED, self.short(zero, 150) or "not enough steady segregated runs")
+                v, _ = rule_exceeds(tv[0][1], tv[0][2], tv[-1][1], tv[-1][2])
+                self.result(*claims[1], text, v, "" if v == AGREES else ("tau does not fall with x_l" if v == DIFFERS
+                                                                         else "within the errors"), rule)
         if zero and grav:
             cz, cg = curve(zero), curve(grav)
-            rz = max(x[1] for x in cz) - min(x[1] for x in cz)
-            rg = max(x[1] for x in cg) - min(x[1] for x in cg)
-            text = (f"eps range over x_l: {rz:.3f} zero g, {rg:.3f} gravity; gravity: "
-                    + ", ".join(f"x_l = {x:.0f} mm: {fmt(e, err)}" for x, e, err, *_ in cg))
-            changing = any(x[4] and x[3] for x in cz + cg)
-            self.result(*claims[2], text, UNRESOLVED if changing else (AGREES if rg > rz else DIFFERS),
-                        ("runs not steady; " + (self.short(grav, 150) or "")) if changing else
-                        ("" if rg > rz else "the position matters less with gravity here"))
+            blocked = blocked_by(cz) + blocked_by(cg)
+            rule = f"eps range over x_l (max - min) with gravity exceeds the zero-g range by {K_SIGNIFICANT:g} combined s.e.; every x_l resolved"
+
+            def span(cv):
+                hi = max(cv, key=lambda x: x[1])
+                lo = min(cv, key=lambda x: x[1])
+                return hi[1] - lo[1], math.hypot(hi[2] or 0.0, lo[2] or 0.0) if hi[2] is not None and lo[2] is not None else None
+
+            if blocked:
+                self.result(*claims[2], "zero g: " + eps_list(cz) + "; gravity: " + eps_list(cg), UNRESOLVED,
+                            "; ".join(f"x_l = {x:.0f} mm: {why}" for x, why in blocked), rule)
+            else:
+                (rz, ez), (rg, eg) = span(cz), span(cg)
+                v, _ = rule_exceeds(rg, eg, rz, ez)
+                self.result(*claims[2], f"eps range over x_l: {fmt(rz, ez)} zero g, {fmt(rg, eg)} gravity", v,
+                            "" if v == AGREES else ("the position matters less with gravity here" if v == DIFFERS
+                                                    else "within the errors"), rule)
             self.notes.append("In the brief's window-position geometry (L = x_l + 60 mm) the window stays 60 mm from "
                               "the driven piston, so the paper's 'the window near the driven piston' (with gravity) "
                               "can only be read here as 'far from the cool end'.")
@@ -624,17 +873,21 @@ class Report:
         if not st:
             self.result("Sensitivity", "eps and tau of the SJ-10 case against k and dt", "–", NOT_RUN)
             return
-        lines = []
+        lines, blocked = [], []
         for p in st.points:
             if p["point"] not in st.runs:
                 continue
             v = p["values"]
-            e, err, seg, ch, k = st.eps(p["point"])
-            tau, _, _ = st.tau(p["point"])
+            e, err, ev = st.eps(p["point"])
+            tau, _, bound = st.tau(p["point"])
             lines.append(f"k = {float(v['contact.particle.stiffness']):.0e} N/m, dt = t_c × {v['run.dt_fraction']}: "
-                         f"eps {fmt(e, err)}{' (rising)' if ch and seg else ''}, " + (f"tau {fmt(tau)} s" if tau else "no tau"))
+                         f"eps {eps_text(e, err, ev, st.stat(p['point'], 'eps_raw_mean'), st.stat(p['point'], 'eps_raw_stderr'))}, "
+                         + (f"tau {fmt(tau)} s" if tau else f"tau ≥ {fmt(bound)} s" if bound else "no tau"))
+            if ev.unresolved_because():
+                blocked.append(ev.unresolved_because())
         self.result("Sensitivity", "eps and tau of the SJ-10 case against the contact stiffness and dt (not in the paper)",
-                    "; ".join(lines), UNRESOLVED if self.short(st, 200) else INFO, self.short(st, 200))
+                    "; ".join(lines), UNRESOLVED if blocked else INFO, blocked[0] if blocked else "",
+                    "reported, no claim to test")
 
     # -----------------------------------------------------------------------------------------
     def write(self):
@@ -648,14 +901,18 @@ class Report:
             out += [f"Wall time of the runs: {int(w // 60)} min {w % 60:.0f} s on {self.manifest.get('workers', '?')} "
                     f"workers ({self.manifest.get('runs_reused', 0)} runs reused from an earlier invocation).", ""]
         if self.quick:
-            out += ["**Quick mode**: runs of 10-30 s and one seed, to check the whole chain in under 30 minutes on",
-                    "2 cores. Most of the paper's results concern waiting times of 50-300 s and need `--full`;",
-                    "those rows say *not resolved* rather than guess. Error bars with one seed are the run's own",
-                    "fluctuation (eps) or block errors (profiles, rates).", ""]
-        out += ["| figure | the paper reports | granseg measured | verdict | likely reason where it differs |",
-                "|---|---|---|---|---|"]
-        for fig_, claim, measured, verdict, reason in self.rows:
-            out.append(f"| {fig_} | {claim} | {measured} | **{verdict}** | {reason} |")
+            out += ["**Quick mode**: short runs and one seed, to check the whole chain on 2 cores. Most of the",
+                    "paper's results concern waiting times of 50-300 s and need `--full`; those rows say *not",
+                    "resolved* rather than guess, with what it would take.", ""]
+        out += ["Rules: a value lies inside (outside) a range when its ±2 standard-error interval does; a",
+                "difference is significant beyond 3 combined standard errors. Errors of eps and tau are the",
+                "standard errors over seeds (a claim about them needs 2 or more seeds), of profiles and rates",
+                "the block errors of the runs. A point whose runs are not resolved (the segregation test,",
+                "README.md), still changing, or whose tau is censored cannot make a row *agree*.", ""]
+        out += ["| figure | the paper reports | granseg measured | rule (tolerance) | verdict | likely reason where it differs, or what it would take |",
+                "|---|---|---|---|---|---|"]
+        for fig_, claim, measured, rule, verdict, reason in self.rows:
+            out.append(f"| {fig_} | {claim} | {measured} | {rule} | **{verdict}** | {reason} |")
         out.append("")
         for n in self.notes:
             out += [f"- {n}"]
@@ -664,6 +921,46 @@ class Report:
             out += [f"## {title}", "", f"![{title}]({path})", ""]
         with open(os.path.join(self.root, "report.md"), "w") as f:
             f.write("\n".join(out))
+
+
+def conditions(st):
+    """The drive, N and window of a study's first run, from its summary.json."""
+    for runs in st.runs.values():
+        sm = runs[0]["summary"]
+        d, g = sm.get("drive", {}), sm.get("geometry", {})
+        parts = [f"f = {d.get('frequency', float('nan')):.3g} Hz", f"A = {1e3 * d.get('amplitude', float('nan')):.3g} mm",
+                 f"Γ = {d.get('Gamma', float('nan')):.3g}"]
+        if "window_center" in g:
+            parts.append(f"window x_l = {1e3 * g['window_center']:.3g} mm")
+        return ", ".join(parts)
+    return ""
+
+
+def eps_text(e, err, ev, raw=None, raw_err=None):
+    """eps of a point as the report shows it: the resolved value, or what is known instead."""
+    if e is not None and not ev.still_changing:
+        return fmt(e, err)
+    if ev.still_changing:
+        return f"≥ {fmt(e if e is not None else raw)} (still changing)"
+    return f"not resolved (mean abs(eps_1) {fmt(raw, raw_err)})"
+
+
+def nearest_number(rows, key, x, column, within=0.02):
+    """rows[column] (a number) of the row whose key is nearest x, if within 2 % of x."""
+    best = min(rows, key=lambda r: abs(float(r[key]) - x), default=None)
+    if best is None or abs(float(best[key]) - x) > within * x:
+        return None
+    return number(best[column])
+
+
+def study_model_window(study_dir):
+    """The window the study's flux model uses ([analysis] model_window of its sweep.toml)."""
+    path = os.path.join(study_dir, "sweep.toml")
+    if not os.path.exists(path):
+        return None
+    import tomllib
+    with open(path, "rb") as f:
+        return tomllib.load(f).get("analysis", {}).get("model_window")
 
 
 def window_center(name):

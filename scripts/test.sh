@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The test suite: a Release build with warnings as errors, then the same tests under
+# The test suite: a Release build with warnings as errors, the report's verdict rules under
+# pytest, then the same tests under
 # AddressSanitizer + UndefinedBehaviorSanitizer and a check that both builds compute the same
 # trajectory, then the input readers' fuzz targets for a
 # bounded time (clang's libFuzzer; skipped with a message where clang is missing).
@@ -10,6 +11,8 @@ jobs="$(nproc)"
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DGRANSEG_WERROR=ON > /dev/null
 cmake --build build -j"$jobs"
 ctest --test-dir build -j"$jobs" --output-on-failure
+# The report's verdict rules (python/granseg_report.py) on synthetic tables; Debian's python3-pytest.
+/usr/bin/python3 -m pytest -q tests/python
 if [ "${GRANSEG_SKIP_SANITIZERS:-0}" != "1" ]; then
   cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGRANSEG_WERROR=ON -DGRANSEG_SANITIZE=ON \
         -DGRANSEG_BUILD_BENCH=OFF > /dev/null

@@ -20,7 +20,9 @@ done
 grep -q '"mode": "quick"' "$work/reproduce.json" || fail "reproduce.json does not record the mode"
 grep -q "0.6" "$work/fig6_tiny_flux/runs/p000/s1/config.toml" || fail "the quick duration did not reach the runs"
 grep -q "| Fig. 6a | F(N) is non-monotonic |" "$work/report.md" || fail "report.md lacks the Fig. 6a row"
-grep -q "| Fig. 4 | N = 500: near-uniform profile | – | \*\*not run\*\*" "$work/report.md" || fail "a study not run must say so"
+grep -q "| Fig. 4 | N = 500: near-uniform profile | – |  | \*\*not run\*\*" "$work/report.md" || fail "a study not run must say so"
+# Every row states its rule: the rule column of the Fig. 9 row is not empty.
+grep -q "| Fig. 9 | .* | onset bracket inside" "$work/report.md" || fail "the Fig. 9 row does not state its rule"
 # A second invocation reuses every run.
 stamp="$(stat -c %Y "$work/fig6_tiny_flux/runs/p000/s1/summary.json")"
 sleep 1

@@ -1,0 +1,137 @@
+"""The report's verdict rules (python/granseg_report.py) on small synthetic numbers and tables:
+for every rule at least one case that agrees, one that differs and one that is not resolved,
+each following from the rule's stated tolerance (2 standard errors inside/outside a range, 3
+combined standard errors for a difference). Run by scripts/test.sh:
+
+    python3 -m pytest -q tests/python
+"""
+import csv
+import json
+import os
+import sys
+
+import pytest
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "python"))
+import granseg_report as gr  # noqa: E402
+
+A, D, U = gr.AGREES, gr.DIFFERS, gr.UNRESOLVED
+
+
+def test_interval():
+    assert gr.rule_interval(0.40, 0.02, 0.30, 0.50)[0] == A   # 0.36-0.44 inside
+    assert gr.rule_interval(0.20, 0.02, 0.30, 0.50)[0] == D   # 0.16-0.24 below
+    assert gr.rule_interval(0.31, 0.02, 0.30, 0.50)[0] == U   # 0.27-0.35 straddles 0.30
+    assert gr.rule_interval(0.40, None, 0.30, 0.50)[0] == U   # no error, no verdict
+    assert "inside [0.3, 0.5]" in gr.rule_interval(0.4, 0.01, 0.3, 0.5)[1]
+
+
+def test_near_uniform():
+    assert gr.rule_near_uniform(0.052, 0.001, 0.050, 0.001)[0] == A   # ratio 1.04 ± 0.03
+    # The committed quick report's N = 500 profile: the first slab holds 3.9 times the 19th.
+    assert gr.rule_near_uniform(0.0893, 0.0038, 0.0227, 0.001)[0] == D
+    assert gr.rule_near_uniform(0.070, 0.004, 0.050, 0.004)[0] == U   # 1.4 ± 0.14 straddles 1.5
+    # An empty last slab: no crash; unbounded ratio.
+    assert gr.rule_near_uniform(0.3, 0.01, 0.0, 0.0)[0] == D
+    assert gr.rule_near_uniform(0.0, 0.0, 0.0, 0.0)[0] == U
+
+
+def test_exceeds():
+    assert gr.rule_exceeds(10.0, 1.0, 5.0, 1.0)[0] == A   # 5 > 3 x 1.41
+    assert gr.rule_exceeds(5.0, 1.0, 10.0, 1.0)[0] == D
+    assert gr.rule_exceeds(7.0, 1.0, 5.0, 1.0)[0] == U    # 2 < 4.2
+    assert gr.rule_exceeds(7.0, None, 5.0, 1.0)[0] == U
+
+
+def test_non_monotonic():
+    peaked = [(200, 30, 1), (400, 50, 1), (600, 40, 1), (800, 30, 1)]
+    rising = [(200, 30, 1), (400, 40, 1), (600, 45, 1), (800, 50, 1)]
+    flat = [(200, 30, 2), (400, 50, 2), (600, 48, 2), (800, 46, 2)]  # falls by 4 < 3 x 2.8
+    assert gr.rule_non_monotonic(peaked)[0] == A
+    assert gr.rule_non_monotonic(rising)[0] == D
+    assert gr.rule_non_monotonic(flat)[0] == U
+    assert gr.rule_non_monotonic(peaked[:2])[0] == U
+
+
+def test_independent():
+    assert gr.rule_independent([(0.40, 0.01), (0.42, 0.01), (0.41, 0.01)])[0] == A   # 0.02 <= 0.042
+    assert gr.rule_independent([(0.40, 0.01), (0.30, 0.01)])[0] == D                 # 0.10 > 0.042
+    assert gr.rule_independent([(0.40, 0.01)])[0] == U
+    assert gr.rule_independent([(0.40, 0.01), (0.30, None)])[0] == U
+
+
+def test_grows():
+    assert gr.rule_grows([(1200, 0.1, 0.01), (1500, 0.2, 0.01), (2000, 0.35, 0.01)])[0] == A
+    assert gr.rule_grows([(1200, 0.3, 0.01), (1500, 0.2, 0.01), (2000, 0.35, 0.01)])[0] == D  # a fall of 10 s.e.
+    assert gr.rule_grows([(1200, 0.30, 0.02), (1500, 0.32, 0.02)])[0] == U
+    assert gr.rule_grows([(1200, 0.30, 0.02)])[0] == U
+
+
+def test_onset():
+    assert gr.rule_onset([900, 1000], [1200, 1500], 900, 1300)[0] == A
+    assert gr.rule_onset([], [500, 900], 900, 1300)[0] == D          # segregated below the range
+    assert gr.rule_onset([900, 1100, 1300, 1500], [], 900, 1300)[0] == D  # quiet beyond it, none segregated
+    assert gr.rule_onset([700], [1500], 900, 1300)[0] == U          # bracket wider than the range
+    assert gr.rule_onset([900], [], 900, 1300)[0] == U
+
+
+def test_zero_nonzero_zero():
+    ns, s = "not segregated", "segregated"
+    assert gr.rule_zero_nonzero_zero([ns, s, s, ns])[0] == A
+    assert gr.rule_zero_nonzero_zero([s, s, ns])[0] == D
+    assert gr.rule_zero_nonzero_zero([ns, U, ns])[0] == U
+    assert gr.rule_zero_nonzero_zero([ns, s])[0] == U
+
+
+def test_evidence_refuses_single_seed_still_changing_and_unresolved_runs():
+    assert gr.Evidence(runs=3, segregated=3).unresolved_because() == ""
+    assert gr.Evidence(runs=3, segregated=3).flag() == "segregated"
+    assert "single seed" in gr.Evidence(runs=1, segregated=1).unresolved_because()
+    assert gr.Evidence(runs=1, segregated=1).flag() == U
+    assert "still changing" in gr.Evidence(runs=3, segregated=3, still_changing=1, duration=100).unresolved_because()
+    why = gr.Evidence(runs=3, not_segregated=2, not_resolved=1, reason="run about 400 s").unresolved_because()
+    assert "400 s" in why
+    assert gr.Evidence(runs=2, segregated=1, not_segregated=1).flag() == U  # seeds disagree
+    assert gr.combine([A, A]) == A and gr.combine([A, U]) == U and gr.combine([U, D]) == D
+
+
+# -------------------------------------------------------------------------------------------
+# A synthetic reproduction directory: the Fig. 4 study with one count, so the rows follow from
+# the numbers written here.
+
+def write_csv(path, rows):
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
+        w.writeheader()
+        w.writerows(rows)
+
+
+def fig4_dir(tmp_path, fraction, fraction_stderr, count=500):
+    root = tmp_path / "reproduce"
+    st = root / "fig4_density_profiles"
+    run = st / "runs" / "p000" / "s1"
+    run.mkdir(parents=True)
+    (root / "reproduce.json").write_text(json.dumps({"mode": "quick", "build": "test", "studies": [
+        {"name": "fig4_density_profiles", "points": 1, "seeds": 1, "runs": 1}]}))
+    (st / "points.json").write_text(json.dumps([{"point": "p000", "values": {"particles.count": str(count)}}]))
+    write_csv(st / "results.csv", [{"point": "p000", "particles.count": count, "seed": 1}])
+    write_csv(st / "points.csv", [{"point": "p000", "particles.count": count, "runs": 1}])
+    (run / "summary.json").write_text(json.dumps({"N": count, "simulated_time": 10.0, "profile": {
+        "fraction": fraction, "fraction_stderr": fraction_stderr, "slab_width": 0.004, "slabs": len(fraction)}}))
+    return str(root)
+
+
+@pytest.mark.parametrize("fraction, verdict", [
+    ([0.05] * 20, A),                                  # uniform
+    ([0.2] + [0.8 / 19] * 18 + [0.0], D),              # an empty piston slab
+    ([0.5, 0.3, 0.2] + [0.0] * 17, D),                 # empty slabs everywhere beyond the cluster
+])
+def test_fig4_rows_from_a_synthetic_table(tmp_path, fraction, verdict):
+    root = fig4_dir(tmp_path, fraction, [0.002] * len(fraction))
+    r = gr.Report(root)
+    r.fig4()
+    first = r.rows[0]
+    assert first[0] == "Fig. 4" and first[4] == verdict
+    assert "first/last slab ratio" in first[3]  # the row states its rule
+    r.write()
+    assert os.path.exists(os.path.join(root, "report.md"))
