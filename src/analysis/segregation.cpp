@@ -377,7 +377,7 @@ nlohmann::json segregation_json(const SegregationResult& r) {
       "eps_raw = mean |eps_1| over the last quarter, with its block standard error; test: m = mean eps_1 there, "
       "its standard error from blocks of 5 integrated autocorrelation times (Sokal window); segregated when "
       "|m| > max(t-quantile(blocks-1, 3 sigma two-sided) x SE(m), 3/(2 sqrt N), 0.5/N); not resolved when the "
-      "autocorrelation does not settle or fewer than 10 blocks fit; eps = eps_raw (segregated), 0 (not segregated), "
+      "autocorrelation does not settle, fewer than 10 blocks fit, or a DEM count never moved over the last quarter; eps = eps_raw (segregated), 0 (not segregated), "
       "null (not resolved); tau = first time the centred 5 s mean of |eps_1| reaches 0.9 eps (segregated only; "
       "the window shrinks symmetrically near the start and is used up to 2.5 s before the end), censored (tau "
       "null, tau_lower_bound = the run's end - 2.5 s) when never reached; still_changing when a line fitted "

@@ -101,6 +101,7 @@ FluxFunction::FluxFunction(const std::vector<FluxPoint>& points, FluxSmoothing s
   }
   n_max_ = n.back();
   n_min_ = n[1];
+  chi2_per_dof_ = chi2_p_value_ = std::numeric_limits<double>::quiet_NaN();  // an interpolant has no chi^2
   if (smoothing_ == FluxSmoothing::pchip) {
     pchip_ = std::make_shared<const boost::math::interpolators::pchip<std::vector<double>>>(std::move(n), std::move(f));
     return;

@@ -6,8 +6,7 @@
 //   maximum of F may lie between two nodes (PCHIP pins every extremum of the data to a node) and
 //   it follows a peaked, flat-topped or skewed F alike: on such analytic families sampled every
 //   50 particles N_c is within 0.3 % and the fixed points' eps within 0.001 (tested), where
-//   PCHIP is off by up to half a node spacing (3.5 %) and the log-cubic fit by 11 % on a
-//   rational peak. It interpolates the noise too: the uncertainty that gives N_c comes from
+//   PCHIP is off by up to half a node spacing (3.5 %) and the log-cubic fit by 4-34 %. It interpolates the noise too: the uncertainty that gives N_c comes from
 //   flux/flux_uncertainty.hpp.
 // * log_cubic: a weighted least-squares fit of ln F as a cubic polynomial in ln N,
 //       F(N) = exp(c0 + c1 u + c2 u^2 + c3 u^3),  u = ln N,
