@@ -134,16 +134,19 @@ def series(run, column):
 
 
 def running_mean(t, y, window):
+    """Mean of y over a centred window of `window` seconds (shrunk at the ends), as the tau
+    definition averages (display only; tau itself comes from granseg)."""
     if len(t) < 2:
         return list(y)
     dt = (t[-1] - t[0]) / (len(t) - 1)
-    k = max(1, int(round(window / dt)))
-    out, acc = [], 0.0
-    for i, v in enumerate(y):
-        acc += v
-        if i >= k:
-            acc -= y[i - k]
-        out.append(acc / min(i + 1, k))
+    half = max(0, int(round(0.5 * window / dt)))
+    prefix = [0.0]
+    for v in y:
+        prefix.append(prefix[-1] + v)
+    out = []
+    for i in range(len(y)):
+        lo, hi = max(0, i - half), min(len(y), i + half + 1)
+        out.append((prefix[hi] - prefix[lo]) / (hi - lo))
     return out
 
 
@@ -396,9 +399,11 @@ class Report:
             x = [(i + 0.5) * width * 1e3 for i in range(len(mean))]
             ax.errorbar(x, mean, yerr=err, marker="o", ms=3, capsize=2, color=COLORS[c % len(COLORS)], label=f"N = {n}")
         ax.set_yscale("log")
-        ax.set_xlabel("x [mm] (cool end at 0, piston at 80)")
+        any_run = next((r[0] for r in st.runs.values() if r), None)
+        length = any_run["summary"].get("geometry", {}).get("length") if any_run else None
+        ax.set_xlabel(f"x [mm] (cool end at 0, piston at {1e3 * length:.0f})" if length else "x [mm] (cool end at 0)")
         ax.set_ylabel("fraction of particles per slab")
-        ax.set_title("Density profiles, single cell, f = 10 Hz, A = 3 mm (Fig. 4)")
+        ax.set_title(f"Density profiles, single cell, {conditions(st)} (Fig. 4)")
         ax.legend()
         fig.tight_layout()
         self.figures.append(("Fig. 4: density profiles", save(fig, self.root, "fig4_profiles.png")))
@@ -475,7 +480,7 @@ class Report:
                     label="smoothed F the model uses")
         ax.set_xlabel("N (particles in the cell)")
         ax.set_ylabel("F(N): wall collisions in the window [1/s]")
-        ax.set_title("Flux function, single cell, f = 10 Hz, A = 3 mm (Fig. 6a)")
+        ax.set_title(f"Flux function, single cell, {conditions(st)} (Fig. 6a)")
         ax.legend(fontsize="small")
         fig.tight_layout()
         self.figures.append(("Fig. 6a: flux function", save(fig, self.root, "fig6a_flux.png")))
