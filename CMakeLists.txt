@@ -82,6 +82,7 @@ add_library(granseg_lib STATIC
   src/measure/snapshot_writer.cpp
   src/analysis/block_average.cpp
   src/analysis/segregation.cpp
+  src/analysis/seed_statistics.cpp
   src/scenario/initial_state.cpp
   src/scenario/resolve.cpp
   src/scenario/scenario_parts.cpp
@@ -97,6 +98,7 @@ add_library(granseg_lib STATIC
   src/flux/flux_table.cpp
   src/flux/flux_function.cpp
   src/flux/flux_model.cpp
+  src/flux/flux_uncertainty.cpp
   src/sweep/sweep.cpp
 )
 target_include_directories(granseg_lib PUBLIC src PRIVATE ${CMAKE_BINARY_DIR}/generated)

@@ -17,8 +17,10 @@ using namespace granseg::testing;
 
 namespace {
 
+// A state file of its own for each test (ctest runs the tests of this file in parallel).
 std::string state_file(const std::string& name, const std::vector<Body>& bodies) {
-  const auto path = std::filesystem::temp_directory_path() / ("granseg_double_" + name + ".csv");
+  const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  const auto path = std::filesystem::temp_directory_path() / ("granseg_double_" + test + "_" + name + ".csv");
   std::ofstream f(path);
   f.precision(17);
   f << "x,y,z,vx,vy,vz,wx,wy,wz\n";
