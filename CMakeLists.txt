@@ -15,6 +15,7 @@ option(GRANSEG_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSaniti
 option(GRANSEG_BUILD_TESTS "Build the test suite" ON)
 option(GRANSEG_BUILD_BENCH "Build the benchmarks" ON)
 option(GRANSEG_MPI "granseg sweep over the ranks of an MPI job (Open MPI), when MPI is found" ON)
+option(GRANSEG_PYTHON "Build the Python module (import granseg), when pybind11 is found" ON)
 option(GRANSEG_KERNEL_CLONES "Compile the particle kernels for AVX-512, AVX2 and baseline x86-64, chosen at load time" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow)
@@ -122,6 +123,28 @@ else()
   target_sources(granseg PRIVATE src/sweep/ranks_single.cpp)
   set(GRANSEG_WITH_MPI OFF)
   message(STATUS "granseg sweep: without MPI (libopenmpi-dev not found or GRANSEG_MPI=OFF)")
+endif()
+
+# The Python module links the library into a shared object: position-independent code, with
+# -fno-semantic-interposition so that calls within the library stay inlinable as before.
+# Not in the sanitizer build (an ASan module needs the interpreter preloaded with libasan).
+if(GRANSEG_PYTHON AND NOT GRANSEG_SANITIZE)
+  # Debian's interpreter, the one pybind11-dev, python3-numpy and the plotting scripts are for,
+  # even where another python3 comes first on PATH.
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 COMPONENTS Interpreter Development)
+  find_package(pybind11 CONFIG)
+  if(Python3_FOUND AND pybind11_FOUND)
+    set_target_properties(granseg_lib PROPERTIES POSITION_INDEPENDENT_CODE ON)
+    target_compile_options(granseg_lib PRIVATE -fno-semantic-interposition)
+    add_subdirectory(src/python)
+    set(GRANSEG_WITH_PYTHON ON)
+    message(STATUS "Python module: build/python/granseg")
+  else()
+    message(STATUS "Python module: not built (pybind11-dev or python3-dev not found)")
+  endif()
 endif()
 
 if(GRANSEG_BUILD_TESTS)

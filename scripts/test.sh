@@ -10,6 +10,8 @@ jobs="$(nproc)"
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DGRANSEG_WERROR=ON > /dev/null
 cmake --build build -j"$jobs"
 ctest --test-dir build -j"$jobs" --output-on-failure
+# The Python module (build/python/granseg) and the Python scripts, under Debian's pytest.
+PYTHONPATH="$PWD/build/python" /usr/bin/python3 -m pytest -q tests/python
 if [ "${GRANSEG_SKIP_SANITIZERS:-0}" != "1" ]; then
   cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGRANSEG_WERROR=ON -DGRANSEG_SANITIZE=ON \
         -DGRANSEG_BUILD_BENCH=OFF > /dev/null

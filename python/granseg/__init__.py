@@ -1,0 +1,154 @@
+"""granseg from Python: set up, run, observe and analyse a simulation in one process.
+
+    import granseg
+    cfg = granseg.Config.from_file("scenarios/single_cell.toml")
+    cfg["drive.frequency"] = 20          # validated as the CLI validates --set
+    run = granseg.run(cfg, out="out/f20")  # the same directory the CLI writes
+    run.profile["fraction"], run.summary["virtual_windows"]
+
+The compiled core (_granseg) runs the same library code as the command line: a run here is
+bitwise the CLI's run of the same config.
+"""
+import csv
+import io
+import json
+import os
+import shutil
+import tempfile
+
+import numpy as np
+
+from ._granseg import Config, ConfigError, ContainmentError, System, build_version, _run_into
+
+__all__ = ["Config", "ConfigError", "ContainmentError", "System", "Run", "run", "load", "build_version"]
+__version__ = build_version()
+
+# A config error carries the key and what is wrong with the value, as the CLI prints them.
+ConfigError.key = property(lambda self: self.args[1] if len(self.args) > 1 else "")
+ConfigError.message = property(lambda self: self.args[2] if len(self.args) > 2 else str(self))
+ConfigError.__str__ = lambda self: str(self.args[0]) if self.args else ""
+
+
+def _read_csv(text):
+    """A CSV table as a dict of numpy arrays (floats where every value is a number)."""
+    rows = list(csv.reader(io.StringIO(text)))
+    if not rows:
+        return {}
+    header, body = rows[0], rows[1:]
+    table = {}
+    for k, name in enumerate(header):
+        column = [r[k] for r in body]
+        try:
+            table[name] = np.array([float(v) if v != "" else np.nan for v in column])
+        except ValueError:
+            table[name] = np.array(column)
+    return table
+
+
+def _frame(table):
+    """A pandas DataFrame where pandas is installed, else the dict itself."""
+    try:
+        import pandas
+    except ImportError:
+        return table
+    return pandas.DataFrame(table)
+
+
+_RUN_FILES = ("summary.json", "config.toml", "timeseries.csv", "profile.csv", "final_state.csv")
+
+
+class Run:
+    """A finished run: the outputs of its directory (`dir`), or, for a run made without one,
+    their contents kept in memory (`dir` is None)."""
+
+    def __init__(self, directory=None, contents=None):
+        self.dir = os.fspath(directory) if directory is not None else None
+        self._contents = contents
+
+    def _text(self, name):
+        if self._contents is not None:
+            if name not in self._contents:
+                raise FileNotFoundError(f"this run wrote no {name}")
+            return self._contents[name]
+        with open(os.path.join(self.dir, name)) as f:
+            return f.read()
+
+    @property
+    def summary(self):
+        return json.loads(self._text("summary.json"))
+
+    @property
+    def config(self):
+        """The fully resolved config that produced the run."""
+        if self.dir is not None:
+            return Config.from_file(os.path.join(self.dir, "config.toml"))
+        with tempfile.NamedTemporaryFile("w", suffix=".toml") as f:
+            f.write(self._text("config.toml"))
+            f.flush()
+            return Config.from_file(f.name)
+
+    @property
+    def timeseries(self):
+        return _frame(_read_csv(self._text("timeseries.csv")))
+
+    @property
+    def profile(self):
+        return _frame(_read_csv(self._text("profile.csv")))
+
+    @property
+    def final_state(self):
+        """x, y, z, vx, vy, vz, wx, wy, wz per particle (by id), as an (N, 9) array."""
+        return np.loadtxt(io.StringIO(self._text("final_state.csv")), delimiter=",", skiprows=1, ndmin=2)
+
+    @property
+    def segregation(self):
+        """The double cell's segregation analysis (eps, tau, verdict, ...), or None."""
+        return self.summary.get("segregation")
+
+
+def run(cfg, out=None, progress=True):
+    """Run `cfg` (a Config or a dict) in this process and return its Run.
+
+    With `out`, the run writes exactly the directory `granseg run CONFIG --out OUT` writes and
+    Ctrl-C stops it with a checkpoint there (KeyboardInterrupt; resume with
+    `granseg run --resume OUT`). Without, it runs in a temporary directory whose outputs are
+    read into memory before it is removed."""
+    if not isinstance(cfg, Config):
+        cfg = Config(cfg)
+    if out is not None:
+        _run_into(cfg, os.fspath(out), progress)
+        return Run(out)
+    scratch = tempfile.mkdtemp(prefix="granseg_")
+    try:
+        _run_into(cfg, scratch, progress)
+        contents = {}
+        for name in _RUN_FILES:
+            path = os.path.join(scratch, name)
+            if os.path.exists(path):
+                with open(path) as f:
+                    contents[name] = f.read()
+        return Run(contents=contents)
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+
+
+def load(directory):
+    """Read a granseg output directory: a run (Run), or a flux scan, sweep or model directory
+    (a dict of its tables and summary)."""
+    d = os.fspath(directory)
+    if os.path.exists(os.path.join(d, "summary.json")) and os.path.exists(os.path.join(d, "final_state.csv")):
+        return Run(d)
+    out = {}
+    for name in ("flux.csv", "results.csv", "points.csv", "timeseries.csv", "bifurcation.csv"):
+        path = os.path.join(d, name)
+        if os.path.exists(path):
+            with open(path) as f:
+                out[name[:-4]] = _frame(_read_csv(f.read()))
+    for name in ("summary.json", "points.json", "comparison.json"):
+        path = os.path.join(d, name)
+        if os.path.exists(path):
+            with open(path) as f:
+                out[name[:-5]] = json.load(f)
+    if not out:
+        raise FileNotFoundError(f"{d}: not a granseg run, flux, sweep or model directory")
+    return out

@@ -1,0 +1,294 @@
+// The compiled half of `import granseg` (python/granseg/__init__.py is the other): configs
+// with the CLI's validation, runs in-process, and a System stepped by hand. Everything goes
+// through the same library code as the command line, so a run here is the CLI's run.
+#include <pybind11/functional.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+
+#include <csignal>
+#include <sstream>
+
+#include "config/config.hpp"
+#include "core/build_info.hpp"
+#include "measure/containment_guard.hpp"
+#include "run/run.hpp"
+#include "run/stop_signal.hpp"
+#include "scenario/scenario.hpp"
+
+namespace py = pybind11;
+using namespace granseg;
+
+namespace {
+
+// TOML <-> Python, for the plain values a config holds.
+py::object to_python(const toml::node& n) {
+  if (auto* t = n.as_table()) {
+    py::dict d;
+    for (const auto& [k, v] : *t) d[py::str(std::string(k.str()))] = to_python(v);
+    return d;
+  }
+  if (auto* a = n.as_array()) {
+    py::list l;
+    for (const auto& v : *a) l.append(to_python(v));
+    return l;
+  }
+  if (auto v = n.value_exact<std::string>()) return py::str(*v);
+  if (auto v = n.value_exact<bool>()) return py::bool_(*v);
+  if (auto v = n.value_exact<std::int64_t>()) return py::int_(*v);
+  if (auto v = n.value_exact<double>()) return py::float_(*v);
+  throw py::type_error("granseg: a TOML value of a kind a config never holds");
+}
+
+toml::table dict_to_table(const py::dict& d, const std::string& where);
+
+// A Python value as the TOML node the CLI's parser would make of it.
+void insert_value(toml::table& t, const std::string& key, const py::handle& v, const std::string& where) {
+  if (py::isinstance<py::bool_>(v)) {
+    t.insert_or_assign(key, v.cast<bool>());
+  } else if (py::isinstance<py::int_>(v)) {
+    t.insert_or_assign(key, v.cast<std::int64_t>());
+  } else if (py::isinstance<py::float_>(v)) {
+    t.insert_or_assign(key, v.cast<double>());
+  } else if (py::isinstance<py::str>(v)) {
+    t.insert_or_assign(key, v.cast<std::string>());
+  } else if (py::isinstance<py::dict>(v)) {
+    t.insert_or_assign(key, dict_to_table(v.cast<py::dict>(), where + key + "."));
+  } else if (py::isinstance<py::list>(v) || py::isinstance<py::tuple>(v)) {
+    toml::array a;
+    for (const auto& e : v) {
+      if (py::isinstance<py::dict>(e)) {
+        a.push_back(dict_to_table(e.cast<py::dict>(), where + key + "[]."));
+      } else if (py::isinstance<py::bool_>(e)) {
+        a.push_back(e.cast<bool>());
+      } else if (py::isinstance<py::int_>(e)) {
+        a.push_back(e.cast<std::int64_t>());
+      } else if (py::isinstance<py::float_>(e)) {
+        a.push_back(e.cast<double>());
+      } else if (py::isinstance<py::str>(e)) {
+        a.push_back(e.cast<std::string>());
+      } else {
+        throw ConfigError(where + key, "an array element that is not a number, string, boolean or table");
+      }
+    }
+    t.insert_or_assign(key, std::move(a));
+  } else {
+    throw ConfigError(where + key, std::string("a value of Python type ") +
+                                       py::str(v.get_type().attr("__name__")).cast<std::string>() +
+                                       " (expected a number, string, boolean, list or dict)");
+  }
+}
+
+toml::table dict_to_table(const py::dict& d, const std::string& where) {
+  toml::table t;
+  for (const auto& [k, v] : d) insert_value(t, py::str(k).cast<std::string>(), v, where);
+  return t;
+}
+
+// The user's config: a TOML table with dotted-key overrides, validated on every change
+// exactly as the CLI validates a file with --set.
+class ConfigHandle {
+ public:
+  explicit ConfigHandle(toml::table t) : table_(std::move(t)) { config(); }
+  static ConfigHandle from_file(const std::filesystem::path& path) {
+    try {
+      return ConfigHandle(toml::parse_file(path.string()));
+    } catch (const toml::parse_error& e) {
+      std::ostringstream s;
+      s << e;
+      throw ConfigError("", path.string() + ": " + s.str());
+    }
+  }
+  static ConfigHandle from_dict(const py::dict& d) { return ConfigHandle(dict_to_table(d, "")); }
+
+  Config config() const { return config_from_toml(table_); }
+  Config resolved_config() const { return resolve_config(config()); }
+
+  void set(const std::string& key, const py::handle& value) {
+    toml::table t = table_;
+    toml::table* at = &t;
+    std::size_t begin = 0;
+    for (;;) {
+      const auto dot = key.find('.', begin);
+      const std::string part = key.substr(begin, dot == std::string::npos ? std::string::npos : dot - begin);
+      if (part.empty()) throw ConfigError(key, "an empty key component");
+      if (dot == std::string::npos) {
+        insert_value(*at, part, value, key.substr(0, begin));
+        break;
+      }
+      auto [it, inserted] = at->insert(part, toml::table{});
+      (void)inserted;
+      at = it->second.as_table();
+      if (!at) throw ConfigError(key, "'" + part + "' is not a table");
+      begin = dot + 1;
+    }
+    config_from_toml(t);  // refuses a bad value before it is kept
+    table_ = std::move(t);
+  }
+  py::object get(const std::string& key) const {
+    const toml::node* n = table_.at_path(key).node();
+    if (!n) {
+      // Not set by the user: the resolved value (defaults and derived values).
+      const toml::table resolved = toml::parse(config_to_string(resolved_config()));
+      n = resolved.at_path(key).node();
+      if (!n) throw py::key_error(key);
+      return to_python(*n);
+    }
+    return to_python(*n);
+  }
+  py::object resolved() const { return to_python(toml::parse(config_to_string(resolved_config()))); }
+  std::string to_toml() const {
+    std::ostringstream s;
+    s << table_;
+    return s.str();
+  }
+
+ private:
+  toml::table table_;
+};
+
+// SIGINT/SIGTERM go to granseg's stop flag while a run steps (it then checkpoints and stops),
+// and back to Python's handlers after.
+class StopHandlersDuringRun {
+ public:
+  StopHandlersDuringRun() : int_(std::signal(SIGINT, SIG_DFL)), term_(std::signal(SIGTERM, SIG_DFL)) {
+    clear_stop_request();
+    install_stop_handlers();
+  }
+  ~StopHandlersDuringRun() {
+    std::signal(SIGINT, int_);
+    std::signal(SIGTERM, term_);
+    clear_stop_request();
+  }
+
+ private:
+  void (*int_)(int);
+  void (*term_)(int);
+};
+
+py::dict run_into(const ConfigHandle& cfg, const std::filesystem::path& out, bool progress) {
+  Config c = cfg.config();
+  if (!progress) c.run.progress_interval = 0.0;
+  nlohmann::json summary;
+  {
+    StopHandlersDuringRun handlers;
+    py::gil_scoped_release released;
+    summary = run_to_directory(c, out);
+  }
+  return py::module_::import("json").attr("loads")(summary.dump());
+}
+
+// A system stepped by hand: the scenario of a config with its observers (the containment
+// guard among them), started; nothing is written.
+class SystemHandle {
+ public:
+  explicit SystemHandle(const ConfigHandle& cfg) : sc_(build_scenario(cfg.config())) {
+    observers_ = sc_.observer_list();
+    for (Observer* o : observers_) o->start(*sc_.system);
+  }
+  void advance(std::uint64_t steps, const std::function<void(SystemHandle&)>& every_callback, std::uint64_t every) {
+    if (every_callback && every == 0) throw py::value_error("advance: every must be > 0 with a callback");
+    std::uint64_t done = 0;
+    while (done < steps) {
+      const std::uint64_t n = every_callback ? std::min(every, steps - done) : steps - done;
+      {
+        py::gil_scoped_release released;
+        sc_.system->advance(n, observers_);
+      }
+      done += n;
+      if (every_callback) every_callback(*this);
+      if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+    }
+  }
+  // Full-step values, as copies in the store's current order (ids in `ids`); read-only.
+  py::array_t<double> array3(const std::vector<double>& a, const std::vector<double>& b,
+                             const std::vector<double>& c) const {
+    py::array_t<double> out({static_cast<py::ssize_t>(a.size()), py::ssize_t{3}});
+    auto m = out.mutable_unchecked<2>();
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      m(i, 0) = a[i];
+      m(i, 1) = b[i];
+      m(i, 2) = c[i];
+    }
+    out.attr("flags").attr("writeable") = false;
+    return out;
+  }
+  py::array_t<double> positions() const {
+    const ParticleStore p = sc_.system->snapshot();
+    return array3(p.x, p.y, p.z);
+  }
+  py::array_t<double> velocities() const {
+    const ParticleStore p = sc_.system->snapshot();
+    return array3(p.vx, p.vy, p.vz);
+  }
+  py::array_t<double> angular_velocities() const {
+    const ParticleStore p = sc_.system->snapshot();
+    return array3(p.wx, p.wy, p.wz);
+  }
+  py::array_t<std::uint32_t> ids() const {
+    const auto id = sc_.system->positions().id;
+    py::array_t<std::uint32_t> out(static_cast<py::ssize_t>(id.size()));
+    std::copy(id.begin(), id.end(), out.mutable_data());
+    out.attr("flags").attr("writeable") = false;
+    return out;
+  }
+  py::dict energies() const {
+    const System& s = *sc_.system;
+    const EnergyLedger& l = s.ledger();
+    py::dict d;
+    d["kinetic_translational"] = s.kinetic_translational();
+    d["kinetic_rotational"] = s.kinetic_rotational();
+    d["elastic"] = l.elastic;
+    d["potential_gravity"] = s.potential_gravity();
+    d["work_by_walls"] = l.work_by_walls;
+    d["dissipated"] = l.dissipated;
+    return d;
+  }
+  const System& system() const { return *sc_.system; }
+
+ private:
+  Scenario sc_;
+  std::vector<Observer*> observers_;
+};
+
+}  // namespace
+
+PYBIND11_MODULE(_granseg, m) {
+  m.doc() = "granseg's compiled core; use the granseg package";
+  static py::exception<ConfigError> config_error(m, "ConfigError", PyExc_ValueError);
+  static py::exception<ContainmentError> containment_error(m, "ContainmentError", PyExc_RuntimeError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const ConfigError& e) {
+      PyErr_SetObject(config_error.ptr(), py::make_tuple(e.what(), e.key(), e.message()).ptr());
+    } catch (const RunInterrupted& e) {
+      PyErr_SetString(PyExc_KeyboardInterrupt, e.what());
+    }
+  });
+  m.def("build_version", &build_version);
+
+  py::class_<ConfigHandle>(m, "Config")
+      .def(py::init(&ConfigHandle::from_dict), py::arg("values") = py::dict())
+      .def_static("from_file", &ConfigHandle::from_file, py::arg("path"))
+      .def("__setitem__", &ConfigHandle::set)
+      .def("__getitem__", &ConfigHandle::get)
+      .def("resolved", &ConfigHandle::resolved, "the fully resolved config (every default and derived value) as a dict")
+      .def("to_toml", &ConfigHandle::to_toml, "the config as given (with the overrides), as TOML text");
+
+  m.def("_run_into", &run_into, py::arg("config"), py::arg("out"), py::arg("progress"));
+
+  py::class_<SystemHandle>(m, "System")
+      .def(py::init<const ConfigHandle&>(), py::arg("config"))
+      .def("advance", &SystemHandle::advance, py::arg("steps"), py::arg("callback") = nullptr, py::arg("every") = 0,
+           "step `steps` times; with a callback, call it with the system every `every` steps")
+      .def_property_readonly("positions", &SystemHandle::positions)
+      .def_property_readonly("velocities", &SystemHandle::velocities)
+      .def_property_readonly("angular_velocities", &SystemHandle::angular_velocities)
+      .def_property_readonly("ids", &SystemHandle::ids)
+      .def_property_readonly("time", [](const SystemHandle& s) { return s.system().time(); })
+      .def_property_readonly("step", [](const SystemHandle& s) { return s.system().step_count(); })
+      .def_property_readonly("dt", [](const SystemHandle& s) { return s.system().dt(); })
+      .def("energies", &SystemHandle::energies);
+}

@@ -1,0 +1,100 @@
+"""`import granseg`: configs validated as the CLI validates them, runs equal to the CLI's
+bitwise, a System stepped by hand equal to a run. Needs the module built (build/python on
+PYTHONPATH, as scripts/test.sh sets it); skipped where pybind11 was not found."""
+import os
+import subprocess
+
+import numpy as np
+import pytest
+
+granseg = pytest.importorskip("granseg")
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+CLI = os.path.join(ROOT, "build", "granseg")
+SINGLE = os.path.join(ROOT, "scenarios", "single_cell.toml")
+# A run of a few hundred steps: small enough for the test suite, long enough for contacts.
+SMALL = {"particles.count": 60, "run.duration": 0.02, "run.progress_interval": 0, "run.output_interval": 0.005}
+
+
+def small_config():
+    cfg = granseg.Config.from_file(SINGLE)
+    for k, v in SMALL.items():
+        cfg[k] = v
+    return cfg
+
+
+def test_config_errors_name_the_key_and_value():
+    with pytest.raises(granseg.ConfigError) as e:
+        granseg.Config({"particles": {"radius": -1.0}})
+    assert e.value.key == "particles.radius"
+    assert "-1" in e.value.message
+    cfg = granseg.Config()
+    with pytest.raises(granseg.ConfigError) as e:
+        cfg["contact.particle.restitution"] = 1.5
+    assert e.value.key == "contact.particle.restitution"
+    with pytest.raises(granseg.ConfigError) as e:
+        cfg["run.durration"] = 1.0  # misspelt
+    assert "run.durration" in str(e.value)
+    # A refused value is not kept.
+    assert cfg["contact.particle.restitution"] == 0.8
+
+
+def test_config_overrides_defaults_and_resolution():
+    cfg = granseg.Config.from_file(SINGLE)
+    cfg["drive.frequency"] = 20
+    assert cfg["drive.frequency"] == 20
+    resolved = cfg.resolved()
+    assert resolved["drive"]["frequency"] == 20
+    assert resolved["run"]["dt"] > 0  # derived
+    assert 'frequency = 20' in cfg.to_toml()
+
+
+def test_run_into_a_directory_equals_the_cli_run_bitwise(tmp_path):
+    if not os.path.exists(CLI):
+        pytest.skip("build/granseg not built")
+    run = granseg.run(small_config(), out=tmp_path / "py", progress=False)
+    sets = [a for k, v in SMALL.items() for a in ("--set", f"{k}={v}")]
+    subprocess.run([CLI, "run", SINGLE, "--out", str(tmp_path / "cli"), *sets], check=True,
+                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    for name in ("final_state.csv", "timeseries.csv", "profile.csv"):
+        assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
+    assert run.summary["N"] == 60
+    assert run.final_state.shape == (60, 9)
+
+
+def test_run_in_memory_gives_the_tables_as_arrays():
+    run = granseg.run(small_config(), progress=False)
+    profile = run.profile
+    fractions = np.asarray(profile["fraction"])
+    assert fractions.shape == (20,)
+    assert abs(fractions.sum() - 1.0) < 1e-6  # every particle in one slab (CSV rounds to 1e-9 each)
+    ts = run.timeseries
+    assert abs(np.asarray(ts["t"])[-1] - 0.02) <= run.summary["dt"]  # the run ends on a whole step
+    assert run.segregation is None  # a single cell
+    assert run.dir is None
+    assert run.config["particles.count"] == 60
+
+
+def test_system_stepped_by_hand_equals_the_run(tmp_path):
+    cfg = small_config()
+    run = granseg.run(cfg, out=tmp_path / "run", progress=False)
+    system = granseg.System(cfg)
+    seen = []
+    steps = run.summary["steps"]
+    system.advance(steps, callback=lambda s: seen.append(s.step), every=100)
+    assert seen[0] == 100 and seen[-1] == steps
+    order = np.argsort(system.ids)
+    state = np.hstack([system.positions, system.velocities, system.angular_velocities])[order]
+    assert np.array_equal(state, run.final_state)
+    assert not system.positions.flags.writeable
+    e = system.energies()
+    assert e["kinetic_translational"] > 0 and e["dissipated"] > 0
+
+
+def test_load_reads_a_run_directory(tmp_path):
+    granseg.run(small_config(), out=tmp_path / "r", progress=False)
+    loaded = granseg.load(tmp_path / "r")
+    assert isinstance(loaded, granseg.Run)
+    assert loaded.summary["N"] == 60
+    with pytest.raises(FileNotFoundError):
+        granseg.load(tmp_path)
