@@ -98,3 +98,32 @@ def test_load_reads_a_run_directory(tmp_path):
     assert loaded.summary["N"] == 60
     with pytest.raises(FileNotFoundError):
         granseg.load(tmp_path)
+
+
+def test_ctrl_c_stops_the_run_with_a_checkpoint(tmp_path):
+    """SIGINT (Ctrl-C, a notebook's interrupt) during granseg.run: KeyboardInterrupt, and the
+    run directory holds a checkpoint that `granseg run --resume` continues from."""
+    import signal
+    import sys
+    import time
+    out = tmp_path / "r"
+    code = (
+        "import sys, granseg\n"
+        f"cfg = granseg.Config.from_file({SINGLE!r})\n"
+        "cfg['run.duration'] = 600.0\n"
+        "cfg['run.checkpoint_interval'] = 0\n"
+        "try:\n"
+        f"    granseg.run(cfg, out={str(out)!r}, progress=False)\n"
+        "except KeyboardInterrupt:\n"
+        "    sys.exit(7)\n")
+    env = dict(os.environ, PYTHONPATH=os.path.dirname(os.path.dirname(granseg.__file__)))
+    p = subprocess.Popen([sys.executable, "-c", code], env=env, stderr=subprocess.PIPE)
+    deadline = time.time() + 60
+    while not (out / "config.toml").exists() and time.time() < deadline:  # the run is stepping
+        time.sleep(0.05)
+    time.sleep(0.5)
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=120)
+    assert p.returncode == 7, err.decode()
+    assert (out / "checkpoint.bin").exists()
+    assert not (out / "summary.json").exists()
