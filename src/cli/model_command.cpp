@@ -295,19 +295,14 @@ void run_model(const ModelCommandOptions& o) {
     config["total"] = mo.total;
     config["n1_initial"] = mo.n1_initial;
     config["duration"] = mo.duration;
-    const auto sol = solve_flux_model(f, mo);
-
-    std::vector<double> eps1(sol.t.size());
+    const FluxModelRun model = run_flux_model(f, mo);
+    const ModelSolution& sol = model.solution;
     std::string csv = "t,N_1,N_2,eps_1\n";
-    for (std::size_t i = 0; i < sol.t.size(); ++i) {
-      eps1[i] = eps1_of(sol.n1[i], mo.total);
-      csv += fmt::format("{:.9g},{:.15g},{:.15g},{:.12g}\n", sol.t[i], sol.n1[i], sol.n2[i], eps1[i]);
-    }
+    for (std::size_t i = 0; i < sol.t.size(); ++i)
+      csv += fmt::format("{:.9g},{:.15g},{:.15g},{:.12g}\n", sol.t[i], sol.n1[i], sol.n2[i], model.eps1[i]);
     write_file_atomic(out / "timeseries.csv", csv);
-    SegregationSettings settings = segregation_settings_for(mo.total);
-    settings.deterministic = true;  // the model's N_1(t) has no fluctuation (segregation.cpp)
-    const auto seg = analyze_segregation(sol.t, eps1, settings);
-    const auto fps = fixed_points(f, mo.total);
+    const SegregationResult& seg = model.segregation;
+    const std::vector<FixedPoint>& fps = model.fixed_points;
     summary["N"] = mo.total;
     summary["N_1_initial"] = mo.n1_initial;
     summary["N_1_final"] = sol.n1.back();

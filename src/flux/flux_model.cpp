@@ -132,4 +132,16 @@ ModelSolution solve_flux_model(const FluxFunction& f, const ModelOptions& o) {
   return sol;
 }
 
+FluxModelRun run_flux_model(const FluxFunction& f, const ModelOptions& options) {
+  FluxModelRun r;
+  r.solution = solve_flux_model(f, options);
+  r.eps1.resize(r.solution.t.size());
+  for (std::size_t i = 0; i < r.solution.t.size(); ++i) r.eps1[i] = eps1_of(r.solution.n1[i], options.total);
+  SegregationSettings settings = segregation_settings_for(options.total);
+  settings.deterministic = true;  // the model's N_1(t) has no fluctuation (segregation.cpp)
+  r.segregation = analyze_segregation(r.solution.t, r.eps1, settings);
+  r.fixed_points = fixed_points(f, options.total);
+  return r;
+}
+
 }  // namespace granseg

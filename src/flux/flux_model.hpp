@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "analysis/segregation.hpp"
 #include "flux/flux_function.hpp"
 
 namespace granseg {
@@ -48,5 +49,16 @@ struct ModelOptions {
 // samples it every sample_interval. N_1 and N_2 are integrated as two components, so N_1 + N_2 = N
 // is a property of the solution, not of the bookkeeping.
 ModelSolution solve_flux_model(const FluxFunction& f, const ModelOptions& options);
+
+// The model run for one total N as `granseg model` reports it: the solution, its eps_1(t), the
+// segregation analysis of that series (the DEM's definition, told the series is deterministic)
+// and the fixed points. One definition for the CLI and the Python module.
+struct FluxModelRun {
+  ModelSolution solution;
+  std::vector<double> eps1;
+  SegregationResult segregation;
+  std::vector<FixedPoint> fixed_points;
+};
+FluxModelRun run_flux_model(const FluxFunction& f, const ModelOptions& options);
 
 }  // namespace granseg
