@@ -18,10 +18,10 @@ import tempfile
 
 import numpy as np
 
-from ._granseg import Config, ConfigError, ContainmentError, System, build_version, _flux_model, _run_into
+from ._granseg import Config, ConfigError, ContainmentError, System, build_version, segregation, _flux_model, _run_into
 
 __all__ = ["Config", "ConfigError", "ContainmentError", "System", "Run", "run", "load", "flux_model",
-           "build_version"]
+           "segregation", "build_version"]
 __version__ = build_version()
 
 # A config error carries the key and what is wrong with the value, as the CLI prints them.

@@ -343,6 +343,15 @@ PYBIND11_MODULE(_granseg, m) {
 
   m.def("_flux_model", &flux_model, py::arg("n"), py::arg("rate"), py::arg("rate_stderr"), py::arg("total"),
         py::arg("duration"), py::arg("n1"), py::arg("smooth"), py::arg("sample_interval"));
+  m.def(
+      "segregation",
+      [](const std::vector<double>& t, const std::vector<double>& eps1, double total) {
+        return py::module_::import("json").attr("loads")(
+            segregation_json(analyze_segregation(t, eps1, segregation_settings_for(total))).dump());
+      },
+      py::arg("t"), py::arg("eps_1"), py::arg("total"),
+      "the segregation analysis of an eps_1(t) series of N = total particles, by granseg's definitions "
+      "(docs/statistics.md): what a double-cell run's summary.json holds");
   m.def("_run_into", &run_into, py::arg("config"), py::arg("out"), py::arg("progress"));
 
   py::class_<SystemHandle>(m, "System")

@@ -144,3 +144,19 @@ def test_flux_model_equals_the_cli_model(tmp_path):
     assert m["segregation"]["verdict"] == cli["summary"]["segregation"]["verdict"]
     with pytest.raises(granseg.ConfigError):
         granseg.flux_model(table, 1e6, window="x20mm")
+
+
+def test_segregation_of_a_series_is_the_runs_own(tmp_path):
+    """granseg.segregation on a double-cell run's eps_1(t) gives the run's summary.json block."""
+    cfg = granseg.Config({"cell": {"kind": "double"}, "particles": {"count": 200},
+                          "run": {"duration": 0.5, "progress_interval": 0, "output_interval": 0.01}})
+    run = granseg.run(cfg, out=tmp_path / "d", progress=False)
+    ts = run.timeseries
+    again = granseg.segregation(np.asarray(ts["t"]), np.asarray(ts["eps_1"]), 200)
+    # The same analysis of the series as written (timeseries.csv rounds to 10 digits).
+    assert again.keys() == run.segregation.keys()
+    for key, value in run.segregation.items():
+        if isinstance(value, float):
+            assert again[key] == pytest.approx(value, rel=1e-6, abs=1e-12), key
+        else:
+            assert again[key] == value, key
