@@ -86,7 +86,26 @@ def summarize(per_block):
     slabs = len(fr[0])
     frac = [block_mean([f[k] for f in fr]) for k in range(slabs)]
     ratio = block_mean([f[0] / f[-1] for f in fr])
-    return frac, ratio, len(fr)
+    aligned = [[c / sum(blk) for c in blk] if sum(blk) > 0 else [float("nan")] * slabs for blk in per_block]
+    return frac, ratio, len(fr), aligned
+
+
+def lammps_transient(path, dt, every, samples, T, slabs, width=1.0):
+    """Cool-end slab fraction of LAMMPS in windows of `width` seconds over the whole run."""
+    n = int(math.ceil(T / width - 1e-9))
+    first, total = [0.0] * n, [0.0] * n
+    with open(path) as f:
+        lines = [ln.split() for ln in f if not ln.startswith("#") and ln.strip()]
+    i = 0
+    while i + slabs < len(lines):
+        step = int(lines[i][0])
+        rows = lines[i + 1:i + 1 + slabs]
+        i += 1 + slabs
+        t_mid = (step - (samples - 1) * every / 2.0) * dt
+        w = min(int(t_mid / width), n - 1)
+        first[w] += float(rows[0][2])
+        total[w] += sum(float(r[2]) for r in rows)
+    return [(w * width, (w + 1) * width, first[w] / total[w] if total[w] else float("nan")) for w in range(n)]
 
 
 def main():
@@ -107,20 +126,20 @@ def main():
             sys.exit(f"profile_table: {d} ran {s['steps']} steps, expected {steps}")
         prof = list(csv.DictReader(open(f"{d}/profile.csv")))
         per_block = checkpoint_blocks(f"{d}/checkpoint.bin", blocks, slabs)
-        frac, ratio, nb = summarize(per_block)
+        frac, ratio, nb, fr = summarize(per_block)
         for k, row in enumerate(prof):  # the recomputed estimator is granseg's own
             for got, want in ((frac[k][0], row["fraction"]), (frac[k][1], row["fraction_stderr"])):
                 if abs(got - float(want)) > 1e-6 * max(abs(float(want)), 1e-12) + 1e-12:
                     sys.exit(f"profile_table: {d}: slab {k} recomputed {got} but profile.csv has {want}")
-        codes[f"granseg_{arm}"] = {"frac": frac, "ratio": ratio, "blocks": nb,
+        codes[f"granseg_{arm}"] = {"frac": frac, "ratio": ratio, "blocks": nb, "per_block": fr,
                                    "samples": s["profile"]["samples"]}
 
     log = open(f"{out}/lammps.log").read()
     if f"for {steps} steps with" not in log:
         sys.exit(f"profile_table: {out}/lammps.log has no finished run of {steps} steps")
     per_block, outputs = lammps_blocks(f"{out}/lammps_profile.txt", dt, every, samples, t0, t1, blocks, slabs)
-    frac, ratio, nb = summarize(per_block)
-    codes["lammps"] = {"frac": frac, "ratio": ratio, "blocks": nb, "samples": samples * sum(outputs),
+    frac, ratio, nb, fr = summarize(per_block)
+    codes["lammps"] = {"frac": frac, "ratio": ratio, "blocks": nb, "per_block": fr, "samples": samples * sum(outputs),
                        "outputs_per_block": outputs}
 
     names = list(codes)
@@ -132,6 +151,22 @@ def main():
         for k in range(slabs):
             w.writerow([a.seed, a.duration, k, f"{k * cfg_len / slabs:.6g}", f"{(k + 1) * cfg_len / slabs:.6g}"] +
                        [f"{codes[n]['frac'][k][j]:.6g}" for n in names for j in (0, 1)])
+
+    # Per steady block: the cool-end fraction and the ratio, to see that there is no trend.
+    with open(f"{out}/blocks.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["seed", "block", "t_lo", "t_hi"] + [f"{n}_{q}" for n in names for q in ("first", "ratio")])
+        bw = (t1 - t0) / blocks
+        for b in range(blocks):
+            w.writerow([a.seed, b, f"{t0 + b * bw:.6g}", f"{t0 + (b + 1) * bw:.6g}"] +
+                       [f"{x:.6g}" for n in names
+                        for x in (codes[n]["per_block"][b][0], codes[n]["per_block"][b][0] / codes[n]["per_block"][b][-1])])
+    # LAMMPS over the whole run, per second: the approach to the steady state.
+    with open(f"{out}/lammps_transient.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["seed", "t_lo", "t_hi", "lammps_first_fraction"])
+        for lo, hi, x in lammps_transient(f"{out}/lammps_profile.txt", dt, every, samples, T, slabs):
+            w.writerow([a.seed, f"{lo:g}", f"{hi:g}", f"{x:.6g}"])
 
     def agree(x, y):
         d = x[0] - y[0]
