@@ -113,6 +113,7 @@ def main():
     for a in ("out", "seed", "duration", "dt", "steps", "every", "blocks", "slabs"):
         ap.add_argument("--" + a, required=True)
     ap.add_argument("--samples", default="10")
+    ap.add_argument("--no-lammps", action="store_true", help="granseg's two runs only (no LAMMPS run in OUT)")
     a = ap.parse_args()
     out, T, dt = a.out, float(a.duration), float(a.dt)
     steps, every, blocks, slabs, samples = int(a.steps), int(a.every), int(a.blocks), int(a.slabs), int(a.samples)
@@ -134,13 +135,14 @@ def main():
         codes[f"granseg_{arm}"] = {"frac": frac, "ratio": ratio, "blocks": nb, "per_block": fr,
                                    "samples": s["profile"]["samples"]}
 
-    log = open(f"{out}/lammps.log").read()
-    if f"for {steps} steps with" not in log:
-        sys.exit(f"profile_table: {out}/lammps.log has no finished run of {steps} steps")
-    per_block, outputs = lammps_blocks(f"{out}/lammps_profile.txt", dt, every, samples, t0, t1, blocks, slabs)
-    frac, ratio, nb, fr = summarize(per_block)
-    codes["lammps"] = {"frac": frac, "ratio": ratio, "blocks": nb, "per_block": fr, "samples": samples * sum(outputs),
-                       "outputs_per_block": outputs}
+    if not a.no_lammps:
+        log = open(f"{out}/lammps.log").read()
+        if f"for {steps} steps with" not in log:
+            sys.exit(f"profile_table: {out}/lammps.log has no finished run of {steps} steps")
+        per_block, outputs = lammps_blocks(f"{out}/lammps_profile.txt", dt, every, samples, t0, t1, blocks, slabs)
+        frac, ratio, nb, fr = summarize(per_block)
+        codes["lammps"] = {"frac": frac, "ratio": ratio, "blocks": nb, "per_block": fr, "samples": samples * sum(outputs),
+                           "outputs_per_block": outputs}
 
     names = list(codes)
     with open(f"{out}/profile_table.csv", "w", newline="") as f:
@@ -162,10 +164,10 @@ def main():
                        [f"{x:.6g}" for n in names
                         for x in (codes[n]["per_block"][b][0], codes[n]["per_block"][b][0] / codes[n]["per_block"][b][-1])])
     # LAMMPS over the whole run, per second: the approach to the steady state.
-    with open(f"{out}/lammps_transient.csv", "w", newline="") as f:
+    with open(f"{out}/lammps_transient.csv" if not a.no_lammps else "/dev/null", "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["seed", "t_lo", "t_hi", "lammps_first_fraction"])
-        for lo, hi, x in lammps_transient(f"{out}/lammps_profile.txt", dt, every, samples, T, slabs):
+        for lo, hi, x in ([] if a.no_lammps else lammps_transient(f"{out}/lammps_profile.txt", dt, every, samples, T, slabs)):
             w.writerow([a.seed, f"{lo:g}", f"{hi:g}", f"{x:.6g}"])
 
     def agree(x, y):
@@ -202,6 +204,7 @@ def main():
     md.append("|---|---|---|---|---|")
     pairs = [("granseg_radius", "lammps"), ("granseg_contact_point", "lammps"),
              ("granseg_radius", "granseg_contact_point")]
+    pairs = [pq for pq in pairs if all(c in codes for c in pq)]
     verdict = {}
     for p, q in pairs:
         for label, key in (("cool-end fraction", "first"), ("first/last ratio", "ratio")):
@@ -221,6 +224,21 @@ def main():
         md.append(f"- {p} vs {q}: {n_ok} of {slabs} slabs within 2 combined se; "
                   f"sum over slabs of (difference / combined se)^2 = {chi2:.1f} (slabs are correlated: "
                   f"the fractions sum to 1)")
+    # Steadiness: the cool-end fraction in the first and second half of the steady interval
+    # (5 blocks each), and the lag-1 autocorrelation of the block values. A clear difference or
+    # a large autocorrelation means the blocks are not independent samples of a steady state,
+    # and the block standard errors above are then too small.
+    md += ["", "Steadiness of the cool-end fraction within the steady interval (block values in blocks.csv):", "",
+           "| code | first half | second half | second - first | lag-1 autocorrelation of blocks |",
+           "|---|---|---|---|---|"]
+    for n in names:
+        v = [f[0] for f in codes[n]["per_block"] if not math.isnan(f[0])]
+        h = len(v) // 2
+        m1, s1 = block_mean(v[:h])
+        m2, s2 = block_mean(v[h:])
+        m = sum(v) / len(v)
+        r1 = (sum((v[i] - m) * (v[i + 1] - m) for i in range(len(v) - 1)) / sum((x - m) ** 2 for x in v))
+        md.append(f"| {n} | {m1:.4f} ± {s1:.4f} | {m2:.4f} ± {s2:.4f} | {m2 - m1:+.4f} ± {math.hypot(s1, s2):.4f} | {r1:+.2f} |")
     md.append("")
     open(f"{out}/summary.md", "w").write("\n".join(md) + "\n")
     print("\n".join(md))
