@@ -30,6 +30,10 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+# The centred running mean the tau definition uses (display only; tau itself comes from granseg).
+from granseg_plot import running_mean  # noqa: E402
+
 COLORS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#17becf"]
 AGREES, DIFFERS, UNRESOLVED, NOT_RUN, INFO = "agrees", "differs", "not resolved", "not run", "measured"
 SLIDING = 5.0  # [s] sliding mean of |eps_1| used by the brief's tau definition (display only)
@@ -131,23 +135,6 @@ def series(run, column):
         return [], []
     cols = read_columns(path)
     return cols["t"], cols[column]
-
-
-def running_mean(t, y, window):
-    """Mean of y over a centred window of `window` seconds (shrunk at the ends), as the tau
-    definition averages (display only; tau itself comes from granseg)."""
-    if len(t) < 2:
-        return list(y)
-    dt = (t[-1] - t[0]) / (len(t) - 1)
-    half = max(0, int(round(0.5 * window / dt)))
-    prefix = [0.0]
-    for v in y:
-        prefix.append(prefix[-1] + v)
-    out = []
-    for i in range(len(y)):
-        lo, hi = max(0, i - half), min(len(y), i + half + 1)
-        out.append((prefix[hi] - prefix[lo]) / (hi - lo))
-    return out
 
 
 def fmt(v, err=None, digits=3):
