@@ -125,6 +125,9 @@ Config load_config_string(std::string_view text, const std::vector<std::string>&
 // Apply one `section.key=value` override to a parsed table. The value is read as a TOML
 // value (number, string, array, inline table); anything that does not parse is a string.
 void apply_override(toml::table& table, const std::string& assignment);
+// Sets the value at a dotted path (creating the tables on the way); a path through a
+// non-table throws ConfigError, its message prefixed by context.
+void set_at_path(toml::table& table, const std::string& path, toml::node&& value, const std::string& context = "");
 
 // The config as TOML text, every key written out: the keys in config.derived under a
 // [derived] table of their own (which config_from_toml reads past), the others in their

@@ -20,20 +20,24 @@ void apply_override(toml::table& table, const std::string& assignment) {
     holder.insert("v", text);
   }
 
+  set_at_path(table, path, std::move(*holder.get("v")), fmt::format("--set '{}': ", assignment));
+}
+
+void set_at_path(toml::table& table, const std::string& path, toml::node&& value, const std::string& context) {
   toml::table* t = &table;
   std::size_t begin = 0;
   for (;;) {
     const auto dot = path.find('.', begin);
     const std::string key = path.substr(begin, dot == std::string::npos ? std::string::npos : dot - begin);
-    if (key.empty()) throw ConfigError(path, fmt::format("--set '{}': empty key component", assignment));
+    if (key.empty()) throw ConfigError(path, context + "empty key component");
     if (dot == std::string::npos) {
-      t->insert_or_assign(key, std::move(*holder.get("v")));
+      t->insert_or_assign(key, std::move(value));
       return;
     }
     auto [it, inserted] = t->insert(key, toml::table{});
     (void)inserted;
     t = it->second.as_table();
-    if (!t) throw ConfigError(path, fmt::format("--set '{}': '{}' is not a table", assignment, key));
+    if (!t) throw ConfigError(path, fmt::format("{}'{}' is not a table", context, key));
     begin = dot + 1;
   }
 }

@@ -9,6 +9,7 @@
 
 #include <csignal>
 #include <functional>
+#include <memory>
 #include <sstream>
 
 #include "config/config.hpp"
@@ -46,46 +47,30 @@ py::object to_python(const toml::node& n) {
 
 toml::table dict_to_table(const py::dict& d, const std::string& where);
 
-// A Python value as the TOML node the CLI's parser would make of it.
-void insert_value(toml::table& t, const std::string& key, const py::handle& v, const std::string& where) {
-  if (py::isinstance<py::bool_>(v)) {
-    t.insert_or_assign(key, v.cast<bool>());
-  } else if (py::isinstance<py::int_>(v)) {
-    t.insert_or_assign(key, v.cast<std::int64_t>());
-  } else if (py::isinstance<py::float_>(v)) {
-    t.insert_or_assign(key, v.cast<double>());
-  } else if (py::isinstance<py::str>(v)) {
-    t.insert_or_assign(key, v.cast<std::string>());
-  } else if (py::isinstance<py::dict>(v)) {
-    t.insert_or_assign(key, dict_to_table(v.cast<py::dict>(), where + key + "."));
-  } else if (py::isinstance<py::list>(v) || py::isinstance<py::tuple>(v)) {
-    toml::array a;
-    for (const auto& e : v) {
-      if (py::isinstance<py::dict>(e)) {
-        a.push_back(dict_to_table(e.cast<py::dict>(), where + key + "[]."));
-      } else if (py::isinstance<py::bool_>(e)) {
-        a.push_back(e.cast<bool>());
-      } else if (py::isinstance<py::int_>(e)) {
-        a.push_back(e.cast<std::int64_t>());
-      } else if (py::isinstance<py::float_>(e)) {
-        a.push_back(e.cast<double>());
-      } else if (py::isinstance<py::str>(e)) {
-        a.push_back(e.cast<std::string>());
-      } else {
-        throw ConfigError(where + key, "an array element that is not a number, string, boolean or table");
-      }
-    }
-    t.insert_or_assign(key, std::move(a));
-  } else {
-    throw ConfigError(where + key, std::string("a value of Python type ") +
-                                       py::str(v.get_type().attr("__name__")).cast<std::string>() +
-                                       " (expected a number, string, boolean, list or dict)");
+// A Python value as the TOML node the CLI's parser would make of it (`where`: its key, for
+// the error).
+std::unique_ptr<toml::node> toml_node_of(const py::handle& v, const std::string& where) {
+  if (py::isinstance<py::bool_>(v)) return std::make_unique<toml::value<bool>>(v.cast<bool>());
+  if (py::isinstance<py::int_>(v)) return std::make_unique<toml::value<std::int64_t>>(v.cast<std::int64_t>());
+  if (py::isinstance<py::float_>(v)) return std::make_unique<toml::value<double>>(v.cast<double>());
+  if (py::isinstance<py::str>(v)) return std::make_unique<toml::value<std::string>>(v.cast<std::string>());
+  if (py::isinstance<py::dict>(v)) return std::make_unique<toml::table>(dict_to_table(v.cast<py::dict>(), where + "."));
+  if (py::isinstance<py::list>(v) || py::isinstance<py::tuple>(v)) {
+    auto a = std::make_unique<toml::array>();
+    for (const auto& e : v) a->push_back(std::move(*toml_node_of(e, where + "[]")));
+    return a;
   }
+  throw ConfigError(where, std::string("a value of Python type ") +
+                               py::str(v.get_type().attr("__name__")).cast<std::string>() +
+                               " (expected a number, string, boolean, list or dict)");
 }
 
 toml::table dict_to_table(const py::dict& d, const std::string& where) {
   toml::table t;
-  for (const auto& [k, v] : d) insert_value(t, py::str(k).cast<std::string>(), v, where);
+  for (const auto& [k, v] : d) {
+    const std::string key = py::str(k).cast<std::string>();
+    t.insert_or_assign(key, std::move(*toml_node_of(v, where + key)));
+  }
   return t;
 }
 
@@ -110,22 +95,7 @@ class ConfigHandle {
 
   void set(const std::string& key, const py::handle& value) {
     toml::table t = table_;
-    toml::table* at = &t;
-    std::size_t begin = 0;
-    for (;;) {
-      const auto dot = key.find('.', begin);
-      const std::string part = key.substr(begin, dot == std::string::npos ? std::string::npos : dot - begin);
-      if (part.empty()) throw ConfigError(key, "an empty key component");
-      if (dot == std::string::npos) {
-        insert_value(*at, part, value, key.substr(0, begin));
-        break;
-      }
-      auto [it, inserted] = at->insert(part, toml::table{});
-      (void)inserted;
-      at = it->second.as_table();
-      if (!at) throw ConfigError(key, "'" + part + "' is not a table");
-      begin = dot + 1;
-    }
+    set_at_path(t, key, std::move(*toml_node_of(value, key)));
     config_from_toml(t);  // refuses a bad value before it is kept
     table_ = std::move(t);
   }
