@@ -26,6 +26,10 @@ add_compile_options(-ffp-contract=off)
 # sqrt without errno (granseg never reads errno): GCC can then vectorize loops with sqrt, which
 # stays correctly rounded, so the results do not change.
 add_compile_options(-fno-math-errno)
+# FP operations assumed not to trap (granseg enables no FP exceptions): GCC may then evaluate
+# both sides of a select such as `sliding ? a / vt : 0`, which is what vectorizing the contact
+# kernels for AVX2 (no masked division there) needs. Rounding is untouched: same results.
+add_compile_options(-fno-trapping-math)
 if(GRANSEG_KERNEL_CLONES AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   add_compile_definitions(GRANSEG_KERNEL_CLONES=1)
 endif()

@@ -1,5 +1,5 @@
-// The recorded contacts, and their forces added to the particles of a block in the order
-// of a single block, whatever the thread count.
+// The contact forces added to the particles of a block, in the order of a single block,
+// whatever the thread count.
 #include "engine/system.hpp"
 
 #include "engine/engine_parallel.hpp"
@@ -8,15 +8,12 @@ namespace granseg {
 
 using engine_detail::block_of;
 
-void System::record_contact(BlockBuffers& out, std::uint32_t i, std::uint32_t j, const Vec3& force,
-                            const Vec3& torque, double delta, double dissipation, double k, double wall_power) {
-  out.forces.push_back({i, j, force.x, force.y, force.z, torque.x, torque.y, torque.z});
-  out.books.push_back({0.5 * k * delta * delta, delta, dissipation, wall_power});
-}
-
-// Adds the recorded forces to the particles of block b, walking all records, and lists each
-// particle touched once (branch-free: the slot is written every time, the count advances only
-// for a particle not yet flagged).
+// Each particle of block b receives its contacts in one order, whatever the blocks: its pair
+// contacts in list order, then its wall contacts wall by wall. The list is sorted by first
+// with first < second, so a particle's pairs with an earlier first particle come first:
+// those of earlier blocks (their spill rows), then the block's own rows in order, walls last.
+// Each particle touched is listed once (branch-free: the slot is written every time, the
+// count advances only for a particle not yet flagged).
 void System::apply_contacts(int b) {
   std::size_t lo_, hi_;
   block_of(p_.size(), b, blocks_, lo_, hi_);
@@ -31,31 +28,39 @@ void System::apply_contacts(int b) {
   BlockBuffers& own = scan_[static_cast<std::size_t>(b)];
   std::uint32_t* __restrict touched = own.touched.data();
   std::size_t count = own.touched_count;
-  const auto add = [&](const ContactForceRecord& c) {
-    const std::uint32_t i = c.i, j = c.j;
-    if (i >= lo && i < hi) {
-      fx[i] += c.fx; fy[i] += c.fy; fz[i] += c.fz;
-      tx[i] += c.tx; ty[i] += c.ty; tz[i] += c.tz;
-      touched[count] = i;
-      count += flag[i] ^ 1u;
-      flag[i] = 1;
-    }
-    if (j != kWall && j >= lo && j < hi) {
-      fx[j] -= c.fx; fy[j] -= c.fy; fz[j] -= c.fz;
-      tx[j] += c.tx; ty[j] += c.ty; tz[j] += c.tz;  // T = -a n x F_t for both
-      touched[count] = j;
-      count += flag[j] ^ 1u;
-      flag[j] = 1;
-    }
+  const auto mark = [&](std::uint32_t i) {
+    touched[count] = i;
+    count += flag[i] ^ 1u;
+    flag[i] = 1;
   };
-  // The order of the full walk, whatever the blocks: every block's pair records, then every
-  // block's wall records (a particle's sum of three or more contacts depends on the order).
-  for (const bool walls : {false, true}) {
-    for (const BlockBuffers& buf : scan_) {
-      const std::size_t from = walls ? buf.pair_records : 0, to = walls ? buf.forces.size() : buf.pair_records;
-      for (std::size_t r = from; r < to; ++r) add(buf.forces[r]);
+  // -F on the second particle, the same torque (T = -a n x F_t for both).
+  const auto add_second = [&](const ContactColumns& c, std::size_t r) {
+    const std::uint32_t j = c.j[r];
+    fx[j] -= c.fx[r]; fy[j] -= c.fy[r]; fz[j] -= c.fz[r];
+    tx[j] += c.tx[r]; ty[j] += c.ty[r]; tz[j] += c.tz[r];
+    mark(j);
+  };
+  const auto add_first = [&](const ContactColumns& c, std::size_t r) {
+    const std::uint32_t i = c.i[r];
+    fx[i] += c.fx[r]; fy[i] += c.fy[r]; fz[i] += c.fz[r];
+    tx[i] += c.tx[r]; ty[i] += c.ty[r]; tz[i] += c.tz[r];
+    mark(i);
+  };
+  for (int e = 0; e < b; ++e) {
+    const BlockBuffers& earlier = scan_[static_cast<std::size_t>(e)];
+    for (std::size_t s = 0; s < earlier.spill_count; ++s) {
+      const std::uint32_t r = earlier.spill[s];
+      const std::uint32_t j = earlier.pairs.j[r];
+      if (j >= lo && j < hi) add_second(earlier.pairs, r);
     }
   }
+  const ContactColumns& pairs = own.pairs;
+  for (std::size_t r = 0; r < pairs.size; ++r) {
+    add_first(pairs, r);
+    if (pairs.j[r] < hi) add_second(pairs, r);
+  }
+  const ContactColumns& walls = own.walls;
+  for (std::size_t r = 0; r < walls.size; ++r) add_first(walls, r);
   own.touched_count = count;
 }
 

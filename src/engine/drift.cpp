@@ -31,22 +31,26 @@ GRANSEG_KERNEL double kick_drift_kernel(std::size_t lo, std::size_t hi_end, doub
   double max2 = 0.0;
 #pragma omp simd reduction(max : max2)
   for (std::size_t i = lo; i < hi_end; ++i) {
+    double ux = vx[i], uy = vy[i], uz = vz[i];
     if constexpr (kGravity) {
-      if (!in_contact[i]) {
-        if constexpr (kPendingKick) {
-          vx[i] += ax;
-          vy[i] += ay;
-          vz[i] += az;
-        }
-        vx[i] += ax;
-        vy[i] += ay;
-        vz[i] += az;
+      // Selects, not a branch around the stores: the loop vectorizes for AVX2 too.
+      const bool kicked = in_contact[i] == 0;
+      if constexpr (kPendingKick) {
+        ux = kicked ? ux + ax : ux;
+        uy = kicked ? uy + ay : uy;
+        uz = kicked ? uz + az : uz;
       }
+      ux = kicked ? ux + ax : ux;
+      uy = kicked ? uy + ay : uy;
+      uz = kicked ? uz + az : uz;
+      vx[i] = ux;
+      vy[i] = uy;
+      vz[i] = uz;
     }
-    x[i] += dt * vx[i];
-    y[i] += dt * vy[i];
-    z[i] += dt * vz[i];
-    const double v2 = vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i];
+    x[i] += dt * ux;
+    y[i] += dt * uy;
+    z[i] += dt * uz;
+    const double v2 = ux * ux + uy * uy + uz * uz;
     max2 = v2 > max2 ? v2 : max2;
   }
   return max2;
@@ -72,11 +76,10 @@ GRANSEG_KERNEL void gravity_kick_kernel(std::size_t lo, std::size_t hi_end, doub
                                         const std::uint8_t* __restrict in_contact, double* __restrict vx,
                                         double* __restrict vy, double* __restrict vz) {
   for (std::size_t i = lo; i < hi_end; ++i) {
-    if (!in_contact[i]) {
-      vx[i] += ax;
-      vy[i] += ay;
-      vz[i] += az;
-    }
+    const bool kicked = in_contact[i] == 0;
+    vx[i] = kicked ? vx[i] + ax : vx[i];
+    vy[i] = kicked ? vy[i] + ay : vy[i];
+    vz[i] = kicked ? vz[i] + az : vz[i];
   }
 }
 

@@ -59,6 +59,16 @@ void System::check_invariants() const {
       if (plates_[k].upper_side(p_.y[i]) != (((plate_side_bits_[i] >> k) & 1u) != 0))
         fail("the side flag of particle " + std::to_string(i) + " for plate '" + plates_[k].name +
              "' disagrees with its centre");
+  // The blocks own the pairs of their particles as one stretch of the list, and apply's order
+  // rests on first < second: the list must be sorted by first.
+  const auto& first = list_.first();
+  const auto& second = list_.second();
+  for (std::size_t k = 0; k < first.size(); ++k) {
+    if (!(first[k] < second[k]))
+      fail("listed pair " + std::to_string(k) + " has first " + std::to_string(first[k]) + " not below second " +
+           std::to_string(second[k]));
+    if (k > 0 && first[k] < first[k - 1]) fail("the neighbour list is not sorted by first at pair " + std::to_string(k));
+  }
   const auto& ref = list_.reference_positions();
   const double half_skin2 = 0.25 * list_.skin() * list_.skin();
   for (std::size_t i = 0; i < n; ++i) {

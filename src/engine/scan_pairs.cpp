@@ -7,12 +7,11 @@
 
 namespace granseg {
 
-using engine_detail::block_of;
-
 namespace {
 
 // The pair contacts listed in hits (indices into the pair list, all touching): force and
-// torque on i, overlap and dissipated power, into the arrays out_*. No branch depends on the
+// torque on i, overlap and dissipated power, into the arrays out_* (and i, j into out_i,
+// out_j, the rows apply reads). No branch depends on the
 // data, so the loop vectorizes (gathers for the particle values); the arithmetic is that of
 // evaluate(), term by term, so every clone computes the same bits.
 GRANSEG_KERNEL void pair_contact_kernel(
@@ -23,12 +22,15 @@ GRANSEG_KERNEL void pair_contact_kernel(
     const double* __restrict vy, const double* __restrict vz, const double* __restrict wx,
     const double* __restrict wy, const double* __restrict wz, const double* __restrict fx,
     const double* __restrict fy, const double* __restrict fz, const double* __restrict tx,
-    const double* __restrict ty, const double* __restrict tz, double* __restrict out_fx, double* __restrict out_fy,
+    const double* __restrict ty, const double* __restrict tz, std::uint32_t* __restrict out_i,
+    std::uint32_t* __restrict out_j, double* __restrict out_fx, double* __restrict out_fy,
     double* __restrict out_fz, double* __restrict out_tx, double* __restrict out_ty, double* __restrict out_tz,
     double* __restrict out_delta, double* __restrict out_dissipation) {
 #pragma omp simd
   for (std::size_t h = 0; h < nhits; ++h) {
     const std::uint32_t i = first[hits[h]], j = second[hits[h]];
+    out_i[h] = i;
+    out_j[h] = j;
     const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
     const double r2 = dx * dx + dy * dy + dz * dz;
     const double r = std::sqrt(r2);
@@ -62,7 +64,7 @@ GRANSEG_KERNEL void pair_contact_kernel(
 // contacts are evaluated in a loop without a data-dependent branch. In a dense bed about two
 // thirds of the listed pairs touch, and a branch taken at random would flush the long
 // sqrt/div chains of the contacts in flight.
-void System::scan_pairs(std::size_t begin, std::size_t end, BlockBuffers& out) const {
+void System::scan_pairs(std::size_t begin, std::size_t end, std::uint32_t particle_end, BlockBuffers& out) const {
   const double d0 = 2.0 * p_.radius, d02 = d0 * d0;
   const std::uint32_t* __restrict first = list_.first().data();
   const std::uint32_t* __restrict second = list_.second().data();
@@ -90,17 +92,26 @@ void System::scan_pairs(std::size_t begin, std::size_t end, BlockBuffers& out) c
     }
     nhits = kept;
   }
-  ContactScratch& c = out.contact_scratch;
-  c.resize(nhits);
+  ContactColumns& c = out.pairs;
+  c.reserve_rows(nhits);
+  c.size = nhits;
   pair_contact_kernel(nhits, hits, first, second, d0, 0.5 * dt_ / p_.mass, 0.5 * dt_ / p_.inertia, pair_law_, pair_arm_,
                       x, y, z,
                       p_.vx.data(), p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(), p_.wz.data(),
                       p_.fx_prev.data(), p_.fy_prev.data(), p_.fz_prev.data(), p_.tx_prev.data(), p_.ty_prev.data(),
-                      p_.tz_prev.data(), c.fx.data(), c.fy.data(), c.fz.data(), c.tx.data(), c.ty.data(), c.tz.data(),
-                      c.delta.data(), c.dissipation.data());
-  for (std::size_t h = 0; h < nhits; ++h)
-    record_contact(out, first[hits[h]], second[hits[h]], {c.fx[h], c.fy[h], c.fz[h]}, {c.tx[h], c.ty[h], c.tz[h]},
-                   c.delta[h], c.dissipation[h], pair_law_.k, 0.0);
+                      p_.tz_prev.data(), c.i.data(), c.j.data(), c.fx.data(), c.fy.data(), c.fz.data(), c.tx.data(),
+                      c.ty.data(), c.tz.data(), c.delta.data(), c.dissipation.data());
+  // The contacts whose second particle a later block owns (only near the block's end: the
+  // store is in cell order), branch-free.
+  if (out.spill.size() < nhits) out.spill.resize(nhits);
+  const std::uint32_t* __restrict cj = c.j.data();
+  std::uint32_t* __restrict spill = out.spill.data();
+  std::size_t nspill = 0;
+  for (std::size_t h = 0; h < nhits; ++h) {
+    spill[nspill] = static_cast<std::uint32_t>(h);
+    nspill += cj[h] >= particle_end;
+  }
+  out.spill_count = nspill;
 }
 
 

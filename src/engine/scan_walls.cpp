@@ -8,8 +8,6 @@
 
 namespace granseg {
 
-using engine_detail::block_of;
-
 namespace {
 
 // The plane-wall contacts of the filtered entries hits (indices into entry): whether each
@@ -66,49 +64,71 @@ GRANSEG_KERNEL void plane_contact_kernel(
 // Wall entries are scanned wall by wall in two passes: a tight filter keeps the entries whose
 // particle is within R of the wall's plane or was touching it the step before (a release to
 // record), and only those are evaluated in full (plane walls by a branch-free kernel). Almost every
-// candidate is a miss.
-void System::scan_walls(std::size_t begin, std::size_t end, BlockBuffers& out) const {
+// candidate is a miss. A wall's entries are in particle order, so the block's entries of
+// each wall are one stretch of them.
+void System::scan_walls(std::size_t particle_begin, std::size_t particle_end, BlockBuffers& out) const {
   const double R = p_.radius;
   const double t = time();
   const double* pos[3] = {p_.x.data(), p_.y.data(), p_.z.data()};
   const double hm = 0.5 * dt_ / p_.mass, hi = 0.5 * dt_ / p_.inertia;
   const Vec3 mg = p_.mass * gravity_;
   const std::uint32_t nplanes = static_cast<std::uint32_t>(walls_.size());
+  const std::uint32_t nwalls = nplanes + static_cast<std::uint32_t>(plates_.size());
   const std::uint32_t* __restrict entry = wall_entry_particle_.data();
   const std::uint32_t* __restrict bits = wall_contact_bits_.data();
   std::uint32_t* __restrict hits = out.wall_hits.data();
-  for (std::uint32_t k = 0; k < nplanes + plates_.size(); ++k) {
-    const std::size_t lo = std::max(begin, std::size_t{wall_entry_start_[k]});
-    const std::size_t hi_e = std::min(end, std::size_t{wall_entry_start_[k + 1]});
+  ContactColumns& w = out.walls;
+  w.size = 0;
+  out.wall_start.resize(nwalls + 1);
+  const auto append = [&w](std::uint32_t i, double fx, double fy, double fz, double tx, double ty, double tz,
+                           double delta, double dissipation, double wall_power) {
+    const std::size_t r = w.size++;
+    w.i[r] = i;
+    w.fx[r] = fx; w.fy[r] = fy; w.fz[r] = fz;
+    w.tx[r] = tx; w.ty[r] = ty; w.tz[r] = tz;
+    w.delta[r] = delta;
+    w.dissipation[r] = dissipation;
+    w.wall_power[r] = wall_power;
+  };
+  for (std::uint32_t k = 0; k < nwalls; ++k) {
+    out.wall_start[k] = w.size;
+    const std::uint32_t* const first = entry + wall_entry_start_[k];
+    const std::uint32_t* const last = entry + wall_entry_start_[k + 1];
+    const std::size_t lo = static_cast<std::size_t>(std::lower_bound(first, last, particle_begin) - entry);
+    const std::size_t hi_e = static_cast<std::size_t>(std::lower_bound(first, last, particle_end) - entry);
     if (lo >= hi_e) continue;
     const std::uint32_t bit = 1u << k;
     std::size_t nhits = 0;
     if (k < nplanes) {
-      const PlaneWall& w = walls_[k];
-      const PlaneWallAt now = w.at(t);
-      const int a = w.axis;
+      const PlaneWall& wall = walls_[k];
+      const PlaneWallAt now = wall.at(t);
+      const int a = wall.axis;
       const double* __restrict pa = pos[a];
       for (std::size_t e = lo; e < hi_e; ++e) {
         const std::uint32_t i = entry[e];
         hits[nhits] = static_cast<std::uint32_t>(e);
         nhits += (now.distance(pa[i]) < R) | ((bits[i] & bit) != 0);
       }
-      ContactScratch& c = out.contact_scratch;
-      c.resize(nhits);
-      plane_contact_kernel(nhits, hits, entry, now, R, hm, hi, mg, wall_law_, wall_arm_, pos[a], pos[w.tangent_axis(0)], pos[w.tangent_axis(1)], p_.vx.data(),
-                           p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(), p_.wz.data(), p_.fx_prev.data(),
+      ContactColumns& c = out.wall_scratch;
+      c.reserve_rows(nhits);
+      if (out.touching.size() < nhits) out.touching.resize(nhits);
+      w.reserve_rows(w.size + nhits);
+      plane_contact_kernel(nhits, hits, entry, now, R, hm, hi, mg, wall_law_, wall_arm_, pos[a],
+                           pos[wall.tangent_axis(0)], pos[wall.tangent_axis(1)], p_.vx.data(), p_.vy.data(),
+                           p_.vz.data(), p_.wx.data(), p_.wy.data(), p_.wz.data(), p_.fx_prev.data(),
                            p_.fy_prev.data(), p_.fz_prev.data(), p_.tx_prev.data(), p_.ty_prev.data(),
-                           p_.tz_prev.data(), c.touching.data(), c.fx.data(), c.fy.data(), c.fz.data(), c.tx.data(),
-                           c.ty.data(), c.tz.data(), c.delta.data(), c.dissipation.data(), c.wall_power.data());
+                           p_.tz_prev.data(), out.touching.data(), c.fx.data(), c.fy.data(), c.fz.data(),
+                           c.tx.data(), c.ty.data(), c.tz.data(), c.delta.data(), c.dissipation.data(),
+                           c.wall_power.data());
       for (std::size_t h = 0; h < nhits; ++h) {
         const std::uint32_t i = entry[hits[h]];
         const bool was_touching = (bits[i] & bit) != 0;
-        if (!c.touching[h]) {
+        if (!out.touching[h]) {
           if (was_touching) out.releases.push_back({i, k});
           continue;
         }
-        record_contact(out, i, kWall, {c.fx[h], c.fy[h], c.fz[h]}, {c.tx[h], c.ty[h], c.tz[h]}, c.delta[h],
-                       c.dissipation[h], wall_law_.k, c.wall_power[h]);
+        append(i, c.fx[h], c.fy[h], c.fz[h], c.tx[h], c.ty[h], c.tz[h], c.delta[h], c.dissipation[h],
+               c.wall_power[h]);
         if (!was_touching) {
           double cp[3] = {pos[0][i], pos[1][i], pos[2][i]};
           cp[a] = now.plane;  // the contact point: the centre's projection on the wall
@@ -125,6 +145,7 @@ void System::scan_walls(std::size_t begin, std::size_t end, BlockBuffers& out) c
       hits[nhits] = static_cast<std::uint32_t>(e);
       nhits += (std::abs(pos[1][i] - d.y0) < R) | ((bits[i] & bit) != 0);
     }
+    w.reserve_rows(w.size + nhits);
     const std::uint32_t plate_bit = 1u << (k - nplanes);
     for (std::size_t h = 0; h < nhits; ++h) {
       const std::uint32_t i = entry[hits[h]];
@@ -150,11 +171,12 @@ void System::scan_walls(std::size_t begin, std::size_t end, BlockBuffers& out) c
                                 now.vz + hm * (mg.z + p_.fz_prev[i]), now.sx + arm * hi * p_.tx_prev[i],
                                 now.sy + arm * hi * p_.ty_prev[i], now.sz + arm * hi * p_.tz_prev[i]};
       const ContactForce c = evaluate(wall_law_, nx, ny, nz, delta, now, full);
-      record_contact(out, i, kWall, {c.fx, c.fy, c.fz}, contact_torque(arm, nx, ny, nz, c), delta, c.dissipation,
-                     wall_law_.k, 0.0);  // a plate does no work
+      const Vec3 torque = contact_torque(arm, nx, ny, nz, c);
+      append(i, c.fx, c.fy, c.fz, torque.x, torque.y, torque.z, delta, c.dissipation, 0.0);  // a plate does no work
       if (!was_touching) out.onsets.push_back({i, k, cx, d.y0, cz});
     }
   }
+  out.wall_start[nwalls] = w.size;
 }
 
 

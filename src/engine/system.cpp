@@ -72,10 +72,11 @@ std::uint32_t System::plate_index(const std::string& name) const {
 
 // One step in one parallel region (a region costs about 1 us to open, a barrier 0.3 us). Each
 // block of particles, spatially compact since the store is in cell order, is written by one
-// thread only: it drifts them, scans the block's share of the pair and wall lists, and after a
-// barrier adds every recorded contact force to the particles of the block, in record order.
-// Every particle therefore receives the same additions in the same order for any thread
-// count, and no cache line of particle data travels between cores but at block boundaries.
+// thread only: it drifts them, scans their pairs and wall entries, and after a barrier adds
+// the contact forces to its particles: its own contacts, and before them the pair contacts of
+// earlier blocks that reach into it. Every particle therefore receives the same additions in
+// the same order (its pairs in list order, then its walls in wall order) for any thread count,
+// and no cache line of particle data travels between cores but at block boundaries.
 void System::step() {
   // The forces just computed become *_prev (the drift kicks with them, the ledger's velocity
   // estimate uses them); the arrays of the evaluation before receive the new sums.
@@ -158,19 +159,20 @@ void System::compute_forces() {
   keep_contact_books();
 }
 
-// Read-only on the shared state: the contacts of share b of the pair and wall lists.
+// Read-only on the shared state: the contacts of block b's particles (its pairs are those whose
+// first particle is one of them: the list is sorted by first).
 void System::scan_contacts(int b) {
   BlockBuffers& out = scan_[static_cast<std::size_t>(b)];
-  out.forces.clear();
-  out.books.clear();
   out.onsets.clear();
   out.releases.clear();
   out.crossings.clear();
   std::size_t lo, hi;
-  block_of(list_.pairs(), b, blocks_, lo, hi);
-  scan_pairs(lo, hi, out);
-  out.pair_records = out.forces.size();
-  block_of(wall_entry_particle_.size(), b, blocks_, lo, hi);
+  block_of(p_.size(), b, blocks_, lo, hi);
+  const auto& first = list_.first();
+  const auto pair_of = [&](std::size_t particle) {
+    return static_cast<std::size_t>(std::lower_bound(first.begin(), first.end(), particle) - first.begin());
+  };
+  scan_pairs(pair_of(lo), pair_of(hi), static_cast<std::uint32_t>(hi), out);
   scan_walls(lo, hi, out);
 }
 

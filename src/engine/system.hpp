@@ -127,6 +127,7 @@ class System {
   //   - the force and torque sums are zero wherever the matching flag is 0 (the sparse sums:
   //     a stale entry would be kicked into a particle without a contact);
   //   - every particle's plate side flags say which side of each plate its centre is on;
+  //   - the neighbour list is sorted by its first particle, and first < second in each pair;
   //   - no particle has moved more than skin/2 since the neighbour list was built.
   // Built with GRANSEG_CHECK_INVARIANTS (the sanitizer build), step() calls it every step.
   void check_invariants() const;
@@ -151,7 +152,7 @@ class System {
   //   drift.cpp        kick_drift, kick, largest_displacement2 (velocity Verlet, sparse sums)
   //   list_upkeep.cpp  rebuild_lists, sort_by_cell, touched_lists_from_flags
   //   scan_pairs.cpp   scan_pairs      scan_walls.cpp  scan_walls (planes and plates)
-  //   apply.cpp        record_contact, apply_contacts
+  //   apply.cpp        apply_contacts
   //   books.cpp        keep_contact_books (ledger, wall flags, onsets, plate crossings)
   //   checkpoint.cpp, invariants.cpp; system.cpp holds step() that calls them in order.
   //
@@ -168,54 +169,50 @@ class System {
   void sort_by_cell();
   void compute_forces();  // a whole evaluation outside step(), into cleared buffers (refresh)
   void scan_contacts(int b);
-  // A contact found by the force scan, split by who reads it: the force and torque on i
-  // (j gets -F and the same torque), read by every thread to apply them, and the values only
-  // the books read. Onsets (rare) and releases of wall contacts are listed apart.
-  static constexpr std::uint32_t kWall = 0xffffffffu;
-  struct ContactForceRecord {
-    std::uint32_t i, j;  // j = kWall for a wall or plate contact
-    double fx, fy, fz;   // force on i; j gets the opposite
-    double tx, ty, tz;   // torque on i, and on j
-  };
-  struct ContactBookRecord {
-    double elastic, delta, dissipation, wall_power;
+  // The contacts found by the force scan of one block, one array per value: the vector
+  // kernels write them in place, apply and the books read them in order. Force and torque
+  // act on i (a pair's j gets -F and the same torque). Onsets (rare) and releases of wall
+  // contacts are listed apart.
+  struct ContactColumns {
+    std::vector<std::uint32_t> i, j;  // j: pairs only
+    std::vector<double> fx, fy, fz, tx, ty, tz, delta, dissipation, wall_power;  // wall_power: walls only
+    std::size_t size = 0;
+    void reserve_rows(std::size_t n) {  // room for n rows (kernels write without a check)
+      for (auto* v : {&i, &j})
+        if (v->size() < n) v->resize(n);
+      for (auto* v : {&fx, &fy, &fz, &tx, &ty, &tz, &delta, &dissipation, &wall_power})
+        if (v->size() < n) v->resize(n);
+    }
   };
   struct ContactRelease {
     std::uint32_t i, wall;
   };
-  // Contacts as the vector kernels write them (pairs, or the entries of one plane wall), one
-  // array per value; packed into records right after.
-  struct ContactScratch {
-    std::vector<double> fx, fy, fz, tx, ty, tz, delta, dissipation, wall_power;
-    std::vector<std::uint8_t> touching;  // plane walls: whether the entry touches
-    void resize(std::size_t n) {
-      for (auto* v : {&fx, &fy, &fz, &tx, &ty, &tz, &delta, &dissipation, &wall_power})
-        if (v->size() < n) v->resize(n);
-      if (touching.size() < n) touching.resize(n);
-    }
-  };
-  // One per block, reused every step, on its own cache lines (no false sharing).
+  // One per block, reused every step, on its own cache lines (no false sharing). A block owns
+  // a contiguous range of particles, and with them the listed pairs whose first particle is
+  // one of them (the list is sorted by first, and first < second) and their wall entries.
   struct alignas(64) BlockBuffers {
-    std::vector<ContactForceRecord> forces;  // the block's share of the scan, in scan order
-    std::vector<ContactBookRecord> books;    // books[k] belongs to forces[k]
-    std::size_t pair_records = 0;            // forces[0, pair_records) are pairs, the rest walls
-    std::vector<WallContactOnset> onsets;
+    ContactColumns pairs;  // the block's pair contacts, in list order
+    // The rows of `pairs` whose second particle belongs to a later block, which adds -F there
+    // before its own pairs: every particle so receives its pair forces in list order.
+    std::vector<std::uint32_t> spill;
+    std::size_t spill_count = 0;
+    ContactColumns walls;                   // wall and plate contacts, wall by wall, in entry order
+    std::vector<std::size_t> wall_start;    // wall k's rows: [wall_start[k], wall_start[k + 1])
+    std::vector<WallContactOnset> onsets;   // wall by wall, in entry order
     std::vector<ContactRelease> releases;
     std::vector<PlateCrossing> crossings;  // id holds the store index until the books
     std::vector<std::uint32_t> wall_hits;  // scratch of scan_walls: the entries that pass its filter
     std::vector<std::uint32_t> pair_hits;  // scratch of scan_pairs: the listed pairs that touch
-    ContactScratch contact_scratch;        // scratch of scan_pairs and scan_walls
+    ContactColumns wall_scratch;           // scratch of scan_walls: one plane's filtered entries
+    std::vector<std::uint8_t> touching;    // with it: whether the entry touches
     // The particles of the block with a contact in the last evaluation (touched) and
     // in the one before (touched_prev), each once: where the sparse contact sums are nonzero.
     std::vector<std::uint32_t> touched, touched_prev;
     std::size_t touched_count = 0, touched_prev_count = 0;
   };
-  // Appends one contact (force on i, torque on i and j) with its book values, elastic energy
-  // k delta^2 / 2 computed here.
-  static void record_contact(BlockBuffers& out, std::uint32_t i, std::uint32_t j, const Vec3& force, const Vec3& torque,
-                             double delta, double dissipation, double k, double wall_power);
-  void scan_pairs(std::size_t begin, std::size_t end, BlockBuffers& out) const;
-  void scan_walls(std::size_t begin, std::size_t end, BlockBuffers& out) const;
+  // The block's pairs are the listed pairs [begin, end); particle_end: the end of its particles.
+  void scan_pairs(std::size_t begin, std::size_t end, std::uint32_t particle_end, BlockBuffers& out) const;
+  void scan_walls(std::size_t particle_begin, std::size_t particle_end, BlockBuffers& out) const;
   void apply_contacts(int b);
   void keep_contact_books();
   void touched_lists_from_flags();
@@ -238,6 +235,7 @@ class System {
   int threads_ = 1;
   int blocks_ = 1;  // = threads_
   std::vector<BlockBuffers> scan_;  // one per block
+  std::vector<std::size_t> onset_cursor_, crossing_cursor_;  // scratch of keep_contact_books
   // 1 for the particles with a contact in the last evaluation (in_contact_) and the one
   // before (in_contact_prev_); swapped with the force arrays.
   std::vector<std::uint8_t> in_contact_, in_contact_prev_;
