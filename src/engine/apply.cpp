@@ -8,59 +8,85 @@ namespace granseg {
 
 using engine_detail::block_of;
 
+namespace {
+
+// The sums a block adds into, with the list of the particles it touches. Loops take these as
+// restrict-qualified parameters: a store through a uint8_t flag may alias anything, and
+// without restrict GCC reloads every array's address after each one.
+struct SumTarget {
+  double *fx, *fy, *fz, *tx, *ty, *tz;
+  std::uint8_t* flag;
+  std::uint32_t* touched;
+};
+
+// Which side of a row a loop adds: the force on i (first), or -F on j (second, with the same
+// torque: T = -a n x F_t for both); j only where it lies below `below` / in [lo, hi).
+enum class Rows { kFirst, kFirstAndSecondBelow, kSecondWithin };
+
+// Adds rows (all, or those listed in `pick`) to the sums; each particle touched is listed
+// once (branch-free: the slot is written every time, the count advances only for a particle
+// not yet flagged). Returns the new count.
+template <Rows kRows>
+std::size_t add_rows(std::size_t nrows, const std::uint32_t* __restrict pick, const std::uint32_t* __restrict ri,
+                     const std::uint32_t* __restrict rj, const double* __restrict rfx, const double* __restrict rfy,
+                     const double* __restrict rfz, const double* __restrict rtx, const double* __restrict rty,
+                     const double* __restrict rtz, std::uint32_t lo, std::uint32_t hi, double* __restrict fx,
+                     double* __restrict fy, double* __restrict fz, double* __restrict tx, double* __restrict ty,
+                     double* __restrict tz, std::uint8_t* __restrict flag, std::uint32_t* __restrict touched,
+                     std::size_t count) {
+  for (std::size_t n = 0; n < nrows; ++n) {
+    const std::size_t r = pick ? pick[n] : n;
+    if constexpr (kRows != Rows::kSecondWithin) {
+      const std::uint32_t i = ri[r];
+      fx[i] += rfx[r]; fy[i] += rfy[r]; fz[i] += rfz[r];
+      tx[i] += rtx[r]; ty[i] += rty[r]; tz[i] += rtz[r];
+      touched[count] = i;
+      count += flag[i] ^ 1u;
+      flag[i] = 1;
+    }
+    if constexpr (kRows != Rows::kFirst) {
+      const std::uint32_t j = rj[r];
+      const bool mine = kRows == Rows::kSecondWithin ? (j >= lo && j < hi) : j < hi;
+      if (mine) {
+        fx[j] -= rfx[r]; fy[j] -= rfy[r]; fz[j] -= rfz[r];
+        tx[j] += rtx[r]; ty[j] += rty[r]; tz[j] += rtz[r];
+        touched[count] = j;
+        count += flag[j] ^ 1u;
+        flag[j] = 1;
+      }
+    }
+  }
+  return count;
+}
+
+template <Rows kRows>
+std::size_t add_rows(std::size_t nrows, const std::uint32_t* pick, const ContactRowPointers& c, std::uint32_t lo,
+                     std::uint32_t hi, const SumTarget& t, std::size_t count) {
+  return add_rows<kRows>(nrows, pick, c.i, c.j, c.fx, c.fy, c.fz, c.tx, c.ty, c.tz, lo, hi, t.fx, t.fy, t.fz, t.tx,
+                         t.ty, t.tz, t.flag, t.touched, count);
+}
+
+}  // namespace
+
 // Each particle of block b receives its contacts in one order, whatever the blocks: its pair
 // contacts in list order, then its wall contacts wall by wall. The list is sorted by first
 // with first < second, so a particle's pairs with an earlier first particle come first:
 // those of earlier blocks (their spill rows), then the block's own rows in order, walls last.
-// Each particle touched is listed once (branch-free: the slot is written every time, the
-// count advances only for a particle not yet flagged).
 void System::apply_contacts(int b) {
   std::size_t lo_, hi_;
   block_of(p_.size(), b, blocks_, lo_, hi_);
   const auto lo = static_cast<std::uint32_t>(lo_), hi = static_cast<std::uint32_t>(hi_);
-  double* __restrict fx = p_.fx.data();
-  double* __restrict fy = p_.fy.data();
-  double* __restrict fz = p_.fz.data();
-  double* __restrict tx = p_.tx.data();
-  double* __restrict ty = p_.ty.data();
-  double* __restrict tz = p_.tz.data();
-  std::uint8_t* __restrict flag = in_contact_.data();
   BlockBuffers& own = scan_[static_cast<std::size_t>(b)];
-  std::uint32_t* __restrict touched = own.touched.data();
+  const SumTarget t{p_.fx.data(), p_.fy.data(), p_.fz.data(), p_.tx.data(),         p_.ty.data(),
+                    p_.tz.data(), in_contact_.data(), own.touched.data()};
   std::size_t count = own.touched_count;
-  const auto mark = [&](std::uint32_t i) {
-    touched[count] = i;
-    count += flag[i] ^ 1u;
-    flag[i] = 1;
-  };
-  // -F on the second particle, the same torque (T = -a n x F_t for both).
-  const auto add_second = [&](const ContactColumns& c, std::size_t r) {
-    const std::uint32_t j = c.j[r];
-    fx[j] -= c.fx[r]; fy[j] -= c.fy[r]; fz[j] -= c.fz[r];
-    tx[j] += c.tx[r]; ty[j] += c.ty[r]; tz[j] += c.tz[r];
-    mark(j);
-  };
-  const auto add_first = [&](const ContactColumns& c, std::size_t r) {
-    const std::uint32_t i = c.i[r];
-    fx[i] += c.fx[r]; fy[i] += c.fy[r]; fz[i] += c.fz[r];
-    tx[i] += c.tx[r]; ty[i] += c.ty[r]; tz[i] += c.tz[r];
-    mark(i);
-  };
   for (int e = 0; e < b; ++e) {
     const BlockBuffers& earlier = scan_[static_cast<std::size_t>(e)];
-    for (std::size_t s = 0; s < earlier.spill_count; ++s) {
-      const std::uint32_t r = earlier.spill[s];
-      const std::uint32_t j = earlier.pairs.j[r];
-      if (j >= lo && j < hi) add_second(earlier.pairs, r);
-    }
+    count = add_rows<Rows::kSecondWithin>(earlier.spill_count, earlier.spill.data(), earlier.pairs.view(), lo, hi, t,
+                                          count);
   }
-  const ContactColumns& pairs = own.pairs;
-  for (std::size_t r = 0; r < pairs.size; ++r) {
-    add_first(pairs, r);
-    if (pairs.j[r] < hi) add_second(pairs, r);
-  }
-  const ContactColumns& walls = own.walls;
-  for (std::size_t r = 0; r < walls.size; ++r) add_first(walls, r);
+  count = add_rows<Rows::kFirstAndSecondBelow>(own.pairs.size, nullptr, own.pairs.view(), lo, hi, t, count);
+  count = add_rows<Rows::kFirst>(own.walls.size, nullptr, own.walls.view(), lo, hi, t, count);
   own.touched_count = count;
 }
 

@@ -84,19 +84,41 @@ GRANSEG_KERNEL void gravity_kick_kernel(std::size_t lo, std::size_t hi_end, doub
 }
 
 // For the listed particles (those with a contact): `times` half kicks v += hm (m g + F) and
-// w += hi T.
-void contact_kick(const std::uint32_t* list, std::size_t count, int times, double hm, double hi, const Vec3& mg,
-                  ParticleStore& p, const std::vector<double>& fx, const std::vector<double>& fy,
-                  const std::vector<double>& fz, const std::vector<double>& tx, const std::vector<double>& ty,
-                  const std::vector<double>& tz) {
+// w += hi T. Pointer parameters (restrict) rather than the store: through a reference GCC
+// reloads every array's address after each store, as a store might have changed it.
+void contact_kick(const std::uint32_t* __restrict list, std::size_t count, int times, double hm, double hi,
+                  const Vec3& mg, double* __restrict vx, double* __restrict vy, double* __restrict vz,
+                  double* __restrict wx, double* __restrict wy, double* __restrict wz, const double* __restrict fx,
+                  const double* __restrict fy, const double* __restrict fz, const double* __restrict tx,
+                  const double* __restrict ty, const double* __restrict tz) {
   for (std::size_t k = 0; k < count; ++k) {
     const std::uint32_t i = list[k];
     const double ax = hm * (mg.x + fx[i]), ay = hm * (mg.y + fy[i]), az = hm * (mg.z + fz[i]);
     const double bx = hi * tx[i], by = hi * ty[i], bz = hi * tz[i];
     for (int n = 0; n < times; ++n) {
-      p.vx[i] += ax; p.vy[i] += ay; p.vz[i] += az;
-      p.wx[i] += bx; p.wy[i] += by; p.wz[i] += bz;
+      vx[i] += ax; vy[i] += ay; vz[i] += az;
+      wx[i] += bx; wy[i] += by; wz[i] += bz;
     }
+  }
+}
+
+void contact_kick(const std::uint32_t* list, std::size_t count, int times, double hm, double hi, const Vec3& mg,
+                  ParticleStore& p, const std::vector<double>& fx, const std::vector<double>& fy,
+                  const std::vector<double>& fz, const std::vector<double>& tx, const std::vector<double>& ty,
+                  const std::vector<double>& tz) {
+  contact_kick(list, count, times, hm, hi, mg, p.vx.data(), p.vy.data(), p.vz.data(), p.wx.data(), p.wy.data(),
+               p.wz.data(), fx.data(), fy.data(), fz.data(), tx.data(), ty.data(), tz.data());
+}
+
+// Clears the listed particles' contact sums and flags.
+void clear_sums(const std::uint32_t* __restrict list, std::size_t count, double* __restrict fx,
+                double* __restrict fy, double* __restrict fz, double* __restrict tx, double* __restrict ty,
+                double* __restrict tz, std::uint8_t* __restrict flag) {
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::uint32_t i = list[k];
+    fx[i] = 0.0; fy[i] = 0.0; fz[i] = 0.0;
+    tx[i] = 0.0; ty[i] = 0.0; tz[i] = 0.0;
+    flag[i] = 0;
   }
 }
 
@@ -118,12 +140,8 @@ double System::kick_drift(int b, bool pending) {
   const double max_v2 = kernel(lo, hi_end, dt_, hm * mg.x, hm * mg.y, hm * mg.z, in_contact_prev_.data(),
                                p_.x.data(), p_.y.data(), p_.z.data(), p_.vx.data(), p_.vy.data(), p_.vz.data());
   // The sums of the evaluation before are cleared where they are nonzero, for the next one.
-  for (std::size_t k = 0; k < buf.touched_count; ++k) {
-    const std::uint32_t i = buf.touched[k];
-    p_.fx[i] = p_.fy[i] = p_.fz[i] = 0.0;
-    p_.tx[i] = p_.ty[i] = p_.tz[i] = 0.0;
-    in_contact_[i] = 0;
-  }
+  clear_sums(buf.touched.data(), buf.touched_count, p_.fx.data(), p_.fy.data(), p_.fz.data(), p_.tx.data(),
+             p_.ty.data(), p_.tz.data(), in_contact_.data());
   buf.touched_count = 0;
   return max_v2;
 }

@@ -7,6 +7,8 @@
 
 namespace granseg {
 
+using engine_detail::block_of;
+
 namespace {
 
 // The pair contacts listed in hits (indices into the pair list, all touching): force and
@@ -58,20 +60,13 @@ GRANSEG_KERNEL void pair_contact_kernel(
   }
 }
 
-}  // namespace
-
-// Two passes, as the wall scan: a branch-free filter compacts the pairs that touch, then the
-// contacts are evaluated in a loop without a data-dependent branch. In a dense bed about two
-// thirds of the listed pairs touch, and a branch taken at random would flush the long
-// sqrt/div chains of the contacts in flight.
-void System::scan_pairs(std::size_t begin, std::size_t end, std::uint32_t particle_end, BlockBuffers& out) const {
-  const double d0 = 2.0 * p_.radius, d02 = d0 * d0;
-  const std::uint32_t* __restrict first = list_.first().data();
-  const std::uint32_t* __restrict second = list_.second().data();
-  const double* __restrict x = p_.x.data();
-  const double* __restrict y = p_.y.data();
-  const double* __restrict z = p_.z.data();
-  std::uint32_t* __restrict hits = out.pair_hits.data();
+// The listed pairs [begin, end) closer than d0 (d02 = d0^2), compacted into hits; returns
+// their number. Branch-free: the slot is written for every pair, the count advances for the
+// touching ones.
+std::size_t touching_pairs(std::size_t begin, std::size_t end, const std::uint32_t* __restrict first,
+                           const std::uint32_t* __restrict second, const double* __restrict x,
+                           const double* __restrict y, const double* __restrict z, double d02,
+                           std::uint32_t* __restrict hits) {
   std::size_t nhits = 0;
   for (std::size_t k = begin; k < end; ++k) {
     const std::uint32_t i = first[k], j = second[k];
@@ -79,6 +74,64 @@ void System::scan_pairs(std::size_t begin, std::size_t end, std::uint32_t partic
     hits[nhits] = static_cast<std::uint32_t>(k);
     nhits += dx * dx + dy * dy + dz * dz < d02;
   }
+  return nhits;
+}
+
+// x, y, z, 0 per particle: one 32-byte load per particle of a pair. GCC's vector extension
+// (lowered to two SSE2 halves in the baseline clone); rows on 32 bytes.
+typedef double Row4 __attribute__((vector_size(32)));
+
+GRANSEG_KERNEL void pack_rows(std::size_t lo, std::size_t hi, const double* __restrict x,
+                              const double* __restrict y, const double* __restrict z, double* __restrict rows) {
+  for (std::size_t i = lo; i < hi; ++i) {
+    rows[4 * i] = x[i];
+    rows[4 * i + 1] = y[i];
+    rows[4 * i + 2] = z[i];
+    rows[4 * i + 3] = 0.0;
+  }
+}
+
+// touching_pairs on the packed rows: the same differences, products and sums in the same
+// order ((dx dx + dy dy) + dz dz), so the same pairs.
+GRANSEG_KERNEL std::size_t touching_pairs_packed(std::size_t begin, std::size_t end,
+                                                 const std::uint32_t* __restrict first,
+                                                 const std::uint32_t* __restrict second,
+                                                 const double* __restrict rows, double d02,
+                                                 std::uint32_t* __restrict hits) {
+  std::size_t nhits = 0;
+  for (std::size_t k = begin; k < end; ++k) {
+    const Row4 d = *reinterpret_cast<const Row4*>(rows + 4 * std::size_t{first[k]}) -
+                   *reinterpret_cast<const Row4*>(rows + 4 * std::size_t{second[k]});
+    const Row4 q = d * d;
+    hits[nhits] = static_cast<std::uint32_t>(k);
+    nhits += q[0] + q[1] + q[2] < d02;
+  }
+  return nhits;
+}
+
+}  // namespace
+
+// Two passes, as the wall scan: a branch-free filter compacts the pairs that touch, then the
+// contacts are evaluated in a loop without a data-dependent branch. In a dense bed about two
+// thirds of the listed pairs touch, and a branch taken at random would flush the long
+// sqrt/div chains of the contacts in flight.
+void System::pack_positions(int b) {
+  std::size_t lo, hi;
+  block_of(p_.size(), b, blocks_, lo, hi);
+  pack_rows(lo, hi, p_.x.data(), p_.y.data(), p_.z.data(), rows4());
+}
+
+void System::scan_pairs(std::size_t begin, std::size_t end, std::uint32_t particle_end, bool packed,
+                        BlockBuffers& out) const {
+  const double d0 = 2.0 * p_.radius, d02 = d0 * d0;
+  const std::uint32_t* __restrict first = list_.first().data();
+  const std::uint32_t* __restrict second = list_.second().data();
+  const double* __restrict x = p_.x.data();
+  const double* __restrict y = p_.y.data();
+  const double* __restrict z = p_.z.data();
+  std::uint32_t* __restrict hits = out.pair_hits.data();
+  std::size_t nhits = packed ? touching_pairs_packed(begin, end, first, second, rows4(), d02, hits)
+                             : touching_pairs(begin, end, first, second, x, y, z, d02, hits);
   // Spheres on opposite faces of a divider plate overlap each other when both press on it;
   // the plate is between them, so they do not touch. Tested on the touching pairs only.
   if (!plates_.empty()) {

@@ -49,6 +49,7 @@ void System::refresh() {
   in_contact_.assign(p_.size(), 0);
   in_contact_prev_.assign(p_.size(), 0);
   plate_side_bits_.assign(p_.size(), 0u);
+  pos4_.assign(4 * p_.size() + 4, 0.0);  // + room to start the rows on 32 bytes
   for (std::size_t k = 0; k < plates_.size(); ++k)
     for (std::size_t i = 0; i < p_.size(); ++i)
       if (plates_[k].upper_side(p_.y[i])) plate_side_bits_[i] |= 1u << k;
@@ -110,7 +111,12 @@ void System::step() {
       if (t == 0) rebuild_lists();
 #pragma omp barrier
     }
-    for (int b = t; b < blocks_; b += nt) scan_contacts(b);
+    const bool packed = packs_positions();
+    if (packed) {
+      for (int b = t; b < blocks_; b += nt) pack_positions(b);
+#pragma omp barrier
+    }
+    for (int b = t; b < blocks_; b += nt) scan_contacts(b, packed);
 #pragma omp barrier
     for (int b = t; b < blocks_; b += nt) apply_contacts(b);
     if (t == 0) keep_contact_books();  // no particle arrays: may overlap the other threads' apply
@@ -154,14 +160,17 @@ void System::advance(std::uint64_t nsteps, std::span<Observer* const> observers)
 }
 
 void System::compute_forces() {
-  for (int b = 0; b < blocks_; ++b) scan_contacts(b);
+  const bool packed = packs_positions();
+  if (packed)
+    for (int b = 0; b < blocks_; ++b) pack_positions(b);
+  for (int b = 0; b < blocks_; ++b) scan_contacts(b, packed);
   for (int b = 0; b < blocks_; ++b) apply_contacts(b);
   keep_contact_books();
 }
 
 // Read-only on the shared state: the contacts of block b's particles (its pairs are those whose
 // first particle is one of them: the list is sorted by first).
-void System::scan_contacts(int b) {
+void System::scan_contacts(int b, bool packed) {
   BlockBuffers& out = scan_[static_cast<std::size_t>(b)];
   out.onsets.clear();
   out.releases.clear();
@@ -172,7 +181,7 @@ void System::scan_contacts(int b) {
   const auto pair_of = [&](std::size_t particle) {
     return static_cast<std::size_t>(std::lower_bound(first.begin(), first.end(), particle) - first.begin());
   };
-  scan_pairs(pair_of(lo), pair_of(hi), static_cast<std::uint32_t>(hi), out);
+  scan_pairs(pair_of(lo), pair_of(hi), static_cast<std::uint32_t>(hi), packed, out);
   scan_walls(lo, hi, out);
 }
 

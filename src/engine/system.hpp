@@ -46,6 +46,13 @@ struct EnergyLedger {
   std::uint64_t contacts = 0;  // pair + wall contacts in the last force evaluation
 };
 
+// The rows of a block's contacts as raw pointers (i, j, force, torque), for the loops of the
+// engine that take restrict-qualified parameters.
+struct ContactRowPointers {
+  const std::uint32_t *i, *j;
+  const double *fx, *fy, *fz, *tx, *ty, *tz;
+};
+
 struct SystemSetup {
   ParticleStore particles;
   std::vector<PlaneWall> walls;
@@ -168,7 +175,12 @@ class System {
   void rebuild_lists();
   void sort_by_cell();
   void compute_forces();  // a whole evaluation outside step(), into cleared buffers (refresh)
-  void scan_contacts(int b);
+  // With more listed pairs than particles (a dense bed), the pair filter reads the positions
+  // as one 32-byte row per particle (pos4_: x, y, z, 0), packed for each evaluation: one load
+  // per particle instead of three gathers. A dilute gas, with few pairs, skips the packing.
+  bool packs_positions() const { return list_.pairs() > p_.size(); }
+  void pack_positions(int b);  // block b's rows of pos4_
+  void scan_contacts(int b, bool packed);
   // The contacts found by the force scan of one block, one array per value: the vector
   // kernels write them in place, apply and the books read them in order. Force and torque
   // act on i (a pair's j gets -F and the same torque). Onsets (rare) and releases of wall
@@ -177,6 +189,9 @@ class System {
     std::vector<std::uint32_t> i, j;  // j: pairs only
     std::vector<double> fx, fy, fz, tx, ty, tz, delta, dissipation, wall_power;  // wall_power: walls only
     std::size_t size = 0;
+    ContactRowPointers view() const {
+      return {i.data(), j.data(), fx.data(), fy.data(), fz.data(), tx.data(), ty.data(), tz.data()};
+    }
     void reserve_rows(std::size_t n) {  // room for n rows (kernels write without a check)
       for (auto* v : {&i, &j})
         if (v->size() < n) v->resize(n);
@@ -210,8 +225,10 @@ class System {
     std::vector<std::uint32_t> touched, touched_prev;
     std::size_t touched_count = 0, touched_prev_count = 0;
   };
-  // The block's pairs are the listed pairs [begin, end); particle_end: the end of its particles.
-  void scan_pairs(std::size_t begin, std::size_t end, std::uint32_t particle_end, BlockBuffers& out) const;
+  // The block's pairs are the listed pairs [begin, end); particle_end: the end of its particles;
+  // packed: pos4_ holds the current positions.
+  void scan_pairs(std::size_t begin, std::size_t end, std::uint32_t particle_end, bool packed,
+                  BlockBuffers& out) const;
   void scan_walls(std::size_t particle_begin, std::size_t particle_end, BlockBuffers& out) const;
   void apply_contacts(int b);
   void keep_contact_books();
@@ -239,6 +256,10 @@ class System {
   // 1 for the particles with a contact in the last evaluation (in_contact_) and the one
   // before (in_contact_prev_); swapped with the force arrays.
   std::vector<std::uint8_t> in_contact_, in_contact_prev_;
+  std::vector<double> pos4_;        // x, y, z, 0 per particle, when packs_positions(), from rows4()
+  // pos4_'s rows start on 32 bytes, so that no row straddles two cache lines.
+  double* rows4() { return reinterpret_cast<double*>((reinterpret_cast<std::uintptr_t>(pos4_.data()) + 31) & ~std::uintptr_t{31}); }
+  const double* rows4() const { return const_cast<System*>(this)->rows4(); }
   std::vector<double> block_max_;   // per-block largest squared speed of the drift
   std::vector<double> block_disp_;  // per-block largest squared displacement, when measured
   // An upper bound on every particle's displacement since the list was built [m]; unknown
