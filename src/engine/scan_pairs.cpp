@@ -1,6 +1,7 @@
 // The pair contacts of one block's share of the neighbour list: filter, plate test, kernel.
 #include "engine/system.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "engine/engine_parallel.hpp"
@@ -98,13 +99,23 @@ GRANSEG_KERNEL std::size_t touching_pairs_packed(std::size_t begin, std::size_t 
                                                  const std::uint32_t* __restrict second,
                                                  const double* __restrict rows, double d02,
                                                  std::uint32_t* __restrict hits) {
+  // In chunks: first the tests (independent of each other), then the compaction, so the loads
+  // of one chunk's rows do not wait on the running count.
+  constexpr std::size_t kChunk = 256;
+  std::uint8_t touch[kChunk];
   std::size_t nhits = 0;
-  for (std::size_t k = begin; k < end; ++k) {
-    const Row4 d = *reinterpret_cast<const Row4*>(rows + 4 * std::size_t{first[k]}) -
-                   *reinterpret_cast<const Row4*>(rows + 4 * std::size_t{second[k]});
-    const Row4 q = d * d;
-    hits[nhits] = static_cast<std::uint32_t>(k);
-    nhits += q[0] + q[1] + q[2] < d02;
+  for (std::size_t c = begin; c < end; c += kChunk) {
+    const std::size_t m = std::min(kChunk, end - c);
+    for (std::size_t k = 0; k < m; ++k) {
+      const Row4 d = *reinterpret_cast<const Row4*>(rows + 4 * std::size_t{first[c + k]}) -
+                     *reinterpret_cast<const Row4*>(rows + 4 * std::size_t{second[c + k]});
+      const Row4 q = d * d;
+      touch[k] = q[0] + q[1] + q[2] < d02;
+    }
+    for (std::size_t k = 0; k < m; ++k) {
+      hits[nhits] = static_cast<std::uint32_t>(c + k);
+      nhits += touch[k];
+    }
   }
   return nhits;
 }
