@@ -2,7 +2,10 @@
 // observers, as `granseg run` does, but without writing files.
 //
 //   granseg_bench_run CASE [STEPS] [WARMUP_SECONDS] [THREADS]
-//   CASE: single1000 | single2000 | double2400 | gravity2400 | floor<N> (free flight of N particles)
+//   CASE: single1000 | single2000 | double2400 | gravity2400 | bed<N> | floor<N> (free flight of N particles)
+//   bed<N>: the single cell with N particles and g = 9.81 m/s^2 along +x, towards the piston
+//   (f = 10 Hz, A = 3 mm, Gamma 1.2): a dense bed bouncing on the piston once it has settled
+//   (warm up about 1 s), the contact-heavy case of bench/vs_lammps --gravity.
 //
 // Prints one line: case, N, steps, wall s, ns per particle-step, steps/s, peak RSS and its
 // increase per particle, and what the step had to do: list pairs and contacts at the end, list
@@ -30,6 +33,7 @@ long peak_rss_kib() {
 
 Config case_config(const std::string& name) {
   const bool double_cell = name.rfind("double", 0) == 0 || name.rfind("gravity", 0) == 0;
+  const bool bed = name.rfind("bed", 0) == 0;
   Config c = load_config(std::string(GRANSEG_SOURCE_DIR) +
                          (double_cell ? "/scenarios/sj10.toml" : "/scenarios/single_cell.toml"));
   c.run.progress_interval = 0;
@@ -44,8 +48,11 @@ Config case_config(const std::string& name) {
     c.gravity.vector = {9.81, 0.0, 0.0};
     c.drive.amplitude = 3.0e-3;
     c.drive.frequency = 9.12;
+  } else if (bed && std::strtoul(name.c_str() + 3, nullptr, 10) > 0) {
+    c.particles.count = static_cast<std::int64_t>(std::strtoul(name.c_str() + 3, nullptr, 10));
+    c.gravity.vector = {9.81, 0.0, 0.0};
   } else {
-    std::fprintf(stderr, "unknown case '%s' (single1000, single2000, double2400, gravity2400, floor<N>)\n",
+    std::fprintf(stderr, "unknown case '%s' (single1000, single2000, double2400, gravity2400, bed<N>, floor<N>)\n",
                  name.c_str());
     std::exit(2);
   }

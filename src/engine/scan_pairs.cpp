@@ -61,19 +61,38 @@ GRANSEG_KERNEL void pair_contact_kernel(
   }
 }
 
+// The filters below work in chunks: first the tests (independent of each other), then the
+// compaction, branch-free (the slot is written for every pair, the count advances for the
+// touching ones). With the compaction's store inside the test loop, each iteration's loads
+// waited on the running count (the store's address): measured 1.5x slower on the gas.
+constexpr std::size_t kFilterChunk = 256;
+
+std::size_t compact_touching(std::size_t first_pair, std::size_t m, const std::uint8_t* __restrict touch,
+                             std::uint32_t* __restrict hits) {
+  std::size_t nhits = 0;
+  for (std::size_t k = 0; k < m; ++k) {
+    hits[nhits] = static_cast<std::uint32_t>(first_pair + k);
+    nhits += touch[k];
+  }
+  return nhits;
+}
+
 // The listed pairs [begin, end) closer than d0 (d02 = d0^2), compacted into hits; returns
-// their number. Branch-free: the slot is written for every pair, the count advances for the
-// touching ones.
+// their number.
 std::size_t touching_pairs(std::size_t begin, std::size_t end, const std::uint32_t* __restrict first,
                            const std::uint32_t* __restrict second, const double* __restrict x,
                            const double* __restrict y, const double* __restrict z, double d02,
                            std::uint32_t* __restrict hits) {
+  std::uint8_t touch[kFilterChunk];
   std::size_t nhits = 0;
-  for (std::size_t k = begin; k < end; ++k) {
-    const std::uint32_t i = first[k], j = second[k];
-    const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
-    hits[nhits] = static_cast<std::uint32_t>(k);
-    nhits += dx * dx + dy * dy + dz * dz < d02;
+  for (std::size_t c = begin; c < end; c += kFilterChunk) {
+    const std::size_t m = std::min(kFilterChunk, end - c);
+    for (std::size_t k = 0; k < m; ++k) {
+      const std::uint32_t i = first[c + k], j = second[c + k];
+      const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
+      touch[k] = dx * dx + dy * dy + dz * dz < d02;
+    }
+    nhits += compact_touching(c, m, touch, hits + nhits);
   }
   return nhits;
 }
@@ -99,23 +118,17 @@ GRANSEG_KERNEL std::size_t touching_pairs_packed(std::size_t begin, std::size_t 
                                                  const std::uint32_t* __restrict second,
                                                  const double* __restrict rows, double d02,
                                                  std::uint32_t* __restrict hits) {
-  // In chunks: first the tests (independent of each other), then the compaction, so the loads
-  // of one chunk's rows do not wait on the running count.
-  constexpr std::size_t kChunk = 256;
-  std::uint8_t touch[kChunk];
+  std::uint8_t touch[kFilterChunk];
   std::size_t nhits = 0;
-  for (std::size_t c = begin; c < end; c += kChunk) {
-    const std::size_t m = std::min(kChunk, end - c);
+  for (std::size_t c = begin; c < end; c += kFilterChunk) {
+    const std::size_t m = std::min(kFilterChunk, end - c);
     for (std::size_t k = 0; k < m; ++k) {
       const Row4 d = *reinterpret_cast<const Row4*>(rows + 4 * std::size_t{first[c + k]}) -
                      *reinterpret_cast<const Row4*>(rows + 4 * std::size_t{second[c + k]});
       const Row4 q = d * d;
       touch[k] = q[0] + q[1] + q[2] < d02;
     }
-    for (std::size_t k = 0; k < m; ++k) {
-      hits[nhits] = static_cast<std::uint32_t>(c + k);
-      nhits += touch[k];
-    }
+    nhits += compact_touching(c, m, touch, hits + nhits);
   }
   return nhits;
 }
