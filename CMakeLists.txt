@@ -81,6 +81,7 @@ add_library(granseg_lib STATIC
   src/measure/progress_reporter.cpp
   src/measure/compartment_counter.cpp
   src/measure/snapshot_writer.cpp
+  src/measure/steady_stop.cpp
   src/analysis/block_average.cpp
   src/analysis/segregation.cpp
   src/analysis/seed_statistics.cpp
@@ -101,6 +102,7 @@ add_library(granseg_lib STATIC
   src/flux/flux_model.cpp
   src/flux/flux_uncertainty.cpp
   src/sweep/sweep.cpp
+  src/sweep/plan.cpp
 )
 target_include_directories(granseg_lib PUBLIC src PRIVATE ${CMAKE_BINARY_DIR}/generated)
 add_dependencies(granseg_lib granseg_build_info)

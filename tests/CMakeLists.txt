@@ -18,6 +18,7 @@ add_executable(granseg_tests
   test_checkpoint.cpp
   test_sweep.cpp
   test_engine_invariants.cpp
+  test_until_steady.cpp
 )
 target_link_libraries(granseg_tests PRIVATE granseg_lib GTest::gtest_main)
 target_compile_definitions(granseg_tests PRIVATE GRANSEG_BINARY="$<TARGET_FILE:granseg>"

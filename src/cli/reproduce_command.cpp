@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -21,14 +22,15 @@
 #include "io/atomic_file.hpp"
 #include "run/run.hpp"
 #include "run/stop_signal.hpp"
+#include "sweep/plan.hpp"
 #include "sweep/sweep.hpp"
 
 namespace granseg::cli {
 namespace {
 
 struct ReproduceOptions {
-  bool quick = false, full = false, no_report = false;
-  std::string out_dir, studies_dir;
+  bool quick = false, full = false, no_report = false, plan = false;
+  std::string out_dir, studies_dir, cost_model;
   std::vector<std::string> only;
   int jobs = 0;
 };
@@ -39,13 +41,20 @@ struct Study {
   SweepSpec spec;
 };
 
+// The cost model of --plan, kept beside the studies; not a study itself.
+constexpr const char* kCostModelFile = "cost_model.toml";
+
+std::filesystem::path studies_directory(const ReproduceOptions& o) {
+  return o.studies_dir.empty() ? source_subdir("studies", "fig9_eps_vs_N.toml") : std::filesystem::path(o.studies_dir);
+}
+
 std::vector<Study> find_studies(const ReproduceOptions& o, SweepMode mode, const std::filesystem::path& out) {
-  const std::filesystem::path dir =
-      o.studies_dir.empty() ? source_subdir("studies", "fig9_eps_vs_N.toml") : std::filesystem::path(o.studies_dir);
+  const std::filesystem::path dir = studies_directory(o);
   if (!std::filesystem::is_directory(dir)) throw ConfigError("--studies", dir.string() + " is not a directory");
   std::vector<std::filesystem::path> files;
   for (const auto& e : std::filesystem::directory_iterator(dir))
-    if (e.is_regular_file() && e.path().extension() == ".toml") files.push_back(e.path());
+    if (e.is_regular_file() && e.path().extension() == ".toml" && e.path().filename() != kCostModelFile)
+      files.push_back(e.path());
   std::sort(files.begin(), files.end());
   std::vector<Study> studies;
   for (const auto& f : files) {
@@ -73,6 +82,28 @@ int run_subprocess(const std::string& what, const std::string& cmd) {
   return rc;
 }
 
+// --plan: the runs and their predicted cost; runs nothing, writes nothing.
+void print_plan(const ReproduceOptions& o) {
+  const SweepMode mode = o.quick ? SweepMode::kQuick : SweepMode::kFull;
+  const std::filesystem::path model_file =
+      o.cost_model.empty() ? studies_directory(o) / kCostModelFile : std::filesystem::path(o.cost_model);
+  if (!std::filesystem::exists(model_file))
+    throw ConfigError("--cost-model", model_file.string() + " does not exist (give the cost model with --cost-model)");
+  const CostModel model = read_cost_model(model_file);
+  std::vector<PlannedStudyRuns> planned;
+  for (const auto& s : find_studies(o, mode, o.out_dir)) planned.push_back({s.name, sweep_runs(s.spec, s.dir)});
+  EnsembleOptions eo;
+  eo.workers = o.jobs;
+  // The cores the runs would use: --jobs, or one per core of this machine.
+  const int cores = ensemble_workers(eo, std::numeric_limits<std::size_t>::max());
+  const ReproductionPlan plan = plan_reproduction(planned, model, cores, !o.out_dir.empty());
+  fmt::print("granseg reproduce --{} --plan: {} studies, {} runs{}, cost model {}\n\n{}", o.quick ? "quick" : "full",
+             plan.studies.size(), plan.runs,
+             o.out_dir.empty() ? std::string(" (no --out: none counted as done)")
+                               : fmt::format(" ({} finished in {})", plan.done, o.out_dir),
+             model_file.string(), plan_text(plan, model));
+}
+
 void run_reproduce(const ReproduceOptions& o) {
   install_stop_handlers();
   const SweepMode mode = o.quick ? SweepMode::kQuick : SweepMode::kFull;
@@ -82,12 +113,12 @@ void run_reproduce(const ReproduceOptions& o) {
 
   // Every run of every study, checked before the first starts.
   std::vector<EnsembleRun> pool;
-  double particle_seconds = 0.0;
+  double particle_steps = 0.0;
   nlohmann::json manifest = {{"mode", mode_name}, {"build", build_version()}, {"studies", nlohmann::json::array()}};
   for (const auto& s : studies) {
     auto runs = sweep_runs(s.spec, s.dir);
     for (auto& r : runs) {
-      particle_seconds += static_cast<double>(r.config.particles.count) * r.config.run.duration;
+      particle_steps += particle_steps_of(r.config);
       r.label = s.name + "/" + r.label;
     }
     manifest["studies"].push_back({{"name", s.name}, {"file", s.file.string()}, {"runs", runs.size()},
@@ -96,8 +127,9 @@ void run_reproduce(const ReproduceOptions& o) {
   }
   std::filesystem::create_directories(out);
   write_file_atomic(out / "reproduce.json", manifest.dump(2) + "\n");
-  fmt::print(stderr, "granseg: reproduce --{}: {} studies, {} runs, {:.3g} particle-seconds simulated\n", mode_name,
-             studies.size(), pool.size(), particle_seconds);
+  fmt::print(stderr, "granseg: reproduce --{}: {} studies, {} runs, at most {:.3g} particle-steps (adaptive runs at their "
+             "maximum)\n",
+             mode_name, studies.size(), pool.size(), particle_steps);
 
   EnsembleOptions eo;
   eo.workers = o.jobs;
@@ -161,20 +193,32 @@ void add_reproduce_command(CLI::App& app) {
   cmd->add_flag("--full", o->full, "the studies as written: the paper's durations, several seeds; or --quick");
   cmd->add_option("--out,-o", o->out_dir,
                   "output directory: report.md, figures/, reproduce.json, and one directory per study "
-                  "(DIR/fig9_eps_vs_N/runs/<point>/s<seed>/, ...)")
-      ->required();
+                  "(DIR/fig9_eps_vs_N/runs/<point>/s<seed>/, ...); with --plan optional: its finished runs count "
+                  "as done");
   cmd->add_option("--jobs,-j", o->jobs, kJobsHelp)->check(jobs_range());
   cmd->add_option("--studies", o->studies_dir, "directory of study files (default: the source tree's studies/)");
   cmd->add_option("--only", o->only, "only the studies whose names start with these (e.g. fig9,fig10)")->delimiter(',');
   cmd->add_flag("--no-report", o->no_report, "run and tabulate, but do not call the report script");
+  cmd->add_flag("--plan", o->plan,
+                "run nothing: print the runs of each study, their predicted cost (core-hours) and the wall time on "
+                "--jobs cores");
+  cmd->add_option("--cost-model", o->cost_model,
+                  "with --plan: ns per particle-step of each regime (default: cost_model.toml in the studies "
+                  "directory)");
   cmd->footer(
       "Example: granseg reproduce --quick --out out/reproduce_quick   (about 20 minutes on 2 cores)\n"
-      "The same command again reuses the finished runs, so an interrupted reproduction goes on.");
+      "The same command again reuses the finished runs, so an interrupted reproduction goes on.\n"
+      "granseg reproduce --full --plan --out DIR --jobs 2   prints what the full reproduction would cost.");
   cmd->callback([o]() {
     if (o->quick == o->full) {
       throw missing_arguments(o->quick ? "reproduce takes --quick or --full, not both"
                                        : "reproduce needs --quick (short runs) or --full (the studies as written)");
     }
+    if (o->plan) {
+      print_plan(*o);
+      return;
+    }
+    if (o->out_dir.empty()) throw missing_arguments("reproduce needs --out DIR (optional only with --plan)");
     run_reproduce(*o);
   });
 }

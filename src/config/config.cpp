@@ -128,6 +128,10 @@ class Reader {
     else throw ConfigError(path, fmt::format("expected an integer, got {} ({})", type_name(n), render(n)));
     check_number(path, static_cast<double>(out), rule);
   }
+  static void read(const std::string& path, const toml::node& n, bool& out, const Rule&) {
+    if (auto b = n.value_exact<bool>()) out = *b;
+    else throw ConfigError(path, fmt::format("expected true or false, got {} ({})", type_name(n), render(n)));
+  }
   static void read(const std::string& path, const toml::node& n, std::string& out, const Rule& rule) {
     if (auto s = n.value_exact<std::string>()) out = *s;
     else throw ConfigError(path, fmt::format("expected a string, got {} ({})", type_name(n), render(n)));
@@ -276,11 +280,13 @@ class ReferenceWriter {
   }
 
  private:
+  static std::string type_of(bool) { return "boolean"; }
   static std::string type_of(double) { return "number"; }
   static std::string type_of(const std::optional<double>&) { return "number (optional)"; }
   static std::string type_of(std::int64_t) { return "integer"; }
   static std::string type_of(const std::string&) { return "string"; }
   static std::string type_of(const std::array<double, 3>&) { return "3 numbers"; }
+  static std::string default_of(bool v) { return v ? "true" : "false"; }
   static std::string default_of(double v) { return fmt::format("{:g}", v); }
   static std::string default_of(const std::optional<double>& v) { return v ? fmt::format("{:g}", *v) : "derived"; }
   static std::string default_of(std::int64_t v) { return fmt::format("{}", v); }

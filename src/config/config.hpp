@@ -50,7 +50,11 @@ struct PistonConfig {
 
 struct Config {
   struct Run {
-    double duration = 60.0;
+    double duration = 60.0;  // with until_steady: derived, = max_duration (the most the run may last)
+    // Adaptive length (double cell): stop once the segregation analysis shows the plateau,
+    // between min_duration and max_duration (src/run/until_steady.hpp).
+    bool until_steady = false;
+    std::optional<double> min_duration, max_duration;
     std::int64_t seed = 1;
     double dt_fraction = 0.1;
     std::optional<double> dt;  // takes precedence over dt_fraction when given

@@ -41,7 +41,19 @@ void visit_contact(V& v, const std::string& prefix, ContactMaterialConfig& m, co
 
 template <class V>
 void visit_config(V& v, Config& c) {
-  v.value("run.duration", c.run.duration, "simulated time [s]", Rule::positive());
+  v.value("run.duration", c.run.duration,
+          "simulated time [s]; with run.until_steady not read: derived as run.max_duration, the most the run may last",
+          Rule::positive());
+  v.value("run.until_steady", c.run.until_steady,
+          "double cell: end the run once its segregation analysis shows the plateau (segregated and not still "
+          "changing, or resolved as not segregated), checked from run.min_duration on at every 10 % of the time so "
+          "far, else at run.max_duration; the steady interval is then the second half of the run made",
+          Rule::any());
+  v.value("run.min_duration", c.run.min_duration,
+          "with run.until_steady: simulated time of the first check [s] (required)", Rule::positive());
+  v.value("run.max_duration", c.run.max_duration,
+          "with run.until_steady: the most simulated time the run may last [s] (required, >= run.min_duration)",
+          Rule::positive());
   v.value("run.seed", c.run.seed, "seed of the random initial state", Rule::non_negative());
   v.value("run.dt_fraction", c.run.dt_fraction, "time step as a fraction of the pair contact duration t_c",
           Rule::range(0.0, 0.2, true, false));

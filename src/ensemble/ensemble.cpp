@@ -21,9 +21,7 @@
 #include "scenario/scenario.hpp"
 
 namespace granseg {
-namespace {
 
-// The summary of a finished run with the same resolved config, or null.
 nlohmann::json finished_summary(const EnsembleRun& run) {
   const auto summary_file = run.dir / "summary.json";
   const auto config_file = run.dir / "config.toml";
@@ -37,23 +35,12 @@ nlohmann::json finished_summary(const EnsembleRun& run) {
   }
 }
 
-// Particle-steps: N x duration / dt, since dt (from t_c, so from the stiffness) varies between
-// runs of a study as much as N does.
-double cost_of(const Config& c) {
-  const double particle_seconds = static_cast<double>(c.particles.count) * c.run.duration;
-  try {
-    const Config r = resolve_config(c);
-    if (r.run.dt && *r.run.dt > 0.0) return particle_seconds / *r.run.dt;
-  } catch (const ConfigError&) {
-    // The run itself will report the error; order it by what is known.
-  }
-  return particle_seconds;
-}
+namespace {
 
 std::vector<double> run_costs(const std::vector<EnsembleRun>& runs) {
   std::vector<double> costs;
   costs.reserve(runs.size());
-  for (const auto& r : runs) costs.push_back(cost_of(r.config));
+  for (const auto& r : runs) costs.push_back(particle_steps_of(r.config));
   return costs;
 }
 
@@ -66,6 +53,18 @@ std::vector<std::size_t> longest_first(const std::vector<double>& costs) {
 }
 
 }  // namespace
+
+// N x duration / dt, since dt (from t_c, so from the stiffness) varies between runs of a study
+// as much as N does; the resolved duration, which for run.until_steady is its maximum.
+double particle_steps_of(const Config& c) {
+  try {
+    const Config r = resolve_config(c);
+    if (r.run.dt && *r.run.dt > 0.0) return static_cast<double>(r.particles.count) * r.run.duration / *r.run.dt;
+  } catch (const ConfigError&) {
+    // The run itself will report the error; order it by what is known.
+  }
+  return static_cast<double>(c.particles.count) * c.run.duration;
+}
 
 std::vector<std::size_t> longest_first(const std::vector<EnsembleRun>& runs) { return longest_first(run_costs(runs)); }
 

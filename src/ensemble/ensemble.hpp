@@ -45,6 +45,14 @@ std::vector<EnsembleOutcome> run_ensemble(const std::vector<EnsembleRun>& runs, 
 // started in, and the order MPI ranks deal them out.
 std::vector<std::size_t> longest_first(const std::vector<EnsembleRun>& runs);
 
+// A run's cost in particle-steps, N x duration / dt, from its resolved config (for
+// run.until_steady: at its run.max_duration).
+double particle_steps_of(const Config& config);
+
+// The summary of a finished run in run.dir with the same resolved config (one the ensemble
+// would reuse), or null.
+nlohmann::json finished_summary(const EnsembleRun& run);
+
 // Worker count the options give for `runs` runs on this machine.
 int ensemble_workers(const EnsembleOptions& options, std::size_t runs);
 

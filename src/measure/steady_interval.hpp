@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 
 namespace granseg {
 
@@ -19,5 +20,18 @@ struct SteadyInterval {
     return static_cast<std::size_t>(std::clamp<std::ptrdiff_t>(b, 0, static_cast<std::ptrdiff_t>(blocks) - 1));
   }
 };
+
+// A run whose end is decided while it runs (run.until_steady) cannot cut its steady interval
+// into blocks in advance. Its measurements accumulate in chunks of chunk_steps steps instead,
+// and the steady interval is the second half of the run made, its start moved up to the next
+// chunk boundary: [adaptive_steady_start_step(stop, chunk), stop]. The chunk is at most
+// 1/kAdaptiveChunks of the longest run, so the half is exact to that.
+inline constexpr std::uint64_t kAdaptiveChunks = 4000;
+inline std::uint64_t adaptive_chunk_steps(std::uint64_t max_steps) {
+  return std::max<std::uint64_t>(1, (max_steps + kAdaptiveChunks - 1) / kAdaptiveChunks);
+}
+inline std::uint64_t adaptive_steady_start_step(std::uint64_t stop_step, std::uint64_t chunk_steps) {
+  return (stop_step / 2 + chunk_steps - 1) / chunk_steps * chunk_steps;
+}
 
 }  // namespace granseg

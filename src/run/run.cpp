@@ -58,19 +58,25 @@ class RunClock {
 };
 
 // Steps the run to its end, in slices, with a checkpoint every checkpoint_steps (0: none) and
-// a look at the stop flag between slices.
+// a look at the stop flag between slices. The end is total_steps, or with run.until_steady the
+// step at which sc.steady_stop decides the plateau is reached: slices end at its checks, so
+// that the run stops at that very step (the decision is part of the checkpointed state).
 void step_to_end(Scenario& sc, const std::filesystem::path& out_dir, const std::string& config_text,
                  std::span<Observer* const> observers, const RunClock& clock) {
   System& sys = *sc.system;
   const std::uint64_t every = sc.config.run.checkpoint_interval > 0.0
                                   ? steps_in(sc.config.run.checkpoint_interval, sys.dt())
                                   : 0;
+  const auto done = [&] {
+    return sys.step_count() >= sc.total_steps || (sc.steady_stop && sc.steady_stop->stopped());
+  };
   constexpr std::uint64_t kSlice = 2048;  // steps between looks at the stop flag (~ms)
-  while (sys.step_count() < sc.total_steps) {
+  while (!done()) {
     std::uint64_t until = sc.total_steps;
     if (every) until = std::min(until, (sys.step_count() / every + 1) * every);
-    while (sys.step_count() < until) {
-      const std::uint64_t n = std::min(kSlice, until - sys.step_count());
+    while (sys.step_count() < until && !done()) {
+      std::uint64_t n = std::min(kSlice, until - sys.step_count());
+      if (sc.steady_stop) n = std::min(n, sc.steady_stop->next_check() - sys.step_count());
       try {
         sys.advance(n, observers);
       } catch (const ContainmentError& e) {
@@ -87,7 +93,7 @@ void step_to_end(Scenario& sc, const std::filesystem::path& out_dir, const std::
         throw RunInterrupted(sig, out_dir, sys.time());
       }
     }
-    if (sys.step_count() < sc.total_steps) write_checkpoint(out_dir, config_text, sys, observers, clock.cost());
+    if (!done()) write_checkpoint(out_dir, config_text, sys, observers, clock.cost());
   }
   // At the end too: should summary.json be lost, a resume writes the outputs again from here.
   write_checkpoint(out_dir, config_text, sys, observers, clock.cost());
@@ -154,13 +160,17 @@ nlohmann::json run_to_directory(const Config& config, const std::filesystem::pat
   }
   const RunClock clock(earlier);
   step_to_end(sc, out_dir, config_text, observers, clock);
+  if (sc.steady_chunk_steps) {
+    sc.steady.start = static_cast<double>(adaptive_steady_start_step(sys.step_count(), sc.steady_chunk_steps)) * sys.dt();
+    sc.steady.end = sys.time();
+  }
   for (Observer* o : observers) o->finish(sys);
   const RunCost cost = clock.cost();
   const double wall = cost.wall_time_s;
 
   const double n = static_cast<double>(sys.size());
   // Every step of the run, over all its segments, as is the wall time.
-  const double particle_steps = n * static_cast<double>(sc.total_steps);
+  const double particle_steps = n * static_cast<double>(sys.step_count());
   nlohmann::json summary;
   summary["granseg_version"] = build_version();
   summary["cell"] = resolved.cell.kind;
@@ -170,7 +180,7 @@ nlohmann::json run_to_directory(const Config& config, const std::filesystem::pat
   summary["t_c_wall"] = sys.wall_law().duration();
   summary["gamma_n"] = sys.pair_law().gamma_n;
   summary["gamma_n_wall"] = sys.wall_law().gamma_n;
-  summary["steps"] = sc.total_steps;
+  summary["steps"] = sys.step_count();
   summary["simulated_time"] = sys.time();
   summary["wall_time_s"] = wall;
   summary["run_segments"] = cost.segments;
@@ -193,6 +203,8 @@ nlohmann::json run_to_directory(const Config& config, const std::filesystem::pat
                       {"Gamma", resolved.drive.amplitude * std::pow(2.0 * kPi * resolved.drive.frequency, 2) /
                                     kStandardGravity}};
   summary["steady_interval"] = {{"start", sc.steady.start}, {"end", sc.steady.end}, {"blocks", sc.steady.blocks}};
+  // Why the run ended where it did; with run.until_steady the SteadyStop observer writes it.
+  if (!sc.steady_stop) summary["stop"] = {{"reason", "fixed_duration"}, {"time", sys.time()}};
   summary["energy"] = {{"work_by_walls", sys.ledger().work_by_walls},
                        {"dissipated", sys.ledger().dissipated},
                        {"kinetic_translational", sys.kinetic_translational()},

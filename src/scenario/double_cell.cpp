@@ -153,9 +153,17 @@ Scenario build_double_cell(const Config& c, const std::filesystem::path& out_dir
   Scenario sc = make_scenario(c, std::move(setup), state);
 
   auto compartments = std::make_unique<CompartmentCounter>(divider.name);
+  const CompartmentCounter& counter = *compartments;
   TimeSeriesColumns* columns = compartments.get();
   sc.observers.push_back(std::move(compartments));
   add_standard_observers(sc, c, out_dir, {columns});
+  if (c.run.until_steady) {
+    // After the time-series writer: a check reads the eps_1 row of its own step.
+    auto stop = std::make_unique<SteadyStop>(counter, steps_in(*c.run.min_duration, *c.run.dt), sc.total_steps,
+                                             steps_in(c.run.output_interval, *c.run.dt));
+    sc.steady_stop = stop.get();
+    sc.observers.push_back(std::move(stop));
+  }
   return sc;
 }
 

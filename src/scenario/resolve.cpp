@@ -50,6 +50,31 @@ Config resolve_config(const Config& in) {
     c.run.dt = c.run.dt_fraction * tc;
     derived("run.dt");
   }
+  // run.until_steady: the run's length is decided while it runs (measure/steady_stop.hpp),
+  // between run.min_duration and run.max_duration; run.duration is then the most it may last.
+  const auto& min = c.run.min_duration;
+  const auto& max = c.run.max_duration;
+  if (c.run.until_steady) {
+    if (c.cell.kind != "double")
+      throw ConfigError("run.until_steady", fmt::format("only the double cell (cell.kind = \"double\") can tell when it is "
+                                                        "steady: its compartment counter's eps_1 decides; the {} cell "
+                                                        "runs for run.duration",
+                                                        c.cell.kind));
+    if (!min) throw ConfigError("run.min_duration", "run.until_steady needs it: the simulated time of the first check [s]");
+    if (!max) throw ConfigError("run.max_duration", "run.until_steady needs it: the most simulated time the run may last [s]");
+    if (*min > *max)
+      throw ConfigError("run.min_duration", fmt::format("{:g} s is beyond run.max_duration = {:g} s", *min, *max));
+    // The steady interval of such a run is the second half of the run made: a start fixed in
+    // advance could lie beyond an early stop.
+    if (c.measure.steady_start)
+      throw ConfigError("measure.steady_start", "with run.until_steady the steady interval is the second half of the "
+                                                "run made, whose end is not known in advance: remove this key");
+    c.run.duration = *max;
+    derived("run.duration");
+  } else if (min || max) {
+    throw ConfigError(min ? "run.min_duration" : "run.max_duration",
+                      "is read only with run.until_steady = true (a run of fixed length lasts run.duration)");
+  }
   // Time is step * dt with an integer step count: beyond 2^53 steps it is no longer exact.
   if (c.run.duration / *c.run.dt > 9.0e15) {
     throw ConfigError("run.duration", fmt::format("{:g} s is {:.3g} steps of dt = {:g} s, more than a run can count "
@@ -64,11 +89,11 @@ Config resolve_config(const Config& in) {
   if (c.measure.sample_interval < dt)
     throw ConfigError("measure.sample_interval",
                       fmt::format("{:g} s is shorter than the time step dt = {:g} s", c.measure.sample_interval, dt));
-  if (!c.measure.steady_start) {
+  if (!c.measure.steady_start && !c.run.until_steady) {
     c.measure.steady_start = 0.5 * c.run.duration;
     derived("measure.steady_start");
   }
-  if (!(*c.measure.steady_start < c.run.duration))
+  if (c.measure.steady_start && !(*c.measure.steady_start < c.run.duration))
     throw ConfigError("measure.steady_start", fmt::format("{:g} s is not before the end of the run (run.duration = {:g} s)",
                                                           *c.measure.steady_start, c.run.duration));
 

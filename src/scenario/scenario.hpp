@@ -10,6 +10,7 @@
 #include "engine/observer.hpp"
 #include "engine/system.hpp"
 #include "measure/steady_interval.hpp"
+#include "measure/steady_stop.hpp"
 #include "measure/time_series.hpp"
 
 namespace granseg {
@@ -19,8 +20,13 @@ struct Scenario {
   std::unique_ptr<System> system;
   std::vector<std::unique_ptr<Observer>> observers;  // called in this order after each step
   TimeSeriesWriter* timeseries = nullptr;            // one of the observers
-  std::uint64_t total_steps = 0;
+  std::uint64_t total_steps = 0;  // with run.until_steady: the most the run may take
+  // With run.until_steady the steady interval is known only at the end (the second half of the
+  // run made, measure/steady_interval.hpp): steady_chunk_steps > 0 then, and steady holds only
+  // the block count until the run loop sets it.
   SteadyInterval steady;
+  std::uint64_t steady_chunk_steps = 0;
+  SteadyStop* steady_stop = nullptr;  // run.until_steady: the observer that decides the end
 
   std::vector<Observer*> observer_list() const;
 };

@@ -72,7 +72,13 @@ Scenario make_scenario(const Config& c, SystemSetup setup, const std::vector<Par
   sc.config = c;
   sc.system = std::make_unique<System>(std::move(setup));
   sc.total_steps = steps_in(c.run.duration, *c.run.dt);
-  sc.steady = {*c.measure.steady_start, c.run.duration, static_cast<std::size_t>(c.measure.blocks)};
+  sc.steady.blocks = static_cast<std::size_t>(c.measure.blocks);
+  if (c.run.until_steady) {
+    sc.steady_chunk_steps = adaptive_chunk_steps(sc.total_steps);
+  } else {
+    sc.steady.start = *c.measure.steady_start;
+    sc.steady.end = c.run.duration;
+  }
   return sc;
 }
 
@@ -88,8 +94,13 @@ void add_standard_observers(Scenario& sc, const Config& c, const std::filesystem
   sc.timeseries = timeseries.get();
   // The energy budget tracks every step's overlap, so it goes before the writer.
   sc.observers.insert(sc.observers.begin(), std::move(energy));
-  sc.observers.push_back(std::make_unique<DensityProfile>(c.cell.length, static_cast<std::size_t>(c.measure.profile_slabs),
-                                                          steps_in(c.measure.sample_interval, dt), sc.steady));
+  const auto slabs = static_cast<std::size_t>(c.measure.profile_slabs);
+  const std::uint64_t sample_every = steps_in(c.measure.sample_interval, dt);
+  sc.observers.push_back(sc.steady_chunk_steps
+                             ? std::make_unique<DensityProfile>(DensityProfile::until_steady(
+                                   c.cell.length, slabs, sample_every, sc.steady_chunk_steps, sc.total_steps,
+                                   sc.steady.blocks))
+                             : std::make_unique<DensityProfile>(c.cell.length, slabs, sample_every, sc.steady));
   sc.observers.push_back(std::make_unique<ContainmentGuard>(static_cast<std::uint64_t>(c.measure.containment_check_steps),
                                                                c.run.max_overlap_fraction));
   if (c.run.snapshot_interval > 0.0 && !out_dir.empty())

@@ -1,0 +1,131 @@
+#include "sweep/plan.hpp"
+
+#include <algorithm>
+#include <functional>
+#include <queue>
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+namespace granseg {
+
+CostModel read_cost_model(const std::filesystem::path& file) {
+  toml::table t;
+  try {
+    t = toml::parse_file(file.string());
+  } catch (const toml::parse_error& e) {
+    throw ConfigError("--cost-model", fmt::format("{}: {} (line {})", file.string(), e.description(),
+                                                  e.source().begin.line));
+  }
+  CostModel model;
+  for (const auto& [key, node] : t) {
+    const std::string name(key.str());
+    const toml::table* regime = node.as_table();
+    if (!regime) throw ConfigError(name, fmt::format("expected a table [{}] in {}", name, file.string()));
+    RegimeCost c;
+    for (const auto& [field, value] : *regime) {
+      const std::string path = name + "." + std::string(field.str());
+      if (field.str() == "ns_per_particle_step") {
+        const auto v = value.value<double>();
+        if (!v || !(*v > 0.0))
+          throw ConfigError(path, fmt::format("must be a positive number (in {})", file.string()));
+        c.ns_per_particle_step = *v;
+      } else if (field.str() == "measured") {
+        c.measured = value.value_or(std::string{});
+      } else {
+        throw ConfigError(path, fmt::format("unknown key in {} (a regime has ns_per_particle_step and measured)",
+                                            file.string()));
+      }
+    }
+    if (c.ns_per_particle_step <= 0.0)
+      throw ConfigError(name + ".ns_per_particle_step", fmt::format("missing in {}", file.string()));
+    model[name] = c;
+  }
+  return model;
+}
+
+std::string regime_of(const Config& c) {
+  const auto& g = c.gravity.vector;
+  if (g[0] != 0.0 || g[1] != 0.0 || g[2] != 0.0) return "gravity_bed";
+  return c.cell.kind == "double" ? "double_zero_g" : "single_zero_g";
+}
+
+double longest_first_makespan(std::vector<double> durations, int cores) {
+  std::sort(durations.begin(), durations.end(), std::greater<>());
+  // The time each core becomes free, earliest on top.
+  std::priority_queue<double, std::vector<double>, std::greater<>> free_at;
+  for (int k = 0; k < std::max(cores, 1); ++k) free_at.push(0.0);
+  double end = 0.0;
+  for (double d : durations) {
+    const double start = free_at.top();
+    free_at.pop();
+    free_at.push(start + d);
+    end = std::max(end, start + d);
+  }
+  return end;
+}
+
+ReproductionPlan plan_reproduction(const std::vector<PlannedStudyRuns>& studies, const CostModel& model, int cores,
+                                   bool count_finished) {
+  ReproductionPlan plan;
+  plan.cores = std::max(cores, 1);
+  std::vector<double> left_seconds;
+  for (const auto& s : studies) {
+    StudyPlan p;
+    p.name = s.name;
+    for (const auto& run : s.runs) {
+      const std::string regime = regime_of(run.config);
+      const auto it = model.find(regime);
+      if (it == model.end())
+        throw ConfigError("--cost-model", fmt::format("no figure for the regime [{}] (needed by {})", regime, run.label));
+      const double steps = particle_steps_of(run.config);
+      const double seconds = steps * it->second.ns_per_particle_step * 1e-9;
+      ++p.runs;
+      ++p.regimes[regime];
+      if (run.config.run.until_steady) ++p.adaptive;
+      p.core_hours_all += seconds / 3600.0;
+      if (count_finished && !finished_summary(run).is_null()) {
+        ++p.done;
+        continue;
+      }
+      p.particle_steps_left += steps;
+      p.core_hours_left += seconds / 3600.0;
+      left_seconds.push_back(seconds);
+    }
+    plan.runs += p.runs;
+    plan.done += p.done;
+    plan.adaptive += p.adaptive;
+    plan.core_hours_left += p.core_hours_left;
+    plan.core_hours_all += p.core_hours_all;
+    plan.studies.push_back(std::move(p));
+  }
+  plan.wall_hours_left = longest_first_makespan(std::move(left_seconds), plan.cores) / 3600.0;
+  return plan;
+}
+
+std::string plan_text(const ReproductionPlan& plan, const CostModel& model) {
+  std::string out =
+      "| study | runs | done | adaptive | regimes (runs) | particle-steps left | core-hours left | core-hours all |\n"
+      "|---|---|---|---|---|---|---|---|\n";
+  for (const auto& s : plan.studies) {
+    std::string regimes;
+    for (const auto& [name, n] : s.regimes) regimes += fmt::format("{}{} ({})", regimes.empty() ? "" : ", ", name, n);
+    out += fmt::format("| {} | {} | {} | {} | {} | {:.3g} | {:.2f} | {:.2f} |\n", s.name, s.runs, s.done, s.adaptive,
+                       regimes, s.particle_steps_left, s.core_hours_left, s.core_hours_all);
+  }
+  out += fmt::format("| **total** | {} | {} | {} | | | **{:.2f}** | {:.2f} |\n\n", plan.runs, plan.done, plan.adaptive,
+                     plan.core_hours_left, plan.core_hours_all);
+  out += fmt::format("Wall time of the runs left on {} core{}: **{:.2f} h** (longest first, each run on one core, as "
+                     "reproduce schedules them).\n",
+                     plan.cores, plan.cores == 1 ? "" : "s", plan.wall_hours_left);
+  if (plan.adaptive)
+    out += fmt::format("The {} adaptive runs (run.until_steady) are costed at their run.max_duration: upper bounds, "
+                       "since they stop once their plateau is established.\n",
+                       plan.adaptive);
+  out += "Cost per particle-step, one run on one core:\n";
+  for (const auto& [name, c] : model)
+    out += fmt::format("- {}: {:g} ns ({})\n", name, c.ns_per_particle_step, c.measured.empty() ? "no source given" : c.measured);
+  return out;
+}
+
+}  // namespace granseg
