@@ -19,6 +19,7 @@ add_executable(granseg_tests
   test_sweep.cpp
   test_engine_invariants.cpp
   test_until_steady.cpp
+  test_plan.cpp
 )
 target_link_libraries(granseg_tests PRIVATE granseg_lib GTest::gtest_main)
 target_compile_definitions(granseg_tests PRIVATE GRANSEG_BINARY="$<TARGET_FILE:granseg>"

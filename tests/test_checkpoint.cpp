@@ -264,3 +264,87 @@ TEST(Checkpoint, IndicesOutOfRangeAreRefusedNotFollowed) {
     EXPECT_THROW(b.checkpoint(in), CheckpointError) << tag;
   }
 }
+
+namespace {
+// run.until_steady on a small soft cell that stops by its plateau rule at about 5 s of
+// simulated time (tests/test_until_steady.cpp has the physics), checkpointing every 0.25 s.
+std::vector<std::string> until_steady_args(const fs::path& dir) {
+  std::vector<std::string> a{"run", kDoubleCell, "--out", dir.string()};
+  for (const char* s : {"particles.count=150", "cell.length=0.04", "drive.frequency=30", "drive.amplitude=3e-3",
+                        "contact.particle.stiffness=1e3", "contact.wall.stiffness=1e3", "run.dt_fraction=0.2",
+                        "run.snapshot_interval=0", "run.progress_interval=0", "pistons.right_2.amplitude=0",
+                        "run.until_steady=true", "run.min_duration=3", "run.max_duration=12",
+                        "run.checkpoint_interval=0.25"}) {
+    a.push_back("--set");
+    a.push_back(s);
+  }
+  return a;
+}
+
+// The last time in DIR/timeseries.csv (flushed at each checkpoint), or -1.
+double last_row_time(const fs::path& dir) {
+  std::ifstream in(dir / "timeseries.csv");
+  std::string line, last;
+  while (std::getline(in, line))
+    if (!line.empty() && line.back() != ',') last = line;
+  try {
+    return last.empty() ? -1.0 : std::stod(last.substr(0, last.find(',')));
+  } catch (const std::exception&) {
+    return -1.0;  // the header, or a row cut short
+  }
+}
+
+// Until the run in DIR has checkpointed past simulated time t, finished, or 2 minutes passed
+// (a run that died: the test then fails on its exit status).
+void wait_until_past(const fs::path& dir, double t) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(2);
+  while (last_row_time(dir) < t && !fs::exists(dir / "summary.json") && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+}
+
+void expect_same_adaptive_run(const fs::path& a, const fs::path& b) {
+  for (const char* f : {"final_state.csv", "timeseries.csv", "profile.csv"}) EXPECT_EQ(read(a / f), read(b / f)) << f;
+  const auto sa = nlohmann::json::parse(read(a / "summary.json")), sb = nlohmann::json::parse(read(b / "summary.json"));
+  for (const char* key : {"stop", "steps", "simulated_time", "steady_interval", "profile", "segregation", "compartments",
+                          "energy"}) {
+    EXPECT_EQ(sa[key], sb[key]) << key;
+  }
+  EXPECT_EQ(sa["stop"]["reason"], "plateau_segregated");  // the case stops early, so the stop step is the rule's
+}
+}  // namespace
+
+// A run that decides its own end, stopped (SIGTERM) after its first checks and resumed, stops
+// at the same step with the same outputs as the uninterrupted run: the checks and their
+// outcome are part of the checkpoint, and the schedule is in the run's own steps.
+TEST(Checkpoint, AnAdaptiveRunStoppedAndResumedStopsAtTheSameStepBitwise) {
+  const fs::path ref = fs::temp_directory_path() / "granseg_ckpt_until_steady_reference";
+  const fs::path dir = fs::temp_directory_path() / "granseg_ckpt_until_steady";
+  fs::remove_all(ref);
+  fs::remove_all(dir);
+  ASSERT_EQ(run_to_end(until_steady_args(ref), ref.string() + ".log"), 0) << read(ref.string() + ".log");
+  const double stop = nlohmann::json::parse(read(ref / "summary.json"))["stop"]["time"].get<double>();
+  ASSERT_GT(stop, 3.3) << "the reference must make checks before it stops";
+
+  const Child c = spawn(until_steady_args(dir), dir.string() + ".log");
+  // Past the first check (at 3 s), before the stop: the restored state holds checks already made.
+  wait_until_past(dir, 3.05);
+  kill(c.pid, SIGTERM);
+  const int rc = wait_for(c);
+  if (rc == 0) GTEST_SKIP() << "the run finished before SIGTERM arrived";
+  ASSERT_EQ(rc, 128 + SIGTERM) << read(dir.string() + ".log");
+  ASSERT_EQ(run_to_end({"run", "--resume", dir.string()}, dir.string() + ".resume.log"), 0)
+      << read(dir.string() + ".resume.log");
+  const auto resumed = nlohmann::json::parse(read(dir / "summary.json"));
+  EXPECT_EQ(resumed["run_segments"], 2);
+  expect_same_adaptive_run(ref, dir);
+
+  // Killed at any moment (SIGKILL: only the periodic checkpoints to go on from) and resumed.
+  fs::remove_all(dir);
+  const Child k = spawn(until_steady_args(dir), dir.string() + ".log");
+  wait_until_past(dir, 3.5);
+  kill(k.pid, SIGKILL);
+  if (wait_for(k) == 0) GTEST_SKIP() << "the run finished before SIGKILL arrived";
+  ASSERT_EQ(run_to_end({"run", "--resume", dir.string()}, dir.string() + ".resume.log"), 0)
+      << read(dir.string() + ".resume.log");
+  expect_same_adaptive_run(ref, dir);
+}

@@ -360,3 +360,19 @@ TEST(CliTable, HelpGivesAnExamplePerSubcommandAndNoCli11Noise) {
   EXPECT_NE(run("sweep --help").output.find("runs/<point>/s<seed>"), std::string::npos);
   EXPECT_NE(run("flux --help").output.find("0 (the default): one per core"), std::string::npos);
 }
+
+TEST(Cli, ReproducePlanPrintsTheCostAndRunsNothing) {
+  const fs::path out = fs::temp_directory_path() / "granseg_cli_plan_out";
+  fs::remove_all(out);
+  const std::string studies = std::string(GRANSEG_TEST_SOURCE_DIR) + "/tests/data/tiny_studies";
+  const std::string model = std::string(GRANSEG_TEST_SOURCE_DIR) + "/studies/cost_model.toml";
+  const Result r = run("reproduce --quick --plan --studies " + studies + " --cost-model " + model + " --jobs 2 --out " +
+                       out.string());
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("| **total** |"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("on 2 cores"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));  // a plan writes nothing
+  const Result bad = run("reproduce --full --plan --studies " + studies + " --cost-model /nonexistent.toml");
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("--cost-model"), std::string::npos) << bad.output;
+}
