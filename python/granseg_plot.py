@@ -125,7 +125,12 @@ def config_caption(config, n=True, seeds=None, duration=True):
     if gravity and any(gravity):
         parts.append(f"g = ({', '.join(f'{v:g}' for v in gravity)}) m/s$^2$")
     if duration:
-        parts.append(f"{config['run']['duration']:g} s")
+        run = config["run"]
+        # An adaptive run (run.until_steady) has no fixed duration: its range is what the config says.
+        if run.get("until_steady"):
+            parts.append(f"until steady, {run['min_duration']:g}-{run['max_duration']:g} s")
+        else:
+            parts.append(f"{run['duration']:g} s")
     if seeds is None:
         seeds = [config["run"]["seed"]]
     if seeds:

@@ -266,7 +266,8 @@ TEST(Sweep, QuickTableMayOnlyChangeKeysTheSweepHas) {
 TEST(Sweep, EveryShippedStudyLoadsInBothModes) {
   std::size_t studies = 0;
   for (const auto& e : fs::directory_iterator(fs::path(GRANSEG_TEST_SOURCE_DIR) / "studies")) {
-    if (e.path().extension() != ".toml") continue;
+    // cost_model.toml is reproduce --plan's cost model, not a study.
+    if (e.path().extension() != ".toml" || e.path().filename() == "cost_model.toml") continue;
     ++studies;
     for (const SweepMode mode : {SweepMode::kFull, SweepMode::kQuick}) {
       SCOPED_TRACE(e.path().string() + (mode == SweepMode::kQuick ? " (quick)" : " (full)"));

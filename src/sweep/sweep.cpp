@@ -279,7 +279,7 @@ SweepResult run_sweep(const SweepSpec& spec, const std::filesystem::path& sweep_
   std::string results =
       header +
       ",seed,verdict,eps,eps_raw,eps_raw_stderr,correlation_time,tau,tau_censored,tau_lower_bound,segregated,"
-      "still_changing,wall_time_s\n";
+      "still_changing,simulated_time,stop_reason,wall_time_s\n";
   std::string summary =
       header +
       ",runs,segregated_runs,not_segregated_runs,not_resolved_runs,still_changing_runs,segregated_fraction,"
@@ -328,7 +328,10 @@ SweepResult run_sweep(const SweepSpec& spec, const std::filesystem::path& sweep_
                              seg.at("tau_censored").get<bool>() ? 1 : 0, number(o.tau_lower_bound),
                              o.verdict == SegregationVerdict::segregated ? 1 : 0, o.still_changing ? 1 : 0);
       }
-      results += fmt::format("{}{},{},{},{:.3f}\n", point.name, values, seed, fields, s.value("wall_time_s", 0.0));
+      // How long the run went and why it ended there (an adaptive run: its plateau or its maximum).
+      const std::string stop = s.contains("stop") ? s["stop"].value("reason", "") : "";
+      results += fmt::format("{}{},{},{},{:.9g},{},{:.3f}\n", point.name, values, seed, fields,
+                             s.value("simulated_time", 0.0), stop, s.value("wall_time_s", 0.0));
     }
     const SeedStatistics st = seed_statistics(seeds);
     const auto fraction = [&](std::size_t count) {

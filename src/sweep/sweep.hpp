@@ -22,7 +22,8 @@
 //
 // Outputs in DIR: runs/<point>/<seed>/ (each run's usual outputs), results.csv (one row per run:
 // point, swept values, seed, the segregation verdict, eps, eps_raw with its error, the
-// correlation time, tau or its censoring, segregated, still_changing, wall time), points.csv
+// correlation time, tau or its censoring, segregated, still_changing, wall time, simulated time,
+// why the run stopped), points.csv
 // (per point: the seeds together by analysis/seed_statistics.hpp), sweep.toml (a copy of the
 // sweep file) and points.json (the values of each point). A repeated sweep reuses finished runs.
 #include <cstdint>
