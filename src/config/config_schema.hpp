@@ -132,7 +132,8 @@ void visit_config(V& v, Config& c) {
           Rule::positive());
 
   v.value("measure.steady_start", c.measure.steady_start,
-          "start of the steady-state interval for profile and window rates [s]; default duration/2",
+          "start of the steady-state interval for profile and window rates [s]; default duration/2; not with "
+          "run.until_steady (there: the second half of the run made)",
           Rule::non_negative());
   v.value("measure.sample_interval", c.measure.sample_interval, "time between density-profile samples [s]",
           Rule::positive());
