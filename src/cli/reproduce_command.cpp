@@ -199,7 +199,7 @@ void add_reproduce_command(CLI::App& app) {
   cmd->add_option("--studies", o->studies_dir, "directory of study files (default: the source tree's studies/)");
   cmd->add_option("--only", o->only, "only the studies whose names start with these (e.g. fig9,fig10)")->delimiter(',');
   cmd->add_flag("--no-report", o->no_report, "run and tabulate, but do not call the report script");
-  cmd->add_flag("--plan", o->plan,
+  cmd->add_flag("--plan,--dry-run", o->plan,
                 "run nothing: print the runs of each study, their predicted cost (core-hours) and the wall time on "
                 "--jobs cores");
   cmd->add_option("--cost-model", o->cost_model,
