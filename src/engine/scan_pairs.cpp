@@ -67,34 +67,33 @@ GRANSEG_KERNEL void pair_contact_kernel(
 // waited on the running count (the store's address): measured 1.5x slower on the gas.
 constexpr std::size_t kFilterChunk = 256;
 
-std::size_t compact_touching(std::size_t first_pair, std::size_t m, const std::uint8_t* __restrict touch,
-                             std::uint32_t* __restrict hits) {
-  std::size_t nhits = 0;
-  for (std::size_t k = 0; k < m; ++k) {
-    hits[nhits] = static_cast<std::uint32_t>(first_pair + k);
-    nhits += touch[k];
-  }
-  return nhits;
-}
-
-// The listed pairs [begin, end) closer than d0 (d02 = d0^2), compacted into hits; returns
-// their number.
-std::size_t touching_pairs(std::size_t begin, std::size_t end, const std::uint32_t* __restrict first,
-                           const std::uint32_t* __restrict second, const double* __restrict x,
-                           const double* __restrict y, const double* __restrict z, double d02,
-                           std::uint32_t* __restrict hits) {
+// The pairs [begin, end) for which touches(k) holds, compacted into hits; returns their number.
+template <class Touches>
+inline std::size_t compact_touching(std::size_t begin, std::size_t end, Touches touches,
+                                    std::uint32_t* __restrict hits) {
   std::uint8_t touch[kFilterChunk];
   std::size_t nhits = 0;
   for (std::size_t c = begin; c < end; c += kFilterChunk) {
     const std::size_t m = std::min(kFilterChunk, end - c);
+    for (std::size_t k = 0; k < m; ++k) touch[k] = touches(c + k);
     for (std::size_t k = 0; k < m; ++k) {
-      const std::uint32_t i = first[c + k], j = second[c + k];
-      const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
-      touch[k] = dx * dx + dy * dy + dz * dz < d02;
+      hits[nhits] = static_cast<std::uint32_t>(c + k);
+      nhits += touch[k];
     }
-    nhits += compact_touching(c, m, touch, hits + nhits);
   }
   return nhits;
+}
+
+// The listed pairs [begin, end) closer than d0 (d02 = d0^2), compacted into hits.
+std::size_t touching_pairs(std::size_t begin, std::size_t end, const std::uint32_t* __restrict first,
+                           const std::uint32_t* __restrict second, const double* __restrict x,
+                           const double* __restrict y, const double* __restrict z, double d02,
+                           std::uint32_t* __restrict hits) {
+  return compact_touching(begin, end, [&](std::size_t k) {
+    const std::uint32_t i = first[k], j = second[k];
+    const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
+    return dx * dx + dy * dy + dz * dz < d02;
+  }, hits);
 }
 
 // x, y, z, 0 per particle: one 32-byte load per particle of a pair. GCC's vector extension
@@ -118,19 +117,12 @@ GRANSEG_KERNEL std::size_t touching_pairs_packed(std::size_t begin, std::size_t 
                                                  const std::uint32_t* __restrict second,
                                                  const double* __restrict rows, double d02,
                                                  std::uint32_t* __restrict hits) {
-  std::uint8_t touch[kFilterChunk];
-  std::size_t nhits = 0;
-  for (std::size_t c = begin; c < end; c += kFilterChunk) {
-    const std::size_t m = std::min(kFilterChunk, end - c);
-    for (std::size_t k = 0; k < m; ++k) {
-      const Row4 d = *reinterpret_cast<const Row4*>(rows + 4 * std::size_t{first[c + k]}) -
-                     *reinterpret_cast<const Row4*>(rows + 4 * std::size_t{second[c + k]});
-      const Row4 q = d * d;
-      touch[k] = q[0] + q[1] + q[2] < d02;
-    }
-    nhits += compact_touching(c, m, touch, hits + nhits);
-  }
-  return nhits;
+  return compact_touching(begin, end, [&](std::size_t k) {
+    const Row4 d = *reinterpret_cast<const Row4*>(rows + 4 * std::size_t{first[k]}) -
+                   *reinterpret_cast<const Row4*>(rows + 4 * std::size_t{second[k]});
+    const Row4 q = d * d;
+    return q[0] + q[1] + q[2] < d02;
+  }, hits);
 }
 
 }  // namespace
