@@ -150,6 +150,9 @@ TEST(SingleCell, ThreadCountDoesNotChangeATrajectoryWithManyContactsPerParticle)
   run_scenario(a);
   run_scenario(b);
   EXPECT_GT(a.system->ledger().contacts, 300u) << "no bed formed: the test would not exercise many contacts";
+  // More listed pairs than particles: the pair filter reads the packed position rows, and the
+  // second block applies the rows of the first that reach into it.
+  EXPECT_GT(a.system->neighbor_list().pairs(), a.system->size()) << "the dense filter would not be exercised";
   EXPECT_EQ(a.system->snapshot().x, b.system->snapshot().x);
   EXPECT_EQ(a.system->snapshot().vx, b.system->snapshot().vx);
   EXPECT_EQ(a.system->snapshot().wy, b.system->snapshot().wy);
