@@ -180,7 +180,11 @@ void run_reproduce(const ReproduceOptions& o) {
                                          "covers what finished",
                                          failed, pool.size(), step_failures));
   }
-  fmt::print(stderr, "granseg: wrote {}\n", (out / "report.md").string());
+  if (o.no_report) {
+    fmt::print(stderr, "granseg: wrote the tables of each study under {} (no report: --no-report)\n", out.string());
+  } else {
+    fmt::print(stderr, "granseg: wrote {}\n", (out / "report.md").string());
+  }
 }
 
 }  // namespace
