@@ -20,7 +20,8 @@ struct SumTarget {
 };
 
 // Which side of a row a loop adds: the force on i (first), or -F on j (second, with the same
-// torque: T = -a n x F_t for both); j only where it lies below `below` / in [lo, hi).
+// torque: T = -a n x F_t for both); j only where the block owns it (below hi for its own rows,
+// in [lo, hi) for an earlier block's spill rows).
 enum class Rows { kFirst, kFirstAndSecondBelow, kSecondWithin };
 
 // Adds rows (all, or those listed in `pick`) to the sums; each particle touched is listed

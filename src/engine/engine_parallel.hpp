@@ -1,7 +1,9 @@
 #pragma once
 // What the engine's parts share: the blocks that split the particles (the unit of parallel
 // work), the OpenMP region of a step, and the kernel clones. Included by src/engine/*.cpp only.
+#include <algorithm>
 #include <cstddef>
+#include <cstdint>
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -28,6 +30,29 @@ inline void block_of(std::size_t count, int b, int nb, std::size_t& lo, std::siz
 // Kernels over the particle arrays take restrict-qualified pointer parameters because GCC
 // honours restrict there (not on local variables): without it the streams defeat its alias
 // checks and the loops stay scalar.
+
+// The filters of the scans (listed pairs, wall entries): the items [begin, end) for which
+// passes(k) holds, compacted into hits; returns their number. In chunks: first the tests
+// (independent of each other), then the compaction, branch-free (the slot is written for
+// every item, the count advances for those that pass). With the compaction's store inside the
+// test loop, each iteration's loads waited on the running count (the store's address):
+// measured 1.5x slower on the zero-g gas's pair filter.
+inline constexpr std::size_t kFilterChunk = 256;
+
+template <class Passes>
+inline std::size_t compact_passing(std::size_t begin, std::size_t end, Passes passes, std::uint32_t* __restrict hits) {
+  std::uint8_t pass[kFilterChunk];
+  std::size_t nhits = 0;
+  for (std::size_t c = begin; c < end; c += kFilterChunk) {
+    const std::size_t m = std::min(kFilterChunk, end - c);
+    for (std::size_t k = 0; k < m; ++k) pass[k] = passes(c + k);
+    for (std::size_t k = 0; k < m; ++k) {
+      hits[nhits] = static_cast<std::uint32_t>(c + k);
+      nhits += pass[k];
+    }
+  }
+  return nhits;
+}
 
 // Run body(t, nt) on `threads` OpenMP threads, or directly when there is one. Calling the
 // kernels from inside the region, rather than putting `omp for` on their loops, keeps their

@@ -9,6 +9,7 @@
 namespace granseg {
 
 using engine_detail::block_of;
+using engine_detail::compact_passing;
 
 namespace {
 
@@ -61,35 +62,12 @@ GRANSEG_KERNEL void pair_contact_kernel(
   }
 }
 
-// The filters below work in chunks: first the tests (independent of each other), then the
-// compaction, branch-free (the slot is written for every pair, the count advances for the
-// touching ones). With the compaction's store inside the test loop, each iteration's loads
-// waited on the running count (the store's address): measured 1.5x slower on the gas.
-constexpr std::size_t kFilterChunk = 256;
-
-// The pairs [begin, end) for which touches(k) holds, compacted into hits; returns their number.
-template <class Touches>
-inline std::size_t compact_touching(std::size_t begin, std::size_t end, Touches touches,
-                                    std::uint32_t* __restrict hits) {
-  std::uint8_t touch[kFilterChunk];
-  std::size_t nhits = 0;
-  for (std::size_t c = begin; c < end; c += kFilterChunk) {
-    const std::size_t m = std::min(kFilterChunk, end - c);
-    for (std::size_t k = 0; k < m; ++k) touch[k] = touches(c + k);
-    for (std::size_t k = 0; k < m; ++k) {
-      hits[nhits] = static_cast<std::uint32_t>(c + k);
-      nhits += touch[k];
-    }
-  }
-  return nhits;
-}
-
 // The listed pairs [begin, end) closer than d0 (d02 = d0^2), compacted into hits.
 std::size_t touching_pairs(std::size_t begin, std::size_t end, const std::uint32_t* __restrict first,
                            const std::uint32_t* __restrict second, const double* __restrict x,
                            const double* __restrict y, const double* __restrict z, double d02,
                            std::uint32_t* __restrict hits) {
-  return compact_touching(begin, end, [&](std::size_t k) {
+  return compact_passing(begin, end, [&](std::size_t k) {
     const std::uint32_t i = first[k], j = second[k];
     const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
     return dx * dx + dy * dy + dz * dz < d02;
@@ -117,7 +95,7 @@ GRANSEG_KERNEL std::size_t touching_pairs_packed(std::size_t begin, std::size_t 
                                                  const std::uint32_t* __restrict second,
                                                  const double* __restrict rows, double d02,
                                                  std::uint32_t* __restrict hits) {
-  return compact_touching(begin, end, [&](std::size_t k) {
+  return compact_passing(begin, end, [&](std::size_t k) {
     const Row4 d = *reinterpret_cast<const Row4*>(rows + 4 * std::size_t{first[k]}) -
                    *reinterpret_cast<const Row4*>(rows + 4 * std::size_t{second[k]});
     const Row4 q = d * d;
@@ -127,16 +105,16 @@ GRANSEG_KERNEL std::size_t touching_pairs_packed(std::size_t begin, std::size_t 
 
 }  // namespace
 
-// Two passes, as the wall scan: a branch-free filter compacts the pairs that touch, then the
-// contacts are evaluated in a loop without a data-dependent branch. In a dense bed about two
-// thirds of the listed pairs touch, and a branch taken at random would flush the long
-// sqrt/div chains of the contacts in flight.
 void System::pack_positions(int b) {
   std::size_t lo, hi;
   block_of(p_.size(), b, blocks_, lo, hi);
   pack_rows(lo, hi, p_.x.data(), p_.y.data(), p_.z.data(), rows4());
 }
 
+// Two passes, as the wall scan: a branch-free filter compacts the pairs that touch, then the
+// contacts are evaluated in a loop without a data-dependent branch. In a dense bed about two
+// thirds of the listed pairs touch, and a branch taken at random would flush the long
+// sqrt/div chains of the contacts in flight.
 void System::scan_pairs(std::size_t begin, std::size_t end, std::uint32_t particle_end, bool packed,
                         BlockBuffers& out) const {
   const double d0 = 2.0 * p_.radius, d02 = d0 * d0;

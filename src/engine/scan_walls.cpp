@@ -8,6 +8,8 @@
 
 namespace granseg {
 
+using engine_detail::compact_passing;
+
 namespace {
 
 // The plane-wall contacts of the filtered entries hits (indices into entry): whether each
@@ -15,8 +17,8 @@ namespace {
 // torque, overlap, dissipated power and the wall's power on the particle. The wall's normal
 // is +-e_axis and it moves along it at wall_v. Arithmetic term by term as evaluate() and the
 // scalar path had it; the values of non-touching entries are discarded by the caller. Written
-// for vectorization like pair_contact_kernel, but GCC 12 keeps this loop scalar in every clone
-// ("control flow in loop"); the branch-free loop is still faster than the branchy one was.
+// for vectorization like pair_contact_kernel: GCC vectorizes it in the AVX2 and AVX-512 clones
+// (with -fno-trapping-math), not in the baseline one.
 GRANSEG_KERNEL void plane_contact_kernel(
     std::size_t nhits, const std::uint32_t* __restrict hits, const std::uint32_t* __restrict entry,
     const PlaneWallAt wall, double R, double hm, double hi, const Vec3 mg, const SpringDashpot law,
@@ -104,11 +106,10 @@ void System::scan_walls(std::size_t particle_begin, std::size_t particle_end, Bl
       const PlaneWallAt now = wall.at(t);
       const int a = wall.axis;
       const double* __restrict pa = pos[a];
-      for (std::size_t e = lo; e < hi_e; ++e) {
+      nhits = compact_passing(lo, hi_e, [&](std::size_t e) {
         const std::uint32_t i = entry[e];
-        hits[nhits] = static_cast<std::uint32_t>(e);
-        nhits += (now.distance(pa[i]) < R) | ((bits[i] & bit) != 0);
-      }
+        return (now.distance(pa[i]) < R) | ((bits[i] & bit) != 0);
+      }, hits);
       ContactColumns& c = out.wall_scratch;
       c.reserve_rows(nhits);
       if (out.touching.size() < nhits) out.touching.resize(nhits);
@@ -140,11 +141,10 @@ void System::scan_walls(std::size_t particle_begin, std::size_t particle_end, Bl
     // Divider plate: face, edge or corner by one rule, the normal from the closest solid point
     // to the centre. Few particles touch a plate; these stay scalar.
     const DividerPlate& d = plates_[k - nplanes];
-    for (std::size_t e = lo; e < hi_e; ++e) {
+    nhits = compact_passing(lo, hi_e, [&](std::size_t e) {
       const std::uint32_t i = entry[e];
-      hits[nhits] = static_cast<std::uint32_t>(e);
-      nhits += (std::abs(pos[1][i] - d.y0) < R) | ((bits[i] & bit) != 0);
-    }
+      return (std::abs(pos[1][i] - d.y0) < R) | ((bits[i] & bit) != 0);
+    }, hits);
     w.reserve_rows(w.size + nhits);
     const std::uint32_t plate_bit = 1u << (k - nplanes);
     for (std::size_t h = 0; h < nhits; ++h) {

@@ -258,8 +258,12 @@ class System {
   std::vector<std::uint8_t> in_contact_, in_contact_prev_;
   std::vector<double> pos4_;        // x, y, z, 0 per particle, when packs_positions(), from rows4()
   // pos4_'s rows start on 32 bytes, so that no row straddles two cache lines.
-  double* rows4() { return reinterpret_cast<double*>((reinterpret_cast<std::uintptr_t>(pos4_.data()) + 31) & ~std::uintptr_t{31}); }
-  const double* rows4() const { return const_cast<System*>(this)->rows4(); }
+  template <class T>
+  static T* on_32_bytes(T* p) {
+    return reinterpret_cast<T*>((reinterpret_cast<std::uintptr_t>(p) + 31) & ~std::uintptr_t{31});
+  }
+  double* rows4() { return on_32_bytes(pos4_.data()); }
+  const double* rows4() const { return on_32_bytes(pos4_.data()); }
   std::vector<double> block_max_;   // per-block largest squared speed of the drift
   std::vector<double> block_disp_;  // per-block largest squared displacement, when measured
   // An upper bound on every particle's displacement since the list was built [m]; unknown
