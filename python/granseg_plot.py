@@ -20,6 +20,12 @@ For a flux-model directory (granseg model):
   model_flux.png      the measured F(N) of the window and the interpolant the model uses
   model_eps.png       |eps_1(t)| of the model, with the DEM run's when compared (paper Fig. 6b)
   bifurcation.png     steady eps versus total N, stable and unstable branches (model Fig. 9b)
+For a design directory (granseg design: design.csv and a summary.json of kind "design"):
+  figures/design_<drive>.png  one per drive: maps over window centre x N of the flux model's eps(T)
+                      and tau (censored: tau > model horizon; no segregation; no model value hatched),
+                      the feasible region outlined, DEM-confirmed candidates circled, the best starred
+  figures/confirm.png the confirmed candidates (confirm.csv): eps(T) and tau, flux model beside DEM
+                      (a censored DEM tau drawn as its lower bound with an upward arrow)
 A plot whose inputs are missing is skipped with a message.
 """
 import csv
@@ -27,6 +33,7 @@ import glob
 import json
 import math
 import os
+import re
 import sys
 
 import matplotlib
@@ -330,6 +337,375 @@ def plot_model(model_dir):
     return written
 
 
+# ---- design directories (granseg design) ----
+
+DESIGN_OUTLINE_COLOR = "#ee3377"
+DESIGN_NO_VALUE = dict(facecolor="0.85", edgecolor="0.55", hatch="//", lw=0)
+DESIGN_CENSORED = dict(facecolor="white", edgecolor="0.15", hatch="xx", lw=0)
+DESIGN_NOT_SEGREGATED = dict(facecolor="#bbddee", edgecolor="#6699bb", hatch="..", lw=0)
+DESIGN_NUMBERS_MAX = 12  # numbers are written in the cells when the grid is at most this many cells each way
+
+
+def number_or_none(text):
+    """A CSV field as a float; None when empty or not a number."""
+    try:
+        v = float(text)
+    except (TypeError, ValueError):
+        return None
+    return v if math.isfinite(v) else None
+
+
+def flag(text):
+    """A 0/1 CSV field as a bool (empty: False)."""
+    v = number_or_none(text)
+    return v is not None and v != 0
+
+
+def is_design_dir(run_dir):
+    """A granseg design output: design.csv beside a summary.json of kind "design"."""
+    if not os.path.exists(os.path.join(run_dir, "design.csv")):
+        return False
+    try:
+        with open(os.path.join(run_dir, "summary.json")) as f:
+            return json.load(f).get("kind") == "design"
+    except (OSError, ValueError, AttributeError):
+        return False
+
+
+def feasible_outline(feasible):
+    """Edge segments of the feasible region of a grid of cells.
+
+    feasible[i][j] (true/false) is the cell of row i (y from i to i + 1) and column j (x from j to
+    j + 1). Returns the cell edges between a feasible cell and an infeasible one or the grid's border,
+    each as ((x0, y0), (x1, y1)) with the smaller end first, sorted."""
+    rows = len(feasible)
+
+    def ok(i, j):
+        return 0 <= i < rows and 0 <= j < len(feasible[i]) and bool(feasible[i][j])
+
+    segments = []
+    for i in range(rows):
+        for j in range(len(feasible[i])):
+            if not ok(i, j):
+                continue
+            if not ok(i - 1, j):
+                segments.append(((j, i), (j + 1, i)))
+            if not ok(i + 1, j):
+                segments.append(((j, i + 1), (j + 1, i + 1)))
+            if not ok(i, j - 1):
+                segments.append(((j, i), (j, i + 1)))
+            if not ok(i, j + 1):
+                segments.append(((j + 1, i), (j + 1, i + 1)))
+    return sorted(segments)
+
+
+def drive_caption(row):
+    """'f = 7 Hz, A = 2 mm (Gamma = 0.39), zero gravity' from a design.csv or confirm.csv row."""
+    f = number_or_none(row.get("drive_frequency"))
+    a = number_or_none(row.get("drive_amplitude"))
+    gamma = number_or_none(row.get("gamma"))
+    g = number_or_none(row.get("gravity"))
+    parts = [f"f = {f:g} Hz" if f is not None else "f = ?",
+             f"A = {1e3 * a:g} mm" if a is not None else "A = ?"]
+    if gamma is not None:
+        parts[-1] += f" ($\\Gamma$ = {gamma:.3g})"
+    if g is None:
+        parts.append("gravity ?")
+    elif g == 0:
+        parts.append("zero gravity")
+    else:
+        parts.append(f"g = {g:g} m/s$^2$")
+    return ", ".join(parts)
+
+
+def design_label(row):
+    """'N=2400, x_l=20 mm, 7 Hz' for a candidate."""
+    n = number_or_none(row.get("N"))
+    x = number_or_none(row.get("window_center"))
+    f = number_or_none(row.get("drive_frequency"))
+    return (f"N={n:.0f}" if n is not None else "N=?") + ", " \
+        + (f"x_l={1e3 * x:g} mm" if x is not None else "x_l=?") + ", " \
+        + (f"{f:g} Hz" if f is not None else "? Hz")
+
+
+def design_grid(rows):
+    """The candidates of one drive on their grid: (Ns, windows, cell) with cell[i][j] the row of
+    Ns[i] and windows[j] (None where the grid has no candidate)."""
+    ns = sorted({number_or_none(r["N"]) for r in rows} - {None})
+    windows = sorted({number_or_none(r["window_center"]) for r in rows} - {None})
+    cell = [[None] * len(windows) for _ in ns]
+    for r in rows:
+        n, w = number_or_none(r["N"]), number_or_none(r["window_center"])
+        if n is not None and w is not None:
+            cell[ns.index(n)][windows.index(w)] = r
+    return ns, windows, cell
+
+
+def text_color(rgba):
+    return "black" if 0.299 * rgba[0] + 0.587 * rgba[1] + 0.114 * rgba[2] > 0.5 else "white"
+
+
+def draw_design_panel(fig, ax, ns, windows, cell, values, norm, cmap, cbar_label, fmt, special):
+    """One map of the grid: values[i][j] (None: no number) coloured by norm/cmap and written with fmt
+    in small grids, the special cells
+    (dict (i, j) -> (style, cell text)) as hatched patches; the feasible outline, the confirmed
+    candidates and the best one on top. Returns the legend handles of what was drawn."""
+    import numpy as np
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+    from matplotlib.patheffects import withStroke
+
+    grid = np.ma.masked_invalid(np.array([[np.nan if v is None else v for v in row] for row in values], dtype=float))
+    cm = plt.get_cmap(cmap).copy()
+    cm.set_bad("white")
+    mesh = ax.pcolormesh(range(len(windows) + 1), range(len(ns) + 1), grid, cmap=cm, norm=norm,
+                         edgecolors="0.7", linewidth=0.3)
+    fig.colorbar(mesh, ax=ax, label=cbar_label)
+    handles = []
+    seen = set()
+    for (i, j), (style, _text) in special.items():
+        ax.add_patch(Rectangle((j, i), 1, 1, **style[1]))
+        if style[0] not in seen:
+            seen.add(style[0])
+            handles.append(Patch(label=style[0], **dict(style[1], lw=0.8)))
+    numbers = len(ns) <= DESIGN_NUMBERS_MAX and len(windows) <= DESIGN_NUMBERS_MAX
+    if numbers:
+        for i in range(len(ns)):
+            for j in range(len(windows)):
+                if (i, j) in special:
+                    # On a hatched cell: on a white box, to stay readable.
+                    text, color, box = special[(i, j)][1], "black", dict(facecolor="white", edgecolor="none", pad=1.5)
+                elif values[i][j] is not None:
+                    text, color, box = fmt(values[i][j]), text_color(cm(norm(values[i][j]))), None
+                else:
+                    continue
+                if text:
+                    ax.text(j + 0.5, i + 0.5, text, ha="center", va="center", fontsize="small", color=color, bbox=box)
+    feasible = [[r is not None and flag(r.get("feasible")) for r in row] for row in cell]
+    segments = feasible_outline(feasible)
+    for (x0, y0), (x1, y1) in segments:
+        ax.plot([x0, x1], [y0, y1], color=DESIGN_OUTLINE_COLOR, lw=2.5, solid_capstyle="round", clip_on=False)
+    if segments:
+        handles.append(Line2D([], [], color=DESIGN_OUTLINE_COLOR, lw=2.5, label="feasible region"))
+    else:
+        handles.append(Patch(facecolor="none", edgecolor="none", label="no feasible candidate"))
+    confirmed = [(j + 0.5, i + 0.5) for i, row in enumerate(cell) for j, r in enumerate(row)
+                 if r is not None and flag(r.get("confirmed"))]
+    best = [(j + 0.5, i + 0.5) for i, row in enumerate(cell) for j, r in enumerate(row)
+            if r is not None and number_or_none(r.get("rank")) == 1]
+    # Off the cell centre when numbers are written, so that the number stays readable.
+    dy = 0.3 if numbers else 0.0
+    if confirmed:
+        ax.plot([p[0] for p in confirmed], [p[1] - dy for p in confirmed], ls="none", marker="o", ms=11,
+                mfc="none", mec="black", mew=1.8, path_effects=[withStroke(linewidth=4, foreground="white")])
+        handles.append(Line2D([], [], ls="none", marker="o", ms=9, mfc="none", mec="black", mew=1.8,
+                              label="confirmed by DEM"))
+    if best:
+        ax.plot([p[0] for p in best], [p[1] - dy for p in best], ls="none", marker="*", ms=14,
+                mfc="#ffcc00", mec="black", mew=0.8)
+        handles.append(Line2D([], [], ls="none", marker="*", ms=12, mfc="#ffcc00", mec="black", mew=0.8,
+                              label="best (rank 1)"))
+    ax.set_xticks([j + 0.5 for j in range(len(windows))])
+    ax.set_xticklabels([f"{1e3 * w:g}" for w in windows])
+    ax.set_yticks([i + 0.5 for i in range(len(ns))])
+    ax.set_yticklabels([f"{n:.0f}" for n in ns])
+    # Many cells: every k-th tick label only.
+    for ticks in (ax.get_xticklabels(), ax.get_yticklabels()):
+        k = max(1, (len(ticks) + 11) // 12)
+        for t, label in enumerate(ticks):
+            label.set_visible(t % k == 0)
+    ax.set_xlim(0, len(windows))
+    ax.set_ylim(0, len(ns))
+    ax.set_xlabel("window centre $x_l$ [mm]")
+    ax.set_ylabel("N (particles in both compartments)")
+    return handles
+
+
+def plot_design_drive(design_dir, drive, rows, summary):
+    from matplotlib.colors import LogNorm, Normalize
+
+    ns, windows, cell = design_grid(rows)
+    if not ns or not windows:
+        skip(f"figures/design_{drive}.png", "no candidate with a number for N and window_center")
+        return None
+    T = summary.get("time_limit")
+    T_text = f"T = {T:g} s" if isinstance(T, (int, float)) else "T = ?"
+
+    def field(name):
+        return [[number_or_none(r.get(name)) if r is not None else None for r in row] for row in cell]
+
+    eps_T = field("model_eps_at_T")
+    eps = field("model_eps")
+    tau = field("model_tau")
+    no_value = ("no model value", DESIGN_NO_VALUE)
+    special_eps = {(i, j): (no_value, "") for i in range(len(ns)) for j in range(len(windows)) if eps_T[i][j] is None}
+    special_tau = {}
+    tau_values = [[None] * len(windows) for _ in ns]
+    for i in range(len(ns)):
+        for j in range(len(windows)):
+            r = cell[i][j]
+            if r is None or eps[i][j] is None:
+                special_tau[(i, j)] = (no_value, "")
+            elif eps[i][j] == 0:
+                special_tau[(i, j)] = (("no segregation", DESIGN_NOT_SEGREGATED), "none")
+            elif flag(r.get("model_tau_censored")) or tau[i][j] is None:
+                text = f">{tau[i][j]:.0f}" if tau[i][j] is not None else ">"
+                special_tau[(i, j)] = (("$\\tau$ > model horizon", DESIGN_CENSORED), text)
+            else:
+                tau_values[i][j] = tau[i][j]
+    top = max([v for row in eps_T for v in row if v is not None] + [0.0])
+    eps_norm = Normalize(vmin=0.0, vmax=top if top > 0 else 0.5)
+    taus = [v for row in tau_values for v in row if v is not None and v > 0]
+    if taus and max(taus) > 20 * min(taus):
+        tau_norm = LogNorm(vmin=min(taus), vmax=max(taus))
+    else:
+        tau_norm = Normalize(vmin=0.0, vmax=max(taus) if taus else 1.0)
+
+    fig, (ax_eps, ax_tau) = plt.subplots(1, 2, figsize=(13, 5.8))
+    h_eps = draw_design_panel(fig, ax_eps, ns, windows, cell, eps_T, eps_norm, "viridis",
+                              "eps(T), flux model", lambda v: f"{v:.2f}", special_eps)
+    h_tau = draw_design_panel(fig, ax_tau, ns, windows, cell, tau_values, tau_norm, "plasma",
+                              "tau [s], flux model", lambda v: f"{v:.0f}", special_tau)
+    ax_eps.set_title(f"$\\varepsilon(T)$ of the flux model, {T_text}", fontsize="medium")
+    ax_tau.set_title("$\\tau$ of the flux model [s]", fontsize="medium")
+    for ax, handles in ((ax_eps, h_eps), (ax_tau, h_tau)):
+        ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3, fontsize="small",
+                  frameon=False)
+    feasible = sum(1 for r in rows if flag(r.get("feasible")))
+    confirmed = sum(1 for r in rows if flag(r.get("confirmed")))
+    title = (f"Design candidates, drive {drive}: {drive_caption(rows[0])}; {T_text}, "
+             f"objective {summary.get('objective', '?')}\n"
+             f"{len(rows)} candidates ({len(ns)} N x {len(windows)} windows), {feasible} feasible, "
+             f"{confirmed} confirmed by DEM")
+    reasons = sorted({r.get("reason", "") for r in rows if not flag(r.get("feasible"))} - {""})
+    if not feasible and len(reasons) == 1:
+        reason = reasons[0] if len(reasons[0]) <= 110 else reasons[0][:107] + "..."
+        title += f"\nnone feasible: {reason}"
+    fig.suptitle(title, fontsize="medium")
+    fig.tight_layout()
+    os.makedirs(os.path.join(design_dir, "figures"), exist_ok=True)
+    safe = re.sub(r"[^A-Za-z0-9._+-]", "_", drive) or "_"
+    return save(fig, design_dir, os.path.join("figures", f"design_{safe}.png"))
+
+
+def plot_design_confirm(design_dir, rows, design_rows, summary):
+    name = os.path.join("figures", "confirm.png")
+    if not rows:
+        skip(name, "confirm.csv has no rows")
+        return None
+    rows = sorted(rows, key=lambda r: (number_or_none(r.get("rank")) is None, number_or_none(r.get("rank")) or 0))
+    by_candidate = {r.get("candidate"): r for r in design_rows}
+    T = summary.get("time_limit")
+    T_text = f"T = {T:g} s" if isinstance(T, (int, float)) else "T = ?"
+    fig, (ax_eps, ax_tau) = plt.subplots(1, 2, figsize=(max(11.0, 4.0 * len(rows) + 3), 5.6))
+    xs = list(range(len(rows)))
+    off = 0.12
+    model_style = dict(color="#cc3311", marker="s", ms=6, capsize=3, ls="none")
+    dem_style = dict(color="#4477aa", marker="o", ms=6, capsize=3, ls="none")
+    labels = {}
+
+    def once(ax, key, text):
+        if (ax, key) in labels:
+            return None
+        labels[(ax, key)] = True
+        return text
+
+    for x, r in zip(xs, rows):
+        me, mes = number_or_none(r.get("model_eps_at_T")), number_or_none(r.get("model_eps_at_T_stderr"))
+        de, des = number_or_none(r.get("dem_eps_at_T")), number_or_none(r.get("dem_eps_at_T_stderr"))
+        if me is not None:
+            ax_eps.errorbar([x - off], [me], yerr=[mes or 0.0], label=once(ax_eps, "m", "flux model"), **model_style)
+        if de is not None:
+            ax_eps.errorbar([x + off], [de], yerr=[des] if des is not None else None,
+                            label=once(ax_eps, "d", "DEM (mean over seeds)"), **dem_style)
+            if des is None:
+                ax_eps.annotate("no error bar\n(one seed)", (x + off, de), xytext=(6, 0), textcoords="offset points",
+                                fontsize="x-small", va="center", color=dem_style["color"])
+        mt, mts = number_or_none(r.get("model_tau")), number_or_none(r.get("model_tau_stderr"))
+        censored_model = flag(by_candidate.get(r.get("candidate"), {}).get("model_tau_censored"))
+        if mt is not None and censored_model:
+            ax_tau.plot([x - off], [mt], ls="none", marker="^", ms=8, color=model_style["color"],
+                        label=once(ax_tau, "mc", "flux model, $\\tau$ > (censored)"))
+        elif mt is not None:
+            ax_tau.errorbar([x - off], [mt], yerr=[mts or 0.0], label=once(ax_tau, "m", "flux model"), **model_style)
+        dt, lb = number_or_none(r.get("dem_tau")), number_or_none(r.get("dem_tau_lower_bound"))
+        if r.get("dem_tau_kind") == "lower_bound" and dt is not None and lb is None:
+            dt, lb = None, dt
+        if dt is not None:
+            ax_tau.plot([x + off], [dt], ls="none", marker="o", ms=6, color=dem_style["color"],
+                        label=once(ax_tau, "d", "DEM (median over seeds)"))
+        elif lb is not None:
+            ax_tau.plot([x + off], [lb], ls="none", marker="^", ms=8, color=dem_style["color"],
+                        label=once(ax_tau, "dc", "DEM, $\\tau$ > lower bound (censored)"))
+            ax_tau.annotate("", xy=(x + off, lb), xytext=(0, 28), textcoords="offset points",
+                            arrowprops=dict(arrowstyle="<-", color=dem_style["color"], lw=1.5))
+            ax_tau.annotate("$\\tau$ >", (x + off, lb), xytext=(7, 14), textcoords="offset points",
+                            fontsize="small", color=dem_style["color"])
+    ticks = []
+    for r in rows:
+        seeds = r.get("seeds", "") or "?"
+        counts = ", ".join(f"{w} {r.get(c, '') or '?'}" for c, w in
+                           (("dem_segregated", "seg."), ("dem_not_segregated", "not"), ("dem_not_resolved", "unres.")))
+        ticks.append(f"{design_label(r)}\nrank {r.get('rank', '') or '?'}, {seeds} seed{'' if seeds == '1' else 's'}\n"
+                     f"{counts}\n{r.get('agreement', '') or '-'}")
+    for ax in (ax_eps, ax_tau):
+        ax.set_xticks(xs)
+        ax.set_xticklabels(ticks, fontsize="x-small")
+        ax.set_xlim(-0.6, len(rows) - 0.4)
+        ax.set_ylim(bottom=0)
+        if labels and any(k[0] is ax for k in labels):
+            ax.legend(fontsize="small", loc="best")
+    top = ax_tau.get_ylim()[1]
+    ax_tau.set_ylim(0, 1.25 * top)
+    ax_eps.set_ylabel(f"$\\varepsilon(T)$, {T_text}")
+    ax_tau.set_ylabel("$\\tau$ [s]")
+    ax_eps.set_title(f"$\\varepsilon$ at {T_text}: flux model vs DEM", fontsize="medium")
+    ax_tau.set_title("$\\tau$: flux model vs DEM", fontsize="medium")
+    fig.suptitle(f"Confirmation of the design candidates by DEM ({len(rows)} candidates; error bars: standard error)",
+                 fontsize="medium")
+    fig.tight_layout()
+    os.makedirs(os.path.join(design_dir, "figures"), exist_ok=True)
+    return save(fig, design_dir, name)
+
+
+DESIGN_COLUMNS = ["candidate", "drive", "N", "window_center", "model_eps", "model_tau", "model_tau_censored",
+                  "model_eps_at_T", "feasible", "rank", "confirmed"]
+
+
+def plot_design(design_dir):
+    """figures/design_<drive>.png for each drive of design.csv, figures/confirm.png from confirm.csv."""
+    design_path = os.path.join(design_dir, "design.csv")
+    if not os.path.exists(design_path):
+        skip("design figures", f"{design_path} not found")
+        return []
+    summary = {}
+    try:
+        with open(os.path.join(design_dir, "summary.json")) as f:
+            summary = json.load(f)
+    except (OSError, ValueError):
+        skip("T in the design titles", "summary.json unreadable")
+    rows = read_rows(design_path)
+    if not rows:
+        skip("design figures", "design.csv has no rows")
+        return []
+    missing = [c for c in DESIGN_COLUMNS if c not in rows[0]]
+    if missing:
+        skip("design figures", f"design.csv has no column {', '.join(missing)}")
+        return []
+    written = []
+    drives = {}
+    for r in rows:
+        drives.setdefault(r["drive"], []).append(r)
+    for drive, rs in drives.items():
+        written.append(plot_design_drive(design_dir, drive, rs, summary))
+    confirm_path = os.path.join(design_dir, "confirm.csv")
+    if os.path.exists(confirm_path):
+        written.append(plot_design_confirm(design_dir, read_rows(confirm_path), rows, summary))
+    else:
+        skip("figures/confirm.png", "no confirm.csv (no candidate confirmed by DEM)")
+    return [w for w in written if w]
+
+
 def steady_label(summary):
     """The steady interval (measure.steady_start to the end: profile, window rates) in words."""
     steady = summary.get("steady_interval", {})
@@ -598,6 +974,10 @@ def main(argv):
         print(__doc__, file=sys.stderr)
         return 2
     run_dir = argv[1]
+    if is_design_dir(run_dir):
+        for w in plot_design(run_dir):
+            print(f"granseg plot: wrote {w}")
+        return 0
     if os.path.exists(os.path.join(run_dir, "points.csv")) and os.path.exists(os.path.join(run_dir, "sweep.toml")):
         written = plot_sweep(run_dir, model_dir)
         if written:
