@@ -107,6 +107,9 @@ add_library(granseg_lib STATIC
   src/flux/flux_uncertainty.cpp
   src/sweep/sweep.cpp
   src/sweep/plan.cpp
+  src/design/design_spec.cpp
+  src/design/design_model.cpp
+  src/design/design_report.cpp
 )
 target_include_directories(granseg_lib PUBLIC src PRIVATE ${CMAKE_BINARY_DIR}/generated)
 add_dependencies(granseg_lib granseg_build_info)
@@ -116,7 +119,8 @@ target_compile_definitions(granseg_lib PUBLIC GRANSEG_SOURCE_DIR="${CMAKE_SOURCE
                                               GRANSEG_VERSION="${PROJECT_VERSION}")
 
 add_executable(granseg src/cli/main.cpp src/cli/flux_command.cpp src/cli/model_command.cpp src/cli/sweep_command.cpp
-                       src/cli/reproduce_command.cpp src/cli/tool_paths.cpp)
+                       src/cli/reproduce_command.cpp src/cli/design_command.cpp
+                       src/cli/tool_paths.cpp)
 target_link_libraries(granseg PRIVATE granseg_lib CLI11::CLI11)
 # MPI only in the executable: the library and the tests stay free of it.
 if(GRANSEG_MPI)

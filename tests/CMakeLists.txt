@@ -20,6 +20,7 @@ add_executable(granseg_tests
   test_engine_invariants.cpp
   test_until_steady.cpp
   test_plan.cpp
+  test_design.cpp
 )
 target_link_libraries(granseg_tests PRIVATE granseg_lib GTest::gtest_main)
 target_compile_definitions(granseg_tests PRIVATE GRANSEG_BINARY="$<TARGET_FILE:granseg>"
@@ -41,3 +42,9 @@ add_test(NAME ReproduceQuickTinyStudies
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/reproduce_test.sh $<TARGET_FILE:granseg> ${CMAKE_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/reproduce_test)
 set_tests_properties(ReproduceQuickTinyStudies PROPERTIES TIMEOUT 600)
+
+# granseg design end to end on a tiny design (scan, model, ranking, confirmation, bad input).
+add_test(NAME DesignTinyEndToEnd
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/design_test.sh $<TARGET_FILE:granseg> ${CMAKE_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/design_test)
+set_tests_properties(DesignTinyEndToEnd PROPERTIES TIMEOUT 600)

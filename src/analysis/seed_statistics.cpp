@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <limits>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
 
 #include "analysis/block_average.hpp"
 
@@ -67,6 +70,26 @@ SeedStatistics seed_statistics(const std::vector<SeedOutcome>& runs) {
   }
   if (!reached.empty() && reached.size() == s.tau_runs) mean_and_error(reached, s.tau_mean, s.tau_stderr);
   return s;
+}
+
+SegregationVerdict segregation_verdict_from(const std::string& text) {
+  for (const auto v : {SegregationVerdict::segregated, SegregationVerdict::not_segregated, SegregationVerdict::not_resolved})
+    if (text == to_string(v)) return v;
+  throw std::invalid_argument("not a segregation verdict: '" + text + "'");
+}
+
+SeedOutcome seed_outcome_of(const nlohmann::json& seg) {
+  const auto optional_of = [](const nlohmann::json& j) {
+    return j.is_number() ? std::optional<double>(j.get<double>()) : std::nullopt;
+  };
+  SeedOutcome o;
+  o.verdict = segregation_verdict_from(seg.at("verdict").get<std::string>());
+  o.eps = optional_of(seg.at("eps"));
+  o.eps_raw = seg.at("eps_raw").get<double>();
+  o.still_changing = seg.at("still_changing").get<bool>();
+  o.tau = optional_of(seg.at("tau"));
+  o.tau_lower_bound = optional_of(seg.at("tau_lower_bound"));
+  return o;
 }
 
 }  // namespace granseg

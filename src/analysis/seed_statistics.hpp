@@ -22,6 +22,8 @@
 #include <optional>
 #include <vector>
 
+#include <nlohmann/json_fwd.hpp>
+
 #include "analysis/segregation.hpp"
 
 namespace granseg {
@@ -45,5 +47,9 @@ struct SeedStatistics {
 };
 
 SeedStatistics seed_statistics(const std::vector<SeedOutcome>& runs);
+
+// One run's outcome from the "segregation" object of its summary.json (segregation_json).
+SeedOutcome seed_outcome_of(const nlohmann::json& segregation);
+SegregationVerdict segregation_verdict_from(const std::string& text);  // to_string's inverse
 
 }  // namespace granseg

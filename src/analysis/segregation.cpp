@@ -129,33 +129,6 @@ double integral_to(std::span<const double> t, std::span<const double> y, const s
   return prefix[j] + 0.5 * h * (y[j] + yx);
 }
 
-// First time the centred window average reaches `level`, over the times the window fits in the
-// run (see the top); empty when never.
-std::optional<double> find_tau(std::span<const double> t, std::span<const double> abs_eps, double level,
-                               double window) {
-  const std::size_t n = t.size();
-  std::vector<double> prefix(n, 0.0);
-  for (std::size_t i = 1; i < n; ++i) {
-    prefix[i] = prefix[i - 1] + 0.5 * (t[i] - t[i - 1]) * (abs_eps[i] + abs_eps[i - 1]);
-  }
-  const double last = t[n - 1] - 0.5 * window;
-  double prev_avg = 0.0;
-  for (std::size_t i = 0; i < n && t[i] <= last; ++i) {
-    const double half = std::min(0.5 * window, t[i] - t[0]);
-    double avg = abs_eps[i];  // a window of zero length (t_0, or tau_window = 0) is the value itself
-    if (half > 0.0) {
-      avg = (integral_to(t, abs_eps, prefix, t[i] + half) - integral_to(t, abs_eps, prefix, t[i] - half)) /
-            (2.0 * half);
-    }
-    if (avg >= level) {
-      if (i == 0 || !(avg > prev_avg)) return t[i];
-      return t[i - 1] + (level - prev_avg) / (avg - prev_avg) * (t[i] - t[i - 1]);
-    }
-    prev_avg = avg;
-  }
-  return std::nullopt;
-}
-
 // The steady window on a uniform grid of as many points (linear interpolation).
 std::vector<double> uniform_resample(std::span<const double> t, std::span<const double> y, std::size_t first) {
   const std::size_t n = t.size() - first;
@@ -220,7 +193,7 @@ void test_against_even_state(std::span<const double> t, std::span<const double> 
   std::vector<double> ax(n);
   for (std::size_t i = 0; i < n; ++i) ax[i] = std::abs(x[i]);
   r.eps_fluctuation = standard_deviation(x);
-  r.even_floor = s.particles > 0.0 ? 0.5 / std::sqrt(s.particles) : 0.0;
+  r.even_floor = s.particles > 0.0 ? even_state_fluctuation(s.particles) : 0.0;
   const double half_particle = s.particles > 0.0 ? 0.5 / s.particles : 0.0;
   double sum = 0.0;
   for (double v : x) sum += v;
@@ -293,6 +266,42 @@ void test_against_even_state(std::span<const double> t, std::span<const double> 
 
 }  // namespace
 
+std::optional<double> first_time_window_mean_reaches(std::span<const double> t, std::span<const double> abs_eps,
+                                                     double level, double window) {
+  const std::size_t n = t.size();
+  if (n == 0) return std::nullopt;
+  std::vector<double> prefix(n, 0.0);
+  for (std::size_t i = 1; i < n; ++i) {
+    prefix[i] = prefix[i - 1] + 0.5 * (t[i] - t[i - 1]) * (abs_eps[i] + abs_eps[i - 1]);
+  }
+  const double last = t[n - 1] - 0.5 * window;
+  double prev_avg = 0.0;
+  for (std::size_t i = 0; i < n && t[i] <= last; ++i) {
+    const double half = std::min(0.5 * window, t[i] - t[0]);
+    double avg = abs_eps[i];  // a window of zero length (t_0, or tau_window = 0) is the value itself
+    if (half > 0.0) {
+      avg = (integral_to(t, abs_eps, prefix, t[i] + half) - integral_to(t, abs_eps, prefix, t[i] - half)) /
+            (2.0 * half);
+    }
+    if (avg >= level) {
+      if (i == 0 || !(avg > prev_avg)) return t[i];
+      return t[i - 1] + (level - prev_avg) / (avg - prev_avg) * (t[i] - t[i - 1]);
+    }
+    prev_avg = avg;
+  }
+  return std::nullopt;
+}
+
+double time_average(std::span<const double> t, std::span<const double> y, double from, double to) {
+  if (t.empty() || !(to > from)) throw std::invalid_argument("time_average: needs samples and to > from");
+  from = std::max(from, t.front());
+  to = std::min(to, t.back());
+  if (!(to > from)) throw std::invalid_argument("time_average: the interval lies outside the samples");
+  std::vector<double> prefix(t.size(), 0.0);
+  for (std::size_t i = 1; i < t.size(); ++i) prefix[i] = prefix[i - 1] + 0.5 * (t[i] - t[i - 1]) * (y[i] + y[i - 1]);
+  return (integral_to(t, y, prefix, to) - integral_to(t, y, prefix, from)) / (to - from);
+}
+
 SegregationResult analyze_segregation(std::span<const double> t, std::span<const double> eps1,
                                       const SegregationSettings& settings) {
   validate(t, eps1, settings);
@@ -341,7 +350,7 @@ SegregationResult analyze_segregation(std::span<const double> t, std::span<const
 
   r.eps = r.eps_raw;
   r.still_changing = std::abs(r.steady_drift) > settings.change_tolerance * r.eps_raw;
-  r.tau = find_tau(t, abs_eps, settings.tau_level * r.eps_raw, settings.tau_window);
+  r.tau = first_time_window_mean_reaches(t, abs_eps, settings.tau_level * r.eps_raw, settings.tau_window);
   if (!r.tau) {
     r.tau_censored = true;
     r.tau_lower_bound = std::max(t0, t_end - 0.5 * settings.tau_window);

@@ -11,6 +11,7 @@
 //   tau      = first time at which |eps_1|, averaged over a centred window of 5 s, reaches
 //              90 % of eps (segregated runs only); censored (absent, with the last time the
 //              window fits in the run as a lower bound) when the level is never reached
+#include <cmath>
 #include <cstddef>
 #include <optional>
 #include <span>
@@ -22,6 +23,10 @@ namespace granseg {
 
 // Paper Eq. 11, the one definition of eps_1 for the DEM and the flux model alike.
 inline double eps1_of(double n1, double n_total) { return (n1 - 0.5 * n_total) / n_total; }
+
+// The even state's fluctuation of eps_1 for N particles placed independently in two equal
+// halves: the binomial standard deviation 1/(2 sqrt N).
+inline double even_state_fluctuation(double n_total) { return 0.5 / std::sqrt(n_total); }
 
 struct SegregationSettings {
   double steady_fraction = 0.25;  // last quarter of the run
@@ -85,6 +90,16 @@ struct SegregationResult {
 // t: sample times (increasing, not necessarily uniform); eps1: eps_1 at those times.
 SegregationResult analyze_segregation(std::span<const double> t, std::span<const double> eps1,
                                       const SegregationSettings& settings = {});
+
+// The tau rule at any level: the first time the mean of abs_eps over the centred window
+// [t - window/2, t + window/2] reaches `level` (the window shrinks symmetrically near the start
+// and is used up to window/2 before the end); empty when never. tau is this at tau_level x eps.
+std::optional<double> first_time_window_mean_reaches(std::span<const double> t, std::span<const double> abs_eps,
+                                                     double level, double window);
+
+// Time average of the piecewise-linear y over [from, to], clipped to the samples' span.
+// Throws std::invalid_argument for no samples or an interval outside them.
+double time_average(std::span<const double> t, std::span<const double> y, double from, double to);
 
 // The result as summary.json writes it, with the definition spelled out.
 nlohmann::json segregation_json(const SegregationResult& r);

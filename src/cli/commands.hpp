@@ -9,5 +9,6 @@ void add_flux_command(CLI::App& app);
 void add_model_command(CLI::App& app);
 void add_sweep_command(CLI::App& app);
 void add_reproduce_command(CLI::App& app);
+void add_design_command(CLI::App& app);
 
 }  // namespace granseg::cli

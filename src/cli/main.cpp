@@ -163,6 +163,7 @@ int main(int argc, char** argv) {
   granseg::cli::add_model_command(app);
   granseg::cli::add_sweep_command(app);
   granseg::cli::add_reproduce_command(app);
+  granseg::cli::add_design_command(app);
   // After the subcommands: CLI11 copies the parent's footer into subcommands made later.
   app.footer(fmt::format(
       "Example: granseg run scenarios/single_cell.toml --out out/single_cell && granseg plot out/single_cell\n"

@@ -285,9 +285,7 @@ void run_model(const ModelCommandOptions& o) {
   if (total) {
     ModelOptions mo;
     mo.total = *total;
-    // The DEM starts at exactly N/2 and fluctuations break the symmetry; the model needs the
-    // asymmetry put in by hand, one particle by default.
-    mo.n1_initial = o.n1 ? *o.n1 : std::floor(0.5 * *total) + 1.0;
+    mo.n1_initial = o.n1 ? *o.n1 : seeded_initial_n1(*total);
     mo.duration = *duration;
     mo.sample_interval = o.sample_interval;
     mo.abs_tolerance = o.abs_tol;

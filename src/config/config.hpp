@@ -133,6 +133,10 @@ void apply_override(toml::table& table, const std::string& assignment);
 // non-table throws ConfigError, its message prefixed by context.
 void set_at_path(toml::table& table, const std::string& path, toml::node&& value, const std::string& context = "");
 
+// A TOML value as the text `--set key=value` takes (the sweep and design files' values): the
+// shortest text of a float that reads back to the same double, kept a float (10 -> 10.0).
+std::string toml_value_text(const toml::node& node);
+
 // The config as TOML text, every key written out: the keys in config.derived under a
 // [derived] table of their own (which config_from_toml reads past), the others in their
 // sections.

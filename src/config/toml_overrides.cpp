@@ -1,3 +1,5 @@
+#include <sstream>
+
 #include <fmt/format.h>
 
 #include "config/config.hpp"
@@ -40,6 +42,30 @@ void set_at_path(toml::table& table, const std::string& path, toml::node&& value
     if (!t) throw ConfigError(path, fmt::format("{}'{}' is not a table", context, key));
     begin = dot + 1;
   }
+}
+
+std::string toml_value_text(const toml::node& node) {
+  if (const auto* str = node.as_string()) {
+    std::string out = "\"";
+    for (char c : str->get()) {
+      if (c == '"' || c == '\\') out += '\\';
+      if (static_cast<unsigned char>(c) < 0x20) {
+        out += fmt::format("\\u{:04x}", static_cast<unsigned>(c));
+        continue;
+      }
+      out += c;
+    }
+    return out + "\"";
+  }
+  if (const auto* f = node.as_floating_point()) {
+    // Shortest text that reads back to the same double, kept a float for TOML (10 -> 10.0).
+    std::string text = fmt::format("{}", f->get());
+    if (text.find_first_of(".eEn") == std::string::npos) text += ".0";
+    return text;
+  }
+  std::ostringstream s;
+  node.visit([&](const auto& v) { s << v; });  // integers, booleans, arrays: TOML's own syntax
+  return s.str();
 }
 
 }  // namespace granseg

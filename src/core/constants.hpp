@@ -7,4 +7,9 @@ namespace granseg {
 inline constexpr double kStandardGravity = 9.81;
 inline constexpr double kPi = std::numbers::pi;
 
+// The dimensionless drive, peak acceleration over g: Gamma = A (2 pi f)^2 / g.
+inline constexpr double vibration_gamma(double amplitude, double frequency) {
+  return amplitude * (2.0 * kPi * frequency) * (2.0 * kPi * frequency) / kStandardGravity;
+}
+
 }  // namespace granseg

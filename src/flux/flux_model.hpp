@@ -8,6 +8,7 @@
 // stable when F'(N/2) > 0; F non-monotonic makes it unstable for N/2 beyond the peak of F, so
 // the critical total number is twice the N of the first maximum of F (physics-brief section 5
 // says "where F peaks"; with one maximum the two agree).
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,10 @@ struct ModelOptions {
   double abs_tolerance = 1e-8;   // particles
   double rel_tolerance = 1e-10;
 };
+
+// The model's start: the DEM starts at exactly N/2 and its fluctuations break the symmetry;
+// the deterministic model needs the asymmetry put in by hand, one particle.
+inline double seeded_initial_n1(double total) { return std::floor(0.5 * total) + 1.0; }
 
 // Solves Eq. 10 with an adaptive Dormand-Prince 5(4) integrator (Boost.Odeint, dense output) and
 // samples it every sample_interval. N_1 and N_2 are integrated as two components, so N_1 + N_2 = N

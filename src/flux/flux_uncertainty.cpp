@@ -17,7 +17,9 @@ double quantile(const std::vector<double>& sorted, double q) {
   return sorted[lo] + (sorted[hi] - sorted[lo]) * (pos - static_cast<double>(lo));
 }
 
-std::optional<ReplicateSpread> spread(std::vector<double> v) {
+}  // namespace
+
+std::optional<ReplicateSpread> replicate_spread(std::vector<double> v) {
   if (v.empty()) return std::nullopt;
   std::sort(v.begin(), v.end());
   ReplicateSpread s;
@@ -33,8 +35,6 @@ std::optional<ReplicateSpread> spread(std::vector<double> v) {
   return s;
 }
 
-}  // namespace
-
 double largest_stable_eps(const FluxFunction& f, double total, int grid) {
   double eps = 0.0;
   for (const auto& p : fixed_points(f, total, grid))
@@ -42,32 +42,44 @@ double largest_stable_eps(const FluxFunction& f, double total, int grid) {
   return eps;
 }
 
+std::size_t for_each_flux_replicate(const std::vector<FluxPoint>& points, FluxSmoothing smoothing,
+                                    std::size_t replicates, std::uint64_t seed,
+                                    const std::function<void(const FluxFunction&)>& use) {
+  std::mt19937_64 gen(seed);
+  std::normal_distribution<double> normal;
+  std::size_t refused = 0;
+  for (std::size_t k = 0; k < replicates; ++k) {
+    std::vector<FluxPoint> drawn = points;
+    for (auto& p : drawn) p.rate += p.rate_stderr * normal(gen);
+    std::optional<FluxFunction> f;
+    try {
+      f.emplace(drawn, smoothing);
+    } catch (const FluxTableError&) {
+      ++refused;
+      continue;
+    }
+    use(*f);
+  }
+  return refused;
+}
+
 FluxModelUncertainty bootstrap_flux_model(const std::vector<FluxPoint>& points, FluxSmoothing smoothing,
                                           const std::vector<double>& totals, std::size_t replicates,
                                           std::uint64_t seed) {
   FluxModelUncertainty u;
   u.replicates = replicates;
-  std::mt19937_64 gen(seed);
-  std::normal_distribution<double> normal;
   std::vector<double> nc;
   std::vector<std::vector<double>> eps(totals.size());
-  for (std::size_t k = 0; k < replicates; ++k) {
-    std::vector<FluxPoint> drawn = points;
-    for (auto& p : drawn) p.rate += p.rate_stderr * normal(gen);
-    try {
-      const FluxFunction f(drawn, smoothing);
-      if (const auto m = f.first_maximum()) {
-        nc.push_back(2.0 * m->n);
-      } else {
-        ++u.without_maximum;
-      }
-      for (std::size_t i = 0; i < totals.size(); ++i) eps[i].push_back(largest_stable_eps(f, totals[i], 1000));
-    } catch (const FluxTableError&) {
-      ++u.failed;
+  u.failed = for_each_flux_replicate(points, smoothing, replicates, seed, [&](const FluxFunction& f) {
+    if (const auto m = f.first_maximum()) {
+      nc.push_back(2.0 * m->n);
+    } else {
+      ++u.without_maximum;
     }
-  }
-  u.critical_total_n = spread(nc);
-  for (auto& e : eps) u.stable_eps.push_back(spread(std::move(e)));
+    for (std::size_t i = 0; i < totals.size(); ++i) eps[i].push_back(largest_stable_eps(f, totals[i], 1000));
+  });
+  u.critical_total_n = replicate_spread(nc);
+  for (auto& e : eps) u.stable_eps.push_back(replicate_spread(std::move(e)));
   return u;
 }
 

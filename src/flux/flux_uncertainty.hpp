@@ -8,6 +8,7 @@
 // fit of a negative rate), is counted, not used.
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -29,6 +30,16 @@ struct FluxModelUncertainty {
   std::optional<ReplicateSpread> critical_total_n;
   std::vector<std::optional<ReplicateSpread>> stable_eps;  // one per total asked for
 };
+
+// The spread of values from the replicates (empty when there are none).
+std::optional<ReplicateSpread> replicate_spread(std::vector<double> values);
+
+// The bootstrap's replicates one by one: calls `use` with each replicate's smoothed F (the
+// table's rates redrawn as above) and returns how many the smoothing refused. The same seed
+// gives the same replicates, so every quantity computed from them shares the draws.
+std::size_t for_each_flux_replicate(const std::vector<FluxPoint>& points, FluxSmoothing smoothing,
+                                    std::size_t replicates, std::uint64_t seed,
+                                    const std::function<void(const FluxFunction&)>& use);
 
 // The largest eps among the stable fixed points at total N (0 when only N/2 is stable); grid:
 // the root bracketing of fixed_points.

@@ -259,7 +259,7 @@ py::dict flux_model(const std::vector<std::int64_t>& n, const std::vector<double
     throw ConfigError("total", "must be in (0, " + std::to_string(f.n_max()) + "], the table's largest N");
   ModelOptions o;
   o.total = total;
-  o.n1_initial = n1 ? *n1 : std::floor(0.5 * total) + 1.0;
+  o.n1_initial = n1 ? *n1 : seeded_initial_n1(total);
   o.duration = duration;
   o.sample_interval = sample_interval;
   FluxModelRun r;

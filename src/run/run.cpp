@@ -200,8 +200,7 @@ nlohmann::json run_to_directory(const Config& config, const std::filesystem::pat
   summary["geometry"] = geometry;
   summary["drive"] = {{"amplitude", resolved.drive.amplitude},
                       {"frequency", resolved.drive.frequency},
-                      {"Gamma", resolved.drive.amplitude * std::pow(2.0 * kPi * resolved.drive.frequency, 2) /
-                                    kStandardGravity}};
+                      {"Gamma", vibration_gamma(resolved.drive.amplitude, resolved.drive.frequency)}};
   summary["steady_interval"] = {{"start", sc.steady.start}, {"end", sc.steady.end}, {"blocks", sc.steady.blocks}};
   // Why the run ended where it did; with run.until_steady the SteadyStop observer writes it.
   if (!sc.steady_stop) summary["stop"] = {{"reason", "fixed_duration"}, {"time", sys.time()}};

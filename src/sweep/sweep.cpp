@@ -4,7 +4,6 @@
 #include <cmath>
 #include <map>
 #include <optional>
-#include <sstream>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -17,36 +16,11 @@
 namespace granseg {
 namespace {
 
-// A TOML value as the text `--set key=value` takes.
-std::string toml_text(const toml::node& node) {
-  if (const auto* str = node.as_string()) {
-    std::string out = "\"";
-    for (char c : str->get()) {
-      if (c == '"' || c == '\\') out += '\\';
-      if (static_cast<unsigned char>(c) < 0x20) {
-        out += fmt::format("\\u{:04x}", static_cast<unsigned>(c));
-        continue;
-      }
-      out += c;
-    }
-    return out + "\"";
-  }
-  if (const auto* f = node.as_floating_point()) {
-    // Shortest text that reads back to the same double, kept a float for TOML (10 -> 10.0).
-    std::string text = fmt::format("{}", f->get());
-    if (text.find_first_of(".eEn") == std::string::npos) text += ".0";
-    return text;
-  }
-  std::ostringstream s;
-  node.visit([&](const auto& v) { s << v; });  // integers, booleans, arrays: TOML's own syntax
-  return s.str();
-}
-
 std::vector<std::string> axis_values(const toml::node& node, const std::string& where) {
   const toml::array* a = node.as_array();
   if (!a || a->empty()) throw ConfigError(where, "expected a non-empty list of values");
   std::vector<std::string> out;
-  for (const auto& v : *a) out.push_back(toml_text(v));
+  for (const auto& v : *a) out.push_back(toml_value_text(v));
   return out;
 }
 
@@ -144,7 +118,7 @@ SweepSpec read_sweep(const std::filesystem::path& file, SweepMode mode) {
 
   if (const toml::node* set = t.get("set")) {
     if (!set->is_table()) throw ConfigError("set", "expected a table of \"key\" = value");
-    for (const auto& [k, v] : *set->as_table()) spec.fixed.push_back(std::string(k.str()) + "=" + toml_text(v));
+    for (const auto& [k, v] : *set->as_table()) spec.fixed.push_back(std::string(k.str()) + "=" + toml_value_text(v));
   }
   // Axes: each grid key its own, the zip keys together as one.
   std::vector<std::vector<std::vector<std::string>>> axes;  // axis -> choice -> values of its keys
@@ -311,16 +285,8 @@ SweepResult run_sweep(const SweepSpec& spec, const std::filesystem::path& sweep_
       std::string fields = ",,,,,,,,,";
       if (s.contains("segregation")) {
         const auto& seg = s["segregation"];
-        SeedOutcome o;
-        const std::string verdict = seg.at("verdict").get<std::string>();
-        o.verdict = verdict == "segregated"       ? SegregationVerdict::segregated
-                    : verdict == "not segregated" ? SegregationVerdict::not_segregated
-                                                  : SegregationVerdict::not_resolved;
-        o.eps = optional_of(seg.at("eps"));
-        o.eps_raw = seg.at("eps_raw").get<double>();
-        o.still_changing = seg.at("still_changing").get<bool>();
-        o.tau = optional_of(seg.at("tau"));
-        o.tau_lower_bound = optional_of(seg.at("tau_lower_bound"));
+        const SeedOutcome o = seed_outcome_of(seg);
+        const std::string verdict = to_string(o.verdict);
         seeds.push_back(o);
         fields = fmt::format("{},{},{},{},{},{},{},{},{},{}", verdict, number(o.eps), number(o.eps_raw),
                              number(optional_of(seg.at("eps_raw_stderr"))),

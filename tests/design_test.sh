@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# granseg design end to end on tests/data/tiny_design/tiny.toml: the flux scan, the model stage,
+# the ranking, one confirmed candidate, the tables, the answer and the figures; a second
+# invocation reuses every run; bad input exits 2 naming the key and writes nothing; a limit that
+# excludes every candidate is an answer ("no feasible design", exit 0), not an error.
+#   tests/design_test.sh GRANSEG_BINARY SOURCE_DIR WORK_DIR
+set -euo pipefail
+granseg="$1"; src="$2"; work="$3"
+rm -rf "$work"; mkdir -p "$work"
+fail() { echo "design_test: $*"; exit 1; }
+design="$src/tests/data/tiny_design/tiny.toml"
+out="$work/out"
+"$granseg" design "$design" --out "$out" --jobs 2 > "$work/log" 2>&1 || { cat "$work/log"; fail "design failed"; }
+for f in design.csv confirm.csv summary.json report.md design.toml base_config.toml \
+         flux/f7Hz_A2mm_g0/flux.csv flux/f7Hz_A2mm_g0/base_config.toml figures/design_f7Hz_A2mm_g0.png \
+         figures/confirm.png; do
+  [ -s "$out/$f" ] || fail "$f missing or empty"
+done
+# 2 drives x 2 N x 2 windows; the 12 Hz drive (Gamma 1.16) is beyond the limit and not scanned.
+[ "$(($(wc -l < "$out/design.csv") - 1))" = 8 ] || fail "design.csv should have 8 candidates"
+[ "$(grep -c 'Gamma = 1.16 > max_gamma = 1' "$out/design.csv")" = 4 ] || fail "the 12 Hz candidates must be infeasible by Gamma"
+[ ! -e "$out/flux/f12Hz_A2mm_g0" ] || fail "a drive beyond the limit was scanned"
+[ "$(($(wc -l < "$out/confirm.csv") - 1))" = 1 ] || fail "confirm.csv should have the one confirmed candidate"
+[ -d "$out/confirm" ] && [ "$(ls "$out"/confirm/*/ | grep -c '^s[12]$')" = 2 ] || fail "two confirmation seeds expected"
+grep -q '"answer": "best feasible design"' "$out/summary.json" || fail "summary.json has no answer"
+grep -q '^\*\*Best feasible design\*\*' "$out/report.md" || fail "report.md does not name the best design"
+# The same command again reuses the scans and the confirmations.
+stamp="$(stat -c %Y "$out/flux/f7Hz_A2mm_g0/runs/N00040/s1/summary.json")"
+sleep 1
+"$granseg" design "$design" --out "$out" --jobs 2 > "$work/log2" 2>&1 || { cat "$work/log2"; fail "second design failed"; }
+[ "$(stat -c %Y "$out/flux/f7Hz_A2mm_g0/runs/N00040/s1/summary.json")" = "$stamp" ] || fail "a finished scan run was rerun"
+# The table of the first call, passed with --flux, replaces the scan: nothing new is run.
+"$granseg" design "$design" --out "$work/given" --flux "$out/flux/f7Hz_A2mm_g0/flux.csv" --confirm 0 \
+  > "$work/log3" 2>&1 || { cat "$work/log3"; fail "design with --flux failed"; }
+[ ! -e "$work/given/flux" ] || fail "--flux should replace the scan"
+cmp -s <(cut -d, -f1-18 "$out/design.csv") <(cut -d, -f1-18 "$work/given/design.csv") ||
+  fail "the same table must give the same model columns"
+# Bad input: a window outside the wall exits 2, names the key, and writes no directory.
+sed 's/"window.center" = \[0.015, 0.030\]/"window.center" = [0.015, 0.078]/' "$design" > "$work/bad.toml"
+sed -i "s|^base = .*|base = \"$src/scenarios/sj10.toml\"|" "$work/bad.toml"
+set +e
+"$granseg" design "$work/bad.toml" --out "$work/bad" > "$work/log4" 2>&1
+rc=$?
+set -e
+[ "$rc" = 2 ] || { cat "$work/log4"; fail "a window outside the wall should exit 2, got $rc"; }
+grep -q "window.center" "$work/log4" || fail "the message should name window.center"
+[ ! -e "$work/bad" ] || fail "a refused design must not write its directory"
+# A limit that excludes everything: the answer is "no feasible design", with the nearest candidate.
+sed 's/max_gamma = 1.0/max_gamma = 0.1/' "$design" > "$work/none.toml"
+sed -i "s|^base = .*|base = \"$src/scenarios/sj10.toml\"|" "$work/none.toml"
+"$granseg" design "$work/none.toml" --out "$work/none" > "$work/log5" 2>&1 || { cat "$work/log5"; fail "no feasible design must exit 0"; }
+grep -q '"answer": "no feasible design"' "$work/none/summary.json" || fail "summary.json should say no feasible design"
+grep -q '"nearest_breaks": "Gamma = 0.394 > max_gamma = 0.1"' "$work/none/summary.json" || fail "the nearest candidate and its limit"
+echo "design_test: passed"
