@@ -615,14 +615,22 @@ def plot_design_confirm(design_dir, rows, design_rows, summary):
         de, des = number_or_none(r.get("dem_eps_at_T")), number_or_none(r.get("dem_eps_at_T_stderr"))
         if me is not None:
             ax_eps.errorbar([x - off], [me], yerr=[mes or 0.0], label=once(ax_eps, "m", "flux model"), **model_style)
+        # What the agreement compares with the DEM: the model's value with the even state's
+        # binomial fluctuation added (docs/design.md).
+        mo, mos = number_or_none(r.get("model_eps_at_T_observed")), number_or_none(r.get("model_eps_at_T_observed_stderr"))
+        if mo is not None:
+            ax_eps.errorbar([x], [mo], yerr=[mos or 0.0], fmt="s", mfc="white", color=model_style.get("color", "C3"),
+                            capsize=3, label=once(ax_eps, "mo", "flux model as a DEM run shows it (+ even-state fluctuation)"))
         if de is not None:
             ax_eps.errorbar([x + off], [de], yerr=[des] if des is not None else None,
                             label=once(ax_eps, "d", "DEM (mean over seeds)"), **dem_style)
             if des is None:
                 ax_eps.annotate("no error bar\n(one seed)", (x + off, de), xytext=(6, 0), textcoords="offset points",
                                 fontsize="x-small", va="center", color=dem_style["color"])
-        mt, mts = number_or_none(r.get("model_tau")), number_or_none(r.get("model_tau_stderr"))
-        censored_model = flag(by_candidate.get(r.get("candidate"), {}).get("model_tau_censored"))
+        # confirm.csv's model_tau_T: the model's tau within T, what the DEM's tau is compared with
+        mt = number_or_none(r.get("model_tau_T", r.get("model_tau")))
+        mts = number_or_none(r.get("model_tau_T_stderr", r.get("model_tau_stderr")))
+        censored_model = "model_tau_T" not in r and flag(by_candidate.get(r.get("candidate"), {}).get("model_tau_censored"))
         if mt is not None and censored_model:
             ax_tau.plot([x - off], [mt], ls="none", marker="^", ms=8, color=model_style["color"],
                         label=once(ax_tau, "mc", "flux model, $\\tau$ > (censored)"))

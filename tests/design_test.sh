@@ -24,6 +24,18 @@ done
 [ -d "$out/confirm" ] && [ "$(ls "$out"/confirm/*/ | grep -c '^s[12]$')" = 2 ] || fail "two confirmation seeds expected"
 grep -q '"answer": "best feasible design"' "$out/summary.json" || fail "summary.json has no answer"
 grep -q '^\*\*Best feasible design\*\*' "$out/report.md" || fail "report.md does not name the best design"
+# Every row has the header's fields (csv rules: the reason may be quoted).
+/usr/bin/python3 - "$out/design.csv" "$out/confirm.csv" <<'PY' || fail "a table's rows do not match its header"
+import csv, sys
+for path in sys.argv[1:]:
+    rows = list(csv.reader(open(path)))
+    assert all(len(r) == len(rows[0]) for r in rows), path
+    head = rows[0]
+    if "feasible" in head:
+        for r in rows[1:]:
+            d = dict(zip(head, r))
+            assert d["feasible"] in ("0", "1") and (d["rank"] == "") == (d["feasible"] == "0"), r
+PY
 # The same command again reuses the scans and the confirmations.
 stamp="$(stat -c %Y "$out/flux/f7Hz_A2mm_g0/runs/N00040/s1/summary.json")"
 sleep 1
@@ -35,6 +47,18 @@ sleep 1
 [ ! -e "$work/given/flux" ] || fail "--flux should replace the scan"
 cmp -s <(cut -d, -f1-18 "$out/design.csv") <(cut -d, -f1-18 "$work/given/design.csv") ||
   fail "the same table must give the same model columns"
+# A table that matches no candidate (here: the amplitude given in mm) is refused before anything is written.
+cp "$out/flux/f7Hz_A2mm_g0/flux.csv" "$work/bare.csv"
+set +e
+"$granseg" design "$design" --out "$work/unmatched" --flux "$work/bare.csv,frequency=7,amplitude=2" > "$work/log6" 2>&1
+rc=$?
+set -e
+[ "$rc" = 2 ] || { cat "$work/log6"; fail "an unmatched --flux table should exit 2, got $rc"; }
+grep -q "matches no candidate" "$work/log6" || fail "the message should say the table matches no candidate"
+[ ! -e "$work/unmatched" ] || fail "a refused design must not write its directory"
+# Without a confirmation, no confirm.csv of an earlier call stays.
+"$granseg" design "$design" --out "$out" --confirm 0 > "$work/log7" 2>&1 || { cat "$work/log7"; fail "--confirm 0 failed"; }
+[ ! -e "$out/confirm.csv" ] || fail "a stale confirm.csv stayed"
 # Bad input: a window outside the wall exits 2, names the key, and writes no directory.
 sed 's/"window.center" = \[0.015, 0.030\]/"window.center" = [0.015, 0.078]/' "$design" > "$work/bad.toml"
 sed -i "s|^base = .*|base = \"$src/scenarios/sj10.toml\"|" "$work/bad.toml"

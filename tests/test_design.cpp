@@ -96,6 +96,18 @@ TEST(DesignModel, BelowTheCriticalNumberAndForAMonotonicFluxNothingSegregates) {
   EXPECT_NEAR(linear.value.eps_at_time, 0.0, 1e-6);
 }
 
+TEST(DesignModel, FluctuationStartScalesTheDecayingAsymmetry) {
+  // Linear F = 0.05 N: eps_1(t) = (delta / N) exp(-0.1 t) from N_1(0) = N/2 + delta, so eps(T)
+  // scales with delta: 1 particle (seed) against round(sqrt(1400)/2) = 19 (fluctuation).
+  ModelPredictionSettings s = settings(50.0);
+  const double seed = predict_candidate(linear_table(), 1400, s).value.eps_at_time;
+  s.start_at_fluctuation = true;
+  const double fluct = predict_candidate(linear_table(), 1400, s).value.eps_at_time;
+  const double expected = 1.0 / 1400.0 * (std::exp(-0.1 * 45.0) - std::exp(-0.1 * 50.0)) / (0.1 * 5.0);
+  EXPECT_NEAR(seed, expected, 1e-4 * expected);
+  EXPECT_NEAR(fluct / seed, 19.0, 1e-3);
+}
+
 TEST(DesignModel, ATableThatDoesNotReachNIsRefused) {
   EXPECT_THROW(predict_candidate(peaked_table(), 2400, settings(100.0)), FluxTableError);
 }
@@ -184,11 +196,17 @@ TEST(DesignRanking, TimeToEpsOrdersShortestFirstAndNeedsTheTargetWithinT) {
   EXPECT_NEAR(v[2].violation, 0.25, 1e-12);  // 1 - 0.15 / 0.2
 }
 
-TEST(DesignRanking, AgreementRuleIsTwoCombinedStandardErrors) {
-  EXPECT_EQ(design_agreement(0.20, 0.01, 0.22, 0.01), "agrees");   // 0.02 <= 2 x 0.0141
-  EXPECT_EQ(design_agreement(0.20, 0.01, 0.25, 0.01), "differs");  // 0.05 > 0.0283
-  EXPECT_EQ(design_agreement(0.20, 0.01, 0.20, std::nullopt), "not resolved");
-  EXPECT_EQ(design_agreement(0.20, std::nullopt, std::nullopt, std::nullopt), "not resolved");
+TEST(DesignRanking, AgreementRuleIsStudentTTimesTheCombinedError) {
+  // Tabulated two-sided 95 % quantiles of Student's t: 12.706 (1 dof), 4.303 (2), 2.776 (4).
+  EXPECT_NEAR(agreement_tolerance_factor(2), 12.706, 1e-3);
+  EXPECT_NEAR(agreement_tolerance_factor(3), 4.303, 1e-3);
+  EXPECT_NEAR(agreement_tolerance_factor(5), 2.776, 1e-3);
+  // Combined error sqrt(0.01^2 + 0.01^2) = 0.01414: with 5 seeds the tolerance is 0.0393.
+  EXPECT_EQ(design_agreement(0.20, 0.01, 0.235, 0.01, 5), "agrees");
+  EXPECT_EQ(design_agreement(0.20, 0.01, 0.245, 0.01, 5), "differs");
+  EXPECT_EQ(design_agreement(0.20, 0.01, 0.245, 0.01, 3), "agrees");  // 0.045 <= 4.303 x 0.01414 = 0.0609
+  EXPECT_EQ(design_agreement(0.20, 0.01, 0.20, std::nullopt, 1), "not resolved");
+  EXPECT_EQ(design_agreement(0.20, std::nullopt, std::nullopt, std::nullopt, 3), "not resolved");
 }
 
 namespace {

@@ -22,13 +22,13 @@
 #include "cli/tool_paths.hpp"
 #include "cli/usage.hpp"
 #include "config/config.hpp"
-#include "core/build_info.hpp"
 #include "design/design_model.hpp"
 #include "design/design_report.hpp"
 #include "design/design_spec.hpp"
 #include "ensemble/ensemble.hpp"
 #include "flux/flux_table.hpp"
 #include "io/atomic_file.hpp"
+#include "io/csv_text.hpp"
 #include "run/run.hpp"
 #include "run/stop_signal.hpp"
 #include "scenario/scenario.hpp"
@@ -85,13 +85,7 @@ std::string candidate_dir_name(const DesignCandidate& c) {
 // (granseg flux and granseg design write one beside flux.csv) or from the qualifiers; the window
 // centres from its [[virtual_windows]], or from names of the form x<mm>mm.
 DriveTable read_given_table(const std::string& arg, const Config& base) {
-  std::vector<std::string> parts;
-  for (std::size_t start = 0;;) {
-    const auto comma = arg.find(',', start);
-    parts.push_back(arg.substr(start, comma - start));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
+  const std::vector<std::string> parts = split_at_commas(arg);
   const std::filesystem::path file = parts.front();
   if (!std::filesystem::is_regular_file(file)) throw ConfigError("--flux", file.string() + " is not a file");
   DriveTable t;
@@ -110,13 +104,9 @@ DriveTable read_given_table(const std::string& arg, const Config& base) {
       throw ConfigError("--flux", fmt::format("{} was measured with another gravity.vector than the design's base",
                                               file.string()));
     }
-    for (const auto& w : c.virtual_windows) {
-      if (!same(w.width, base.window.width)) {
-        throw ConfigError("--flux", fmt::format("{}: window '{}' is {} m wide, the base's window {} m", file.string(),
-                                                w.name, w.width, base.window.width));
-      }
-      t.centers[w.name] = w.center;
-    }
+    // Only windows as wide as the base's stand for it; others of the table are not this design's.
+    for (const auto& w : c.virtual_windows)
+      if (same(w.width, base.window.width)) t.centers[w.name] = w.center;
     // F(N) of another cell or material is not this design's.
     const std::vector<std::tuple<const char*, double, double>> keys = {
         {"cell.length", c.cell.length, base.cell.length},
@@ -194,13 +184,7 @@ std::optional<double> dem_eps_at_time(const std::filesystem::path& dir, double T
     if (end == std::string::npos) end = text->size();
     const std::string line = text->substr(start, end - start);
     start = end + 1;
-    std::vector<std::string> fields;
-    for (std::size_t a = 0;;) {
-      const auto c = line.find(',', a);
-      fields.push_back(line.substr(a, c - a));
-      if (c == std::string::npos) break;
-      a = c + 1;
-    }
+    const std::vector<std::string> fields = split_at_commas(line);
     if (line_no++ == 0) {
       const auto find = [&](const std::string& name) {
         const auto it = std::find(fields.begin(), fields.end(), name);
@@ -285,6 +269,33 @@ void run_design(const DesignOptions& o) {
       if (!covered) scans.push_back({d, g});
     }
   }
+  // Every given table is used for some candidate, and smooths (before anything is written).
+  for (const auto& t : tables) {
+    bool used = false;
+    for (const bool g : spec.gravity) {
+      for (const auto& d : spec.drives) {
+        if (!same_drive(t.drive, d) || t.gravity != g) continue;
+        for (const double x : spec.window_centers) {
+          const auto pts = window_points(t, x);
+          if (pts.empty()) continue;
+          used = true;
+          try {
+            const FluxFunction check(pts, spec.smoothing);
+          } catch (const FluxTableError& e) {
+            throw ConfigError("--flux", fmt::format("{}, window {}: {}", t.source, window_name(x), e.what()));
+          }
+        }
+      }
+    }
+    if (!used) {
+      std::string windows;
+      for (const auto& [name, x] : t.centers) windows += fmt::format(" {} ({:g} m)", name, x);
+      throw ConfigError("--flux", fmt::format("{} ({:g} Hz, {:g} m, gravity {}; windows{}) matches no candidate's "
+                                              "drive, gravity and window: check the drive's units (Hz, m)",
+                                              t.source, t.drive.frequency, t.drive.amplitude, t.gravity ? "on" : "off",
+                                              windows.empty() ? " none" : windows));
+    }
+  }
   const std::filesystem::path out = o.out_dir;
   std::vector<EnsembleRun> scan_runs;
   std::vector<VirtualWindowConfig> windows;
@@ -346,6 +357,7 @@ void run_design(const DesignOptions& o) {
       t.table = flux_table_from_runs(by_count);
       t.source = (dir / "flux.csv").string();
       for (const auto& w : windows) t.centers[w.name] = w.center;
+      std::filesystem::create_directories(dir);  // none of its runs may have started before a stop
       if (!t.table.windows.empty()) write_file_atomic(dir / "flux.csv", flux_csv_text(t.table));
       Config first = scan_runs[k - spec.flux_counts.size() * spec.flux_seeds.size()].config;
       write_file_atomic(dir / "base_config.toml",
@@ -366,6 +378,8 @@ void run_design(const DesignOptions& o) {
   ms.target_eps = spec.target_eps;
   ms.bootstrap = spec.bootstrap;
   ms.smoothing = spec.smoothing;
+  ms.sample_interval = base.run.output_interval;
+  ms.start_at_fluctuation = spec.start_at_fluctuation;
   std::vector<std::optional<ModelPrediction>> predictions(candidates.size());
   std::map<std::string, std::string> table_source;  // drive label -> table file
   fmt::print(stderr, "granseg: design: solving the flux model for {} candidates ({} bootstrap replicates each)\n",
@@ -382,8 +396,8 @@ void run_design(const DesignOptions& o) {
     }
     if (inputs[i].empty()) throw std::runtime_error("no flux table for candidate " + c.id);
   }
-  // Candidates are independent and each is deterministic (its own bootstrap seed): any thread count
-  // gives the same predictions.
+  // Candidates are independent and each is deterministic (the same bootstrap seed for all): any
+  // thread count gives the same predictions.
   std::vector<std::string> errors(candidates.size());
   const int threads = ensemble_workers(eo, candidates.size());
 #pragma omp parallel for schedule(dynamic) num_threads(threads)
@@ -427,9 +441,14 @@ void run_design(const DesignOptions& o) {
         same_drive(c.drive, {base.drive.frequency, base.drive.amplitude}) && c.gravity == !is_zero(base.gravity.vector))
       result.base_candidate = i;
   }
+  // The model's answer is known now: written before the DEM runs, which may take hours.
+  result.confirmations_pending = confirm_runs.empty() ? 0 : best.size();
+  write_design_outputs(out, result);
+  result.confirmations_pending = 0;
   if (!confirm_runs.empty()) {
-    fmt::print(stderr, "granseg: design: confirming the best {} with {} double-cell runs of {:g} s\n", best.size(),
-               confirm_runs.size(), T);
+    fmt::print(stderr, "granseg: design: model stage written to {}; confirming the best {} with {} double-cell runs "
+                       "of {:g} s\n",
+               out.string(), best.size(), confirm_runs.size(), T);
     const auto outcomes = run_ensemble(confirm_runs, eo);
     if (const int sig = stop_signal()) {
       throw RunInterrupted(sig, "design interrupted during the confirmation runs; run the same command again to go on "
@@ -446,6 +465,7 @@ void run_design(const DesignOptions& o) {
       for (std::size_t s = 0; s < spec.confirm_seeds; ++s, ++k) {
         if (!outcomes[k].error.empty()) {
           fmt::print(stderr, "granseg: {} failed: {}\n", confirm_runs[k].label, outcomes[k].error);
+          ++result.confirmation_runs_failed;
           continue;
         }
         ++cr.runs;
@@ -462,6 +482,10 @@ void run_design(const DesignOptions& o) {
     }
   }
   write_design_outputs(out, result);
+  if (result.confirmation_runs_failed > 0) {
+    throw std::runtime_error(fmt::format("{} confirmation runs failed (see above); the outputs in {} say so",
+                                         result.confirmation_runs_failed, out.string()));
+  }
   const std::string plot = python_interpreter() + " " + shell_quote((python_dir() / "granseg_plot.py").string()) + " " +
                            shell_quote(out.string());
   if (std::system(plot.c_str()) != 0) fmt::print(stderr, "granseg: warning: the design figures were not drawn\n");

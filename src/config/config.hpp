@@ -133,6 +133,10 @@ void apply_override(toml::table& table, const std::string& assignment);
 // non-table throws ConfigError, its message prefixed by context.
 void set_at_path(toml::table& table, const std::string& path, toml::node&& value, const std::string& context = "");
 
+// A TOML file (a sweep, design or cost-model file) as a table; a syntax error or an unreadable
+// file throws ConfigError under `key`, naming the file, line and column.
+toml::table read_toml_file(const std::filesystem::path& file, const std::string& key = "");
+
 // A TOML value as the text `--set key=value` takes (the sweep and design files' values): the
 // shortest text of a float that reads back to the same double, kept a float (10 -> 10.0).
 std::string toml_value_text(const toml::node& node);

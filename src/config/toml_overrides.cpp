@@ -44,6 +44,15 @@ void set_at_path(toml::table& table, const std::string& path, toml::node&& value
   }
 }
 
+toml::table read_toml_file(const std::filesystem::path& file, const std::string& key) {
+  try {
+    return toml::parse_file(file.string());
+  } catch (const toml::parse_error& e) {
+    throw ConfigError(key, fmt::format("{}: TOML syntax error at line {}, column {}: {}", file.string(),
+                                       e.source().begin.line, e.source().begin.column, e.description()));
+  }
+}
+
 std::string toml_value_text(const toml::node& node) {
   if (const auto* str = node.as_string()) {
     std::string out = "\"";

@@ -36,7 +36,9 @@ ModelOutcome model_outcome(const FluxFunction& f, std::int64_t n, const ModelPre
   const double total = static_cast<double>(n);
   ModelOptions mo;
   mo.total = total;
-  mo.n1_initial = seeded_initial_n1(total);
+  mo.n1_initial = s.start_at_fluctuation
+                      ? std::floor(0.5 * total) + std::max(1.0, std::round(even_state_fluctuation(total) * total))
+                      : seeded_initial_n1(total);
   mo.duration = s.horizon_factor * s.time_limit;
   mo.sample_interval = s.sample_interval;
   const FluxModelRun run = run_flux_model(f, mo);
@@ -50,11 +52,17 @@ ModelOutcome model_outcome(const FluxFunction& f, std::int64_t n, const ModelPre
   o.tau = run.segregation.tau;
   const double T = s.time_limit;
   o.eps_at_time = time_average(t, abs_eps, T - rules.tau_window, T);
+  // What an experiment of length T sees: the series up to T, analysed as a DEM run of that length
+  // is (its tau is 90 % of its own last quarter, which lies below the plateau when T is short).
+  const auto end = static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), T * (1.0 + 1e-12)) - t.begin());
+  const auto t_run = std::span(t).first(end), eps_run = std::span(run.eps1).first(end);
+  SegregationSettings deterministic = rules;
+  deterministic.deterministic = true;
+  const SegregationResult within = analyze_segregation(t_run, eps_run, deterministic);
+  o.tau_within_time = within.tau;
   if (s.target_eps) {
-    // Only what an experiment of length T sees: the series up to T.
-    const auto end = static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), T * (1.0 + 1e-12)) - t.begin());
-    o.time_to_eps = first_time_window_mean_reaches(std::span(t).first(end), std::span(abs_eps).first(end),
-                                                   *s.target_eps, rules.tau_window);
+    o.time_to_eps =
+        first_time_window_mean_reaches(t_run, std::span(abs_eps).first(end), *s.target_eps, rules.tau_window);
   }
   return o;
 }
@@ -76,21 +84,22 @@ ModelPrediction predict_candidate(const std::vector<FluxPoint>& table, std::int6
   ModelPrediction p;
   p.value = model_outcome(f, n, s);
   if (s.bootstrap == 0) return p;
-  std::vector<double> eps, tau, at_time, to_eps;
-  std::size_t used = 0, segregated = 0, reached_target = 0;
+  std::vector<double> eps, tau, tau_within, at_time, to_eps;
+  std::size_t used = 0, reached_target = 0;
   for_each_flux_replicate(table, s.smoothing, s.bootstrap, s.seed, [&](const FluxFunction& g) {
     const ModelOutcome o = model_outcome(g, n, s);
     ++used;
     eps.push_back(o.eps);
     at_time.push_back(o.eps_at_time);
-    if (o.segregated) ++segregated;
     if (o.tau) tau.push_back(*o.tau);
+    if (o.tau_within_time) tau_within.push_back(*o.tau_within_time);
     if (o.time_to_eps) {
       ++reached_target;
       to_eps.push_back(*o.time_to_eps);
     }
   });
   p.replicates = used;
+  p.eps_at_time_replicates = at_time;
   const auto sd = [](std::vector<double> v) {
     const auto r = replicate_spread(std::move(v));
     return r ? std::optional<double>(r->standard_deviation) : std::nullopt;
@@ -100,6 +109,7 @@ ModelPrediction predict_candidate(const std::vector<FluxPoint>& table, std::int6
   // A spread of a waiting time only where most replicates have one: over a few, it would
   // describe the replicates that happened to reach the level, not the uncertainty.
   if (2 * tau.size() > used && p.value.tau) p.tau_stderr = sd(tau);
+  if (2 * tau_within.size() > used && p.value.tau_within_time) p.tau_within_time_stderr = sd(tau_within);
   if (2 * reached_target > used && p.value.time_to_eps) p.time_to_eps_stderr = sd(to_eps);
   return p;
 }
@@ -125,7 +135,9 @@ std::vector<CandidateVerdict> rank_candidates(const std::vector<DesignCandidate>
                           fmt::format("eps(T) = {:.3f} < min_eps = {:g}", m.eps_at_time, *limits.min_eps)});
       }
       if (objective == DesignObjective::time_to_eps && !m.time_to_eps) {
-        broken.push_back({1.0 - std::min(1.0, m.eps_at_time / *target_eps),
+        // eps(T) (a trailing mean) may pass the target where the centred mean has no room to:
+        // never a violation of 0, which would make an infeasible candidate the "nearest".
+        broken.push_back({std::max(1e-6, 1.0 - std::min(1.0, m.eps_at_time / *target_eps)),
                           fmt::format("eps = {:g} not reached within T = {:g} s (eps(T) = {:.3f})", *target_eps,
                                       limits.time_limit, m.eps_at_time)});
       }

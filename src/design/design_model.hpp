@@ -10,6 +10,8 @@
 //                experiment of length T ends with; the DEM's confirmation uses the same rule
 //   time_to_eps  the first time the centred 5 s mean of |eps_1| reaches the target eps, within
 //                T (the tau rule at another level), for the time_to_eps objective
+//   tau within T the series up to T analysed as a DEM run of length T: what a confirmation
+//                run's tau is compared with
 // Each comes with the spread of a parametric bootstrap of the flux table
 // (flux/flux_uncertainty.hpp): the same replicates for every quantity of a candidate.
 //
@@ -39,14 +41,22 @@ struct DesignCandidate {
 // Every combination, gravity x drive x N x x_l (x_l fastest), numbered in that order.
 std::vector<DesignCandidate> design_candidates(const DesignSpec& spec, double base_gravity_magnitude);
 
+// The model runs to this many times T: long enough for the plateau of anything that could
+// matter within T, and tau beyond T is still told (censored beyond the horizon).
+inline constexpr double kModelHorizonFactor = 4.0;
+
 struct ModelPredictionSettings {
   double time_limit = 0.0;  // T [s]
   std::optional<double> target_eps;
   std::size_t bootstrap = 100;
   FluxSmoothing smoothing = FluxSmoothing::makima;
   std::uint64_t seed = 1;
-  double horizon_factor = 4.0;    // the model runs to horizon_factor x T
-  double sample_interval = 0.05;  // as the DEM's output_interval of the scenarios
+  double horizon_factor = kModelHorizonFactor;
+  double sample_interval = 0.05;  // the model's output spacing: the base's run.output_interval
+  // The model's start: N/2 + 1 (`granseg model`'s one-particle seed, the default), or N/2 plus
+  // the even state's fluctuation, sqrt(N)/2 particles (what a DEM run's own noise puts in within
+  // its first exchanges; it carries the deterministic model past noise bumps of F at N/2).
+  bool start_at_fluctuation = false;
 };
 
 // The model's values for one flux function (one replicate, or the table itself).
@@ -56,6 +66,9 @@ struct ModelOutcome {
   std::optional<double> tau;
   double eps_at_time = 0.0;
   std::optional<double> time_to_eps;
+  // tau of the series up to T analysed as a DEM run of length T is: what a confirmation run's
+  // tau is compared with (empty when not segregated by T or censored).
+  std::optional<double> tau_within_time;
 };
 ModelOutcome model_outcome(const FluxFunction& f, std::int64_t n, const ModelPredictionSettings& settings);
 
@@ -69,7 +82,11 @@ double observed_abs_eps(double eps, std::int64_t n);
 struct ModelPrediction {
   ModelOutcome value;  // from the table's F
   std::optional<double> eps_stderr, tau_stderr, eps_at_time_stderr, time_to_eps_stderr;  // bootstrap
+  std::optional<double> tau_within_time_stderr;
   std::size_t replicates = 0;  // replicates used (the smoothing refused the others)
+  // eps(T) of each replicate, in draw order: every candidate's replicate k uses the same seed's
+  // k-th draws, so two candidates of one table are compared replicate by replicate.
+  std::vector<double> eps_at_time_replicates;
 };
 
 // Throws FluxTableError when the table does not reach N (F is not extrapolated).

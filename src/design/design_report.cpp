@@ -2,23 +2,21 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <utility>
 
+#include <boost/math/distributions/students_t.hpp>
 #include <fmt/format.h>
 
+#include "analysis/block_average.hpp"
 #include "core/build_info.hpp"
 #include "io/atomic_file.hpp"
+#include "io/csv_text.hpp"
 
 namespace granseg {
 namespace {
 
 std::string num(const std::optional<double>& v) { return v ? fmt::format("{:.6g}", *v) : std::string(); }
-std::string csv_field(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string q = "\"";
-  for (char c : s) q += (c == '"') ? std::string("\"\"") : std::string(1, c);
-  return q + "\"";
-}
 nlohmann::json opt(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
 // "0.21 ± 0.02", or the value alone without an error.
 std::string pm(double v, const std::optional<double>& e, int digits = 3) {
@@ -85,16 +83,21 @@ std::pair<double, std::optional<double>> observed_at_time(const DesignCandidate&
 
 std::string agreement_of(const DesignResult& r, const DesignConfirmation& k) {
   const auto [value, error] = observed_at_time(r.candidates[k.candidate], *r.predictions[k.candidate]);
-  return design_agreement(value, error, k.eps_at_time, k.eps_at_time_stderr);
+  return design_agreement(value, error, k.eps_at_time, k.eps_at_time_stderr, k.runs);
 }
 
 }  // namespace
 
+double agreement_tolerance_factor(std::size_t seeds) {
+  if (seeds < 2) return std::numeric_limits<double>::infinity();
+  return boost::math::quantile(boost::math::complement(boost::math::students_t(static_cast<double>(seeds - 1)), 0.025));
+}
+
 std::string design_agreement(double model, std::optional<double> model_stderr, std::optional<double> dem,
-                             std::optional<double> dem_stderr) {
-  if (!dem || !dem_stderr) return "not resolved";
-  const double s = std::sqrt(dem_stderr.value() * *dem_stderr + model_stderr.value_or(0.0) * model_stderr.value_or(0.0));
-  return std::abs(model - *dem) <= 2.0 * s ? "agrees" : "differs";
+                             std::optional<double> dem_stderr, std::size_t seeds) {
+  if (!dem || !dem_stderr || seeds < 2) return "not resolved";
+  const double s = std::sqrt(*dem_stderr * *dem_stderr + model_stderr.value_or(0.0) * model_stderr.value_or(0.0));
+  return std::abs(model - *dem) <= agreement_tolerance_factor(seeds) * s ? "agrees" : "differs";
 }
 
 std::string design_csv_text(const DesignResult& r) {
@@ -105,7 +108,7 @@ std::string design_csv_text(const DesignResult& r) {
   for (std::size_t i = 0; i < r.candidates.size(); ++i) {
     const auto& c = r.candidates[i];
     const auto& v = r.verdicts[i];
-    std::string model = ",,,,,,,,,";
+    std::string model = ",,,,,,,,";  // the 9 model columns, empty
     if (const auto& p = r.predictions[i]) {
       const bool censored = p->value.segregated && !p->value.tau;
       model = fmt::format("{:.6g},{},{},{},{},{:.6g},{},{},{}", p->value.eps, num(p->eps_stderr), num(p->value.tau),
@@ -125,20 +128,21 @@ std::string confirm_csv_text(const DesignResult& r) {
       "candidate,rank,N,window_center,drive_frequency,drive_amplitude,gamma,gravity,seeds,dem_segregated,"
       "dem_not_segregated,dem_not_resolved,dem_eps_at_T,dem_eps_at_T_stderr,dem_eps_raw,dem_eps_raw_stderr,dem_tau,"
       "dem_tau_kind,dem_tau_lower_bound,model_eps_at_T,model_eps_at_T_stderr,model_eps_at_T_observed,"
-      "model_eps_at_T_observed_stderr,model_tau,model_tau_stderr,agreement\n";
+      "model_eps_at_T_observed_stderr,model_tau_T,model_tau_T_stderr,agreement,agreement_tolerance\n";
   for (const auto& k : r.confirmations) {
     const auto& c = r.candidates[k.candidate];
     const auto& p = *r.predictions[k.candidate];
     const auto& s = k.stats;
     const std::string kind = s.tau_median ? "median" : s.tau_lower_bound ? "lower_bound" : "";
     const auto [observed, observed_error] = observed_at_time(c, p);
-    csv += fmt::format("{},{},{},{:.9g},{:.9g},{:.9g},{:.6g},{:.6g},{},{},{},{},{},{},{},{},{},{},{},{:.6g},{},{:.6g},{},{},{},{}\n",
+    csv += fmt::format("{},{},{},{:.9g},{:.9g},{:.9g},{:.6g},{:.6g},{},{},{},{},{},{},{},{},{},{},{},{:.6g},{},{:.6g},{},{},{},{},{}\n",
                        c.id, r.verdicts[k.candidate].rank, c.n, c.window_center, c.drive.frequency, c.drive.amplitude,
                        c.gamma, c.gravity_magnitude, k.runs, s.segregated, s.not_segregated, s.not_resolved,
                        num(k.eps_at_time), num(k.eps_at_time_stderr), num(s.eps_raw_mean), num(s.eps_raw_stderr),
                        num(s.tau_median), kind, num(s.tau_median ? std::nullopt : s.tau_lower_bound),
-                       p.value.eps_at_time, num(p.eps_at_time_stderr), observed, num(observed_error), num(p.value.tau),
-                       num(p.tau_stderr), agreement_of(r, k));
+                       p.value.eps_at_time, num(p.eps_at_time_stderr), observed, num(observed_error),
+                       num(p.value.tau_within_time), num(p.tau_within_time_stderr), agreement_of(r, k),
+                       k.runs >= 2 ? fmt::format("{:.3g}", agreement_tolerance_factor(k.runs)) : std::string());
   }
   return csv;
 }
@@ -163,7 +167,13 @@ nlohmann::json design_summary(const DesignResult& r) {
                       "the seeds (DEM)"},
       {"eps_at_T_observed", "the model's eps(T) as a DEM run would show it: E|eps + xi| with xi the even state's "
                             "binomial fluctuation, normal with s = 1/(2 sqrt N)"},
-      {"agreement", "model eps(T)_observed and DEM eps(T) within 2 combined standard errors"}};
+      {"tau_T", "the model's tau on its series up to T, analysed as a DEM run of length T (what confirm.csv compares)"},
+      {"agreement", "model eps(T)_observed and the DEM's seed mean of eps(T) within t x the combined standard error, "
+                    "t the two-sided 95 % Student-t quantile for seeds - 1 degrees of freedom"}};
+  s["model"] = {{"smoothing", to_string(spec.smoothing)},
+                {"start", spec.start_at_fluctuation ? "fluctuation: N/2 + sqrt(N)/2" : "seed: N/2 + 1"},
+                {"bootstrap", spec.bootstrap},
+                {"horizon", kModelHorizonFactor * spec.limits.time_limit}};
   s["candidates"] = r.candidates.size();
   const auto feasible = std::count_if(r.verdicts.begin(), r.verdicts.end(), [](const auto& v) { return v.feasible; });
   s["feasible"] = feasible;
@@ -200,6 +210,8 @@ nlohmann::json design_summary(const DesignResult& r) {
                     {"agreement", agreement_of(r, k)}});
   }
   s["confirmed"] = conf;
+  s["confirmations_pending"] = r.confirmations_pending;
+  s["confirmation_runs_failed"] = r.confirmation_runs_failed;
   return s;
 }
 
@@ -214,6 +226,9 @@ std::string design_report_markdown(const DesignResult& r) {
                         ? std::string("the largest eps(T)")
                         : fmt::format("the shortest time to eps = {:g}", *spec.target_eps));
   const auto feasible = std::count_if(r.verdicts.begin(), r.verdicts.end(), [](const auto& v) { return v.feasible; });
+  md += fmt::format("Flux model: F(N) smoothed by {}, started at {}, {} bootstrap replicates of the flux table for the "
+                    "errors (the standard deviation of the replicates; docs/design.md).\n\n",
+                    to_string(spec.smoothing), spec.start_at_fluctuation ? "N/2 + sqrt(N)/2" : "N/2 + 1", spec.bootstrap);
   md += fmt::format("{} candidates ({} drive(s) x {} N x {} window positions{}), {} feasible.\n\n", r.candidates.size(),
                     spec.drives.size(), spec.counts.size(), spec.window_centers.size(),
                     spec.gravity.size() > 1 ? " x gravity on/off" : "", feasible);
@@ -221,7 +236,7 @@ std::string design_report_markdown(const DesignResult& r) {
   const auto row = [&](std::size_t i) {
     const auto& p = *r.predictions[i];
     std::string tau = p.value.tau ? pm(*p.value.tau, p.tau_stderr, 0) + " s"
-                                  : p.value.segregated ? fmt::format("> {:g} s (censored)", 4.0 * T) : "none (no segregation)";
+                                  : p.value.segregated ? fmt::format("> {:g} s (censored)", kModelHorizonFactor * T) : "none (no segregation)";
     return fmt::format("{}: eps(T) = {}, plateau eps = {}, tau = {}{}", describe(r.candidates[i]),
                        pm(p.value.eps_at_time, p.eps_at_time_stderr), pm(p.value.eps, p.eps_stderr), tau,
                        p.value.time_to_eps ? fmt::format(", time to eps = {} s", pm(*p.value.time_to_eps,
@@ -239,15 +254,24 @@ std::string design_report_markdown(const DesignResult& r) {
                            : pr.value.time_to_eps.value_or(0.0) - pb.value.time_to_eps.value_or(0.0);
       const auto eb = spec.objective == DesignObjective::eps_at_time ? pb.eps_at_time_stderr : pb.time_to_eps_stderr;
       const auto er = spec.objective == DesignObjective::eps_at_time ? pr.eps_at_time_stderr : pr.time_to_eps_stderr;
-      if (eb && er) {
-        const double s = std::sqrt(*eb * *eb + *er * *er);
+      std::optional<double> paired;  // eps(T): the spread of the replicate-by-replicate difference
+      if (spec.objective == DesignObjective::eps_at_time &&
+          pb.eps_at_time_replicates.size() == pr.eps_at_time_replicates.size() && pb.eps_at_time_replicates.size() > 1) {
+        std::vector<double> diff(pb.eps_at_time_replicates.size());
+        for (std::size_t k = 0; k < diff.size(); ++k)
+          diff[k] = pb.eps_at_time_replicates[k] - pr.eps_at_time_replicates[k];
+        const MeanWithError m = block_mean(diff);
+        paired = m.standard_error * std::sqrt(static_cast<double>(diff.size()));  // the standard deviation
+      }
+      if (paired || (eb && er)) {
+        const double s = paired ? *paired : std::sqrt(*eb * *eb + *er * *er);
         md += std::abs(d) > 2.0 * s
-                  ? fmt::format("The best is ahead of the runner-up by {:.3g}, more than 2 combined standard errors "
-                                "({:.3g}) of the model.\n\n",
+                  ? fmt::format("The best is ahead of the runner-up by {:.3g}, more than 2 standard deviations "
+                                "({:.3g}) of the difference over the model's bootstrap replicates.\n\n",
                                 d, 2.0 * s)
-                  : fmt::format("The best and the runner-up differ by {:.3g}, within 2 combined standard errors "
-                                "({:.3g}) of the model: the flux table does not tell them apart; choose between them "
-                                "on other grounds, or measure F(N) longer.\n\n",
+                  : fmt::format("The best and the runner-up differ by {:.3g}, within 2 standard deviations ({:.3g}) "
+                                "of the difference over the model's bootstrap replicates: the flux tables do not tell "
+                                "them apart; choose between them on other grounds, or measure F(N) longer.\n\n",
                                 d, 2.0 * s);
       }
     }
@@ -268,18 +292,24 @@ std::string design_report_markdown(const DesignResult& r) {
           (r.predictions[i] ? "; " + row(i).substr(row(i).find(':') + 2) : std::string()) + ".\n\n";
   }
   md += "## Confirmation with the DEM\n\n";
-  if (r.confirmations.empty()) {
+  if (r.confirmations_pending > 0) {
+    md += fmt::format("**Pending**: the DEM runs of the best {} candidates were not finished when this was written; "
+                      "run the same command again to go on (finished runs are reused).\n\n",
+                      r.confirmations_pending);
+  } else if (r.confirmations.empty()) {
     md += "None (`--confirm 0`, or no feasible candidate).\n\n";
   } else {
     md += fmt::format("The best {} feasible candidates, each as {} double-cell DEM runs of T = {:g} s. eps(T) is the "
-                      "same average for both (|eps_1| over the last 5 s before T); agreement: within 2 combined "
-                      "standard errors (model bootstrap and DEM seed scatter; one seed has no scatter: not "
-                      "resolved).\n\n",
-                      r.confirmations.size(), r.confirmations.front().seeds, T);
-    md += "The model has no fluctuation; a DEM run's |eps_1| has at least the even state's binomial one, "
-          "s = 1/(2 sqrt N), so the model's value is compared as a DEM run would show it, E|eps + xi| with xi normal "
-          "of deviation s (s sqrt(2/pi) at eps = 0; eps itself once eps >> s).\n\n";
-    md += "| rank | candidate | model eps(T) | model, as observed | DEM eps(T) | DEM segregated runs | model tau [s] | "
+                      "same average for both (|eps_1| over the last 5 s before T), and the model's tau is that of its "
+                      "series up to T analysed as a run of length T. Agreement: the difference within t x the "
+                      "combined standard error (model bootstrap, DEM seed scatter), t = {:.3g} the two-sided 95 % "
+                      "quantile of Student's t for {} seeds (one seed has no scatter: not resolved).\n\n",
+                      r.confirmations.size(), r.confirmations.front().seeds, T,
+                      agreement_tolerance_factor(r.confirmations.front().seeds), r.confirmations.front().seeds);
+    md += "The model has no fluctuation; a DEM run's |eps_1| has the even state's, binomial for independent "
+          "particles, s = 1/(2 sqrt N), so the model's value is compared as a DEM run would show it, E|eps + xi| with "
+          "xi normal of deviation s (s sqrt(2/pi) at eps = 0; eps itself once eps >> s).\n\n";
+    md += "| rank | candidate | model eps(T) | model, as observed | DEM eps(T) | DEM segregated runs | model tau within T [s] | "
           "DEM tau [s] | agreement |\n|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& k : r.confirmations) {
       const auto& p = *r.predictions[k.candidate];
@@ -292,8 +322,15 @@ std::string design_report_markdown(const DesignResult& r) {
                         describe(r.candidates[k.candidate]), pm(p.value.eps_at_time, p.eps_at_time_stderr),
                         pm(observed, observed_error),
                         k.eps_at_time ? pm(*k.eps_at_time, k.eps_at_time_stderr) : std::string("–"), s.segregated,
-                        k.runs, p.value.tau ? pm(*p.value.tau, p.tau_stderr, 0) : std::string("–"), dem_tau,
+                        k.runs, p.value.tau_within_time ? pm(*p.value.tau_within_time, p.tau_within_time_stderr, 0)
+                                                        : std::string("–"),
+                        dem_tau,
                         agreement_of(r, k));
+    }
+    if (r.confirmation_runs_failed > 0) {
+      md += fmt::format("\n**{} confirmation runs failed** (see the command's messages); their candidates have fewer "
+                        "seeds than asked for.\n",
+                        r.confirmation_runs_failed);
     }
     md += "\nWhere the DEM and the model differ, trust the DEM: the model takes the single cell's wall-collision "
           "rate at x_l for the window's exchange rate, which neglects the window's own effect on the gas.\n\n";
@@ -311,7 +348,12 @@ std::string design_report_markdown(const DesignResult& r) {
 
 void write_design_outputs(const std::filesystem::path& dir, const DesignResult& r) {
   write_file_atomic(dir / "design.csv", design_csv_text(r));
-  if (!r.confirmations.empty()) write_file_atomic(dir / "confirm.csv", confirm_csv_text(r));
+  if (!r.confirmations.empty()) {
+    write_file_atomic(dir / "confirm.csv", confirm_csv_text(r));
+  } else {
+    std::filesystem::remove(dir / "confirm.csv");
+    std::filesystem::remove(dir / "figures" / "confirm.png");
+  }
   write_file_atomic(dir / "summary.json", design_summary(r).dump(2) + "\n");
   write_file_atomic(dir / "report.md", design_report_markdown(r));
 }

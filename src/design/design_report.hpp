@@ -32,20 +32,27 @@ struct DesignResult {
   std::map<std::string, std::string> flux_sources;  // drive label -> the flux.csv the model used
   // The base scenario's own choice (e.g. what was flown), when it is one of the candidates.
   std::optional<std::size_t> base_candidate;
+  // Candidates chosen for confirmation whose DEM runs are not (all) finished yet: the outputs
+  // written before the runs say so; and runs that failed.
+  std::size_t confirmations_pending = 0, confirmation_runs_failed = 0;
 };
 
-// The model's eps(T) against the DEM's: "agrees" when they differ by at most 2 combined
-// standard errors (model bootstrap, DEM seed scatter), "differs" beyond, "not resolved" without
-// a DEM error (one seed) or without a DEM value.
+// The model's eps(T) against the DEM's seed mean: "agrees" when they differ by at most
+// t x the combined standard error (model bootstrap, DEM seed scatter), t the two-sided 95 %
+// quantile of Student's t with seeds - 1 degrees of freedom (12.7 for 2 seeds, 4.30 for 3,
+// 2.78 for 5: a scatter of few seeds is itself uncertain); "differs" beyond; "not resolved"
+// below 2 seeds or without a DEM value.
+double agreement_tolerance_factor(std::size_t seeds);
 std::string design_agreement(double model, std::optional<double> model_stderr, std::optional<double> dem,
-                             std::optional<double> dem_stderr);
+                             std::optional<double> dem_stderr, std::size_t seeds);
 
 std::string design_csv_text(const DesignResult& r);
 std::string confirm_csv_text(const DesignResult& r);
 nlohmann::json design_summary(const DesignResult& r);
 std::string design_report_markdown(const DesignResult& r);
 
-// Writes design.csv, confirm.csv (when anything was confirmed), summary.json and report.md.
+// Writes design.csv, confirm.csv (removed when nothing was confirmed, so that no earlier call's
+// stays), summary.json and report.md.
 void write_design_outputs(const std::filesystem::path& dir, const DesignResult& r);
 
 }  // namespace granseg

@@ -113,19 +113,14 @@ std::string drive_label(const DesignDrive& d, bool gravity) {
 std::string window_name(double center) { return fmt::format("x{:g}mm", std::round(center * 1e7) / 1e4); }
 
 DesignSpec read_design(const std::filesystem::path& file) {
-  toml::table t;
-  try {
-    t = toml::parse_file(file.string());
-  } catch (const toml::parse_error& e) {
-    throw ConfigError("", fmt::format("{}: TOML syntax error at line {}, column {}: {}", file.string(),
-                                      e.source().begin.line, e.source().begin.column, e.description()));
-  }
+  toml::table t = read_toml_file(file);
   only_keys(t, "", {"base", "set", "candidates", "limits", "objective", "flux", "confirm", "model"});
   DesignSpec spec;
   spec.file = file;
   const auto base = t["base"].value<std::string>();
   if (!base) throw ConfigError("base", "the design needs base = \"a double-cell scenario.toml\"");
-  spec.base = std::filesystem::path(*base).is_absolute() ? std::filesystem::path(*base) : file.parent_path() / *base;
+  spec.base = (std::filesystem::path(*base).is_absolute() ? std::filesystem::path(*base) : file.parent_path() / *base)
+                  .lexically_normal();
   if (!std::filesystem::exists(spec.base)) throw ConfigError("base", spec.base.string() + " does not exist");
   if (const toml::table* set = table_at(t, "set")) {
     for (const auto& [k, v] : *set) {
@@ -187,7 +182,7 @@ DesignSpec read_design(const std::filesystem::path& file) {
       if (!s || (*s != "on" && *s != "off")) throw ConfigError("candidates.gravity", "each entry is \"on\" or \"off\"");
       if (*s == "on" && !base_has_gravity) {
         throw ConfigError("candidates.gravity", "\"on\" means the base's gravity.vector, which is zero: set it in "
-                                                "the base or under [set]");
+                                                "the base scenario");
       }
       if (std::find(spec.gravity.begin(), spec.gravity.end(), *s == "on") != spec.gravity.end())
         throw ConfigError("candidates.gravity", "\"" + *s + "\" appears twice");
@@ -265,9 +260,17 @@ DesignSpec read_design(const std::filesystem::path& file) {
         *target = static_cast<std::size_t>(*n->value<std::int64_t>());
       }
     }
+    if (spec.confirm_count > 0 && spec.confirm_seeds == 0)
+      throw ConfigError("confirm.seeds", "at least 1 for a confirmation (count = 0 confirms nothing)");
   }
   if (const toml::table* model = table_at(t, "model")) {
-    only_keys(*model, "model", {"bootstrap", "smooth"});
+    only_keys(*model, "model", {"bootstrap", "smooth", "start"});
+    if (const toml::node* st = model->get("start")) {
+      const auto v = st->value<std::string>();
+      if (!v || (*v != "seed" && *v != "fluctuation"))
+        throw ConfigError("model.start", "expected \"seed\" (N/2 + 1) or \"fluctuation\" (N/2 + sqrt(N)/2)");
+      spec.start_at_fluctuation = *v == "fluctuation";
+    }
     if (const toml::node* b = model->get("bootstrap")) {
       if (!b->is_integer() || *b->value<std::int64_t>() < 0 || *b->value<std::int64_t>() > 100000)
         throw ConfigError("model.bootstrap", "expected a whole number in [0, 100000]");

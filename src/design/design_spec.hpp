@@ -27,6 +27,7 @@
 //   [model]
 //   bootstrap = 100                        # replicates for the model's uncertainty (0: none)
 //   smooth = "makima"                      # as granseg model --smooth
+//   start = "seed"                         # N_1(0) = N/2 + 1 (default), or "fluctuation": N/2 + sqrt(N)/2
 //
 // Candidates are every combination of gravity x drive x N x x_l. The command line's
 // --confirm and --seeds replace [confirm].
@@ -70,6 +71,7 @@ struct DesignSpec {
   std::size_t confirm_count = 3, confirm_seeds = 2;
   std::size_t bootstrap = 100;
   FluxSmoothing smoothing = FluxSmoothing::makima;
+  bool start_at_fluctuation = false;
 };
 
 // Reads and checks a design file. Throws ConfigError naming the key (an empty list, a value out

@@ -10,13 +10,7 @@
 namespace granseg {
 
 CostModel read_cost_model(const std::filesystem::path& file) {
-  toml::table t;
-  try {
-    t = toml::parse_file(file.string());
-  } catch (const toml::parse_error& e) {
-    throw ConfigError("--cost-model", fmt::format("{}: {} (line {})", file.string(), e.description(),
-                                                  e.source().begin.line));
-  }
+  const toml::table t = read_toml_file(file, "--cost-model");
   CostModel model;
   for (const auto& [key, node] : t) {
     const std::string name(key.str());

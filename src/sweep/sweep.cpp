@@ -12,6 +12,7 @@
 #include "analysis/seed_statistics.hpp"
 #include "flux/flux_table.hpp"
 #include "io/atomic_file.hpp"
+#include "io/csv_text.hpp"
 
 namespace granseg {
 namespace {
@@ -24,12 +25,6 @@ std::vector<std::string> axis_values(const toml::node& node, const std::string& 
   return out;
 }
 
-std::string csv_field(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string q = "\"";
-  for (char c : s) q += (c == '"') ? std::string("\"\"") : std::string(1, c);
-  return q + "\"";
-}
 
 // Applies the [quick] table to the file's own tables: seeds replaced, set entries added or
 // replaced, grid and zip lists replaced (only for keys the file sweeps).
@@ -63,13 +58,7 @@ void apply_quick(toml::table& t) {
 }  // namespace
 
 SweepSpec read_sweep(const std::filesystem::path& file, SweepMode mode) {
-  toml::table t;
-  try {
-    t = toml::parse_file(file.string());
-  } catch (const toml::parse_error& e) {
-    throw ConfigError("", fmt::format("{}: TOML syntax error at line {}, column {}: {}", file.string(),
-                                      e.source().begin.line, e.source().begin.column, e.description()));
-  }
+  toml::table t = read_toml_file(file);
   for (const auto& [k, v] : t) {
     const std::string key(k.str());
     if (key != "base" && key != "seeds" && key != "set" && key != "grid" && key != "zip" && key != "quick" &&
