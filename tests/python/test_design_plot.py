@@ -6,12 +6,16 @@ censored DEM tau. Needs only matplotlib (no build):
     python3 -m pytest -q tests/python/test_design_plot.py
 """
 import csv
+import importlib.util
 import json
 import os
-import sys
 
-sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "python"))
-import granseg_plot as gp  # noqa: E402
+# Loaded from its file: putting python/ on sys.path would make `import granseg` find the source
+# package (without the built extension) for test_module.py, collected after this file.
+_spec = importlib.util.spec_from_file_location(
+    "granseg_plot", os.path.join(os.path.dirname(__file__), "..", "..", "python", "granseg_plot.py"))
+gp = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(gp)
 
 DESIGN_HEADER = ["candidate", "drive", "N", "window_center", "drive_frequency", "drive_amplitude", "gamma", "gravity",
                  "model_eps", "model_eps_stderr", "model_tau", "model_tau_stderr", "model_tau_censored",
