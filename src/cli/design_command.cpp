@@ -172,10 +172,17 @@ std::vector<FluxPoint> window_points(const DriveTable& t, double center) {
   return {};
 }
 
-// eps(T) of a finished DEM run: |eps_1| averaged over the last tau window, as the model's.
-std::optional<double> dem_eps_at_time(const std::filesystem::path& dir, double T, double window) {
+// What a confirmation shows of a finished DEM run, from its timeseries.csv: eps(T), |eps_1|
+// averaged over the last tau window (as the model's); and the first time the centred tau-window
+// mean of |eps_1| reaches 90 % of the run's eps_raw (the tau rule, whatever the verdict: the
+// brief's tau needs a "segregated" verdict, which a run whose eps_1 is nearly frozen in the
+// segregated state may not get within T; the model's tau within T is the same rule).
+struct DemRunView {
+  std::optional<double> eps_at_time, time_to_level;
+};
+DemRunView dem_run_view(const std::filesystem::path& dir, double T, double eps_raw) {
   const auto text = read_whole_file(dir / "timeseries.csv");
-  if (!text) return std::nullopt;
+  if (!text) return {};
   std::vector<double> t, e;
   std::size_t col_t = 0, col_e = 0, line_no = 0;
   std::size_t start = 0;
@@ -199,8 +206,10 @@ std::optional<double> dem_eps_at_time(const std::filesystem::path& dir, double T
     t.push_back(std::stod(fields[col_t]));
     e.push_back(std::abs(std::stod(fields[col_e])));
   }
-  if (t.size() < 2) return std::nullopt;
-  return time_average(t, e, T - window, T);
+  if (t.size() < 2) return {};
+  const SegregationSettings rules = segregation_settings_for(1.0);
+  return {time_average(t, e, T - rules.tau_window, T),
+          first_time_window_mean_reaches(t, e, rules.tau_level * eps_raw, rules.tau_window)};
 }
 
 void run_design(const DesignOptions& o) {
@@ -454,14 +463,13 @@ void run_design(const DesignOptions& o) {
       throw RunInterrupted(sig, "design interrupted during the confirmation runs; run the same command again to go on "
                                 "(finished runs are reused, interrupted ones resume)");
     }
-    const double window = segregation_settings_for(1.0).tau_window;
     std::size_t k = 0;
     for (const auto i : best) {
       DesignConfirmation cr;
       cr.candidate = i;
       cr.seeds = spec.confirm_seeds;
       std::vector<SeedOutcome> seeds;
-      std::vector<double> at_time;
+      std::vector<double> at_time, to_level;
       for (std::size_t s = 0; s < spec.confirm_seeds; ++s, ++k) {
         if (!outcomes[k].error.empty()) {
           fmt::print(stderr, "granseg: {} failed: {}\n", confirm_runs[k].label, outcomes[k].error);
@@ -470,9 +478,17 @@ void run_design(const DesignOptions& o) {
         }
         ++cr.runs;
         seeds.push_back(seed_outcome_of(outcomes[k].summary.at("segregation")));
-        if (const auto e = dem_eps_at_time(confirm_runs[k].dir, T, window)) at_time.push_back(*e);
+        const DemRunView view = dem_run_view(confirm_runs[k].dir, T, seeds.back().eps_raw);
+        if (view.eps_at_time) at_time.push_back(*view.eps_at_time);
+        if (view.time_to_level) to_level.push_back(*view.time_to_level);
       }
       cr.stats = seed_statistics(seeds);
+      cr.time_to_level_runs = to_level.size();
+      if (!to_level.empty()) {
+        std::sort(to_level.begin(), to_level.end());
+        const std::size_t m = to_level.size();
+        cr.time_to_level_median = m % 2 ? to_level[m / 2] : 0.5 * (to_level[m / 2 - 1] + to_level[m / 2]);
+      }
       if (!at_time.empty()) {
         const MeanWithError m = block_mean(at_time);  // the seeds are independent samples
         cr.eps_at_time = m.mean;

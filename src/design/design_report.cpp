@@ -128,21 +128,23 @@ std::string confirm_csv_text(const DesignResult& r) {
       "candidate,rank,N,window_center,drive_frequency,drive_amplitude,gamma,gravity,seeds,dem_segregated,"
       "dem_not_segregated,dem_not_resolved,dem_eps_at_T,dem_eps_at_T_stderr,dem_eps_raw,dem_eps_raw_stderr,dem_tau,"
       "dem_tau_kind,dem_tau_lower_bound,model_eps_at_T,model_eps_at_T_stderr,model_eps_at_T_observed,"
-      "model_eps_at_T_observed_stderr,model_tau_T,model_tau_T_stderr,agreement,agreement_tolerance\n";
+      "model_eps_at_T_observed_stderr,model_tau_T,model_tau_T_stderr,agreement,agreement_tolerance,"
+      "dem_time_to_90pct_eps_raw,dem_time_to_90pct_runs\n";
   for (const auto& k : r.confirmations) {
     const auto& c = r.candidates[k.candidate];
     const auto& p = *r.predictions[k.candidate];
     const auto& s = k.stats;
     const std::string kind = s.tau_median ? "median" : s.tau_lower_bound ? "lower_bound" : "";
     const auto [observed, observed_error] = observed_at_time(c, p);
-    csv += fmt::format("{},{},{},{:.9g},{:.9g},{:.9g},{:.6g},{:.6g},{},{},{},{},{},{},{},{},{},{},{},{:.6g},{},{:.6g},{},{},{},{},{}\n",
+    csv += fmt::format("{},{},{},{:.9g},{:.9g},{:.9g},{:.6g},{:.6g},{},{},{},{},{},{},{},{},{},{},{},{:.6g},{},{:.6g},{},{},{},{},{},{},{}\n",
                        c.id, r.verdicts[k.candidate].rank, c.n, c.window_center, c.drive.frequency, c.drive.amplitude,
                        c.gamma, c.gravity_magnitude, k.runs, s.segregated, s.not_segregated, s.not_resolved,
                        num(k.eps_at_time), num(k.eps_at_time_stderr), num(s.eps_raw_mean), num(s.eps_raw_stderr),
                        num(s.tau_median), kind, num(s.tau_median ? std::nullopt : s.tau_lower_bound),
                        p.value.eps_at_time, num(p.eps_at_time_stderr), observed, num(observed_error),
                        num(p.value.tau_within_time), num(p.tau_within_time_stderr), agreement_of(r, k),
-                       k.runs >= 2 ? fmt::format("{:.3g}", agreement_tolerance_factor(k.runs)) : std::string());
+                       k.runs >= 2 ? fmt::format("{:.3g}", agreement_tolerance_factor(k.runs)) : std::string(),
+                       num(k.time_to_level_median), k.time_to_level_runs);
   }
   return csv;
 }
@@ -205,6 +207,7 @@ nlohmann::json design_summary(const DesignResult& r) {
                     {"dem_segregated", k.stats.segregated},
                     {"dem_tau_median", opt(k.stats.tau_median)},
                     {"dem_tau_lower_bound", opt(k.stats.tau_lower_bound)},
+                    {"dem_time_to_90pct_eps_raw", opt(k.time_to_level_median)},
                     {"model_eps_at_T", p.value.eps_at_time},
                     {"model_eps_at_T_observed", observed_at_time(r.candidates[k.candidate], p).first},
                     {"agreement", agreement_of(r, k)}});
@@ -309,8 +312,10 @@ std::string design_report_markdown(const DesignResult& r) {
     md += "The model has no fluctuation; a DEM run's |eps_1| has the even state's, binomial for independent "
           "particles, s = 1/(2 sqrt N), so the model's value is compared as a DEM run would show it, E|eps + xi| with "
           "xi normal of deviation s (s sqrt(2/pi) at eps = 0; eps itself once eps >> s).\n\n";
+    md += "DEM tau is the brief's (segregated runs only); 'DEM 90 %' is the same rule at 90 % of each run's own "
+          "eps_raw whatever its verdict (median over the runs), which is what the model's tau within T is.\n\n";
     md += "| rank | candidate | model eps(T) | model, as observed | DEM eps(T) | DEM segregated runs | model tau within T [s] | "
-          "DEM tau [s] | agreement |\n|---|---|---|---|---|---|---|---|---|\n";
+          "DEM tau [s] | DEM 90 % [s] | agreement (eps(T)) |\n|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& k : r.confirmations) {
       const auto& p = *r.predictions[k.candidate];
       const auto& s = k.stats;
@@ -318,13 +323,16 @@ std::string design_report_markdown(const DesignResult& r) {
                                   : s.tau_lower_bound ? fmt::format("> {:.0f} (censored)", *s.tau_lower_bound)
                                                       : "–";
       const auto [observed, observed_error] = observed_at_time(r.candidates[k.candidate], p);
-      md += fmt::format("| {} | {} | {} | {} | {} | {} of {} | {} | {} | {} |\n", r.verdicts[k.candidate].rank,
+      md += fmt::format("| {} | {} | {} | {} | {} | {} of {} | {} | {} | {} | {} |\n", r.verdicts[k.candidate].rank,
                         describe(r.candidates[k.candidate]), pm(p.value.eps_at_time, p.eps_at_time_stderr),
                         pm(observed, observed_error),
                         k.eps_at_time ? pm(*k.eps_at_time, k.eps_at_time_stderr) : std::string("–"), s.segregated,
                         k.runs, p.value.tau_within_time ? pm(*p.value.tau_within_time, p.tau_within_time_stderr, 0)
                                                         : std::string("–"),
                         dem_tau,
+                        k.time_to_level_median ? fmt::format("{:.0f} ({} of {})", *k.time_to_level_median,
+                                                             k.time_to_level_runs, k.runs)
+                                               : std::string("–"),
                         agreement_of(r, k));
     }
     if (r.confirmation_runs_failed > 0) {

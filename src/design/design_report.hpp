@@ -21,6 +21,10 @@ struct DesignConfirmation {
   std::size_t seeds = 0, runs = 0;  // asked for, finished
   SeedStatistics stats;
   std::optional<double> eps_at_time, eps_at_time_stderr;  // mean over the seeds, its standard error (>= 2)
+  // The tau rule at 90 % of each run's own eps_raw, whatever its verdict: the median over the
+  // runs that reached it, and how many did (design_command.cpp, dem_run_view).
+  std::optional<double> time_to_level_median;
+  std::size_t time_to_level_runs = 0;
 };
 
 struct DesignResult {
