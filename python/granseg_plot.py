@@ -649,6 +649,12 @@ def plot_design_confirm(design_dir, rows, design_rows, summary):
                             arrowprops=dict(arrowstyle="<-", color=dem_style["color"], lw=1.5))
             ax_tau.annotate("$\\tau$ >", (x + off, lb), xytext=(7, 14), textcoords="offset points",
                             fontsize="small", color=dem_style["color"])
+        # The tau rule at 90 % of each run's own eps_raw whatever its verdict: what the model's
+        # tau within T is (docs/design.md), drawn where the brief's tau is missing or beside it.
+        t90 = number_or_none(r.get("dem_time_to_90pct_eps_raw"))
+        if t90 is not None:
+            ax_tau.plot([x + off], [t90], ls="none", marker="D", ms=6, mfc="white", color=dem_style["color"],
+                        label=once(ax_tau, "d90", "DEM, time to 90 % of its eps_raw (median over seeds)"))
     ticks = []
     for r in rows:
         seeds = r.get("seeds", "") or "?"
