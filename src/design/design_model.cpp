@@ -52,17 +52,16 @@ ModelOutcome model_outcome(const FluxFunction& f, std::int64_t n, const ModelPre
   o.tau = run.segregation.tau;
   const double T = s.time_limit;
   o.eps_at_time = time_average(t, abs_eps, T - rules.tau_window, T);
-  // What an experiment of length T sees: the series up to T, analysed as a DEM run of that length
-  // is (its tau is 90 % of its own last quarter, which lies below the plateau when T is short).
+  // What an experiment of length T sees: the series up to T, as a confirmation run's is read (the
+  // tau rule at 90 % of the mean |eps_1| over the run's last quarter, whatever the verdict: a
+  // curve still rising or nearly frozen at T gets no "segregated" verdict from the correlation
+  // test, in the model as in the DEM).
   const auto end = static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), T * (1.0 + 1e-12)) - t.begin());
-  const auto t_run = std::span(t).first(end), eps_run = std::span(run.eps1).first(end);
-  SegregationSettings deterministic = rules;
-  deterministic.deterministic = true;
-  const SegregationResult within = analyze_segregation(t_run, eps_run, deterministic);
-  o.tau_within_time = within.tau;
+  const std::span<const double> t_run = std::span(t).first(end), abs_run = std::span(abs_eps).first(end);
+  const double eps_raw = time_average(t_run, abs_run, T - rules.steady_fraction * (T - t_run.front()), T);
+  o.tau_within_time = first_time_window_mean_reaches(t_run, abs_run, rules.tau_level * eps_raw, rules.tau_window);
   if (s.target_eps) {
-    o.time_to_eps =
-        first_time_window_mean_reaches(t_run, std::span(abs_eps).first(end), *s.target_eps, rules.tau_window);
+    o.time_to_eps = first_time_window_mean_reaches(t_run, abs_run, *s.target_eps, rules.tau_window);
   }
   return o;
 }

@@ -10,8 +10,8 @@
 //                experiment of length T ends with; the DEM's confirmation uses the same rule
 //   time_to_eps  the first time the centred 5 s mean of |eps_1| reaches the target eps, within
 //                T (the tau rule at another level), for the time_to_eps objective
-//   tau within T the series up to T analysed as a DEM run of length T: what a confirmation
-//                run's tau is compared with
+//   tau within T the tau rule on the series up to T at 90 % of its last quarter's mean, as a
+//                confirmation run's time to 90 % of its eps_raw is read
 // Each comes with the spread of a parametric bootstrap of the flux table
 // (flux/flux_uncertainty.hpp): the same replicates for every quantity of a candidate.
 //
@@ -66,8 +66,8 @@ struct ModelOutcome {
   std::optional<double> tau;
   double eps_at_time = 0.0;
   std::optional<double> time_to_eps;
-  // tau of the series up to T analysed as a DEM run of length T is: what a confirmation run's
-  // tau is compared with (empty when not segregated by T or censored).
+  // The tau rule on the series up to T at 90 % of its last quarter's mean |eps_1|, whatever the
+  // verdict: what a confirmation run's dem_time_to_90pct_eps_raw is (empty when never reached).
   std::optional<double> tau_within_time;
 };
 ModelOutcome model_outcome(const FluxFunction& f, std::int64_t n, const ModelPredictionSettings& settings);

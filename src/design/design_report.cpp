@@ -169,7 +169,8 @@ nlohmann::json design_summary(const DesignResult& r) {
                       "the seeds (DEM)"},
       {"eps_at_T_observed", "the model's eps(T) as a DEM run would show it: E|eps + xi| with xi the even state's "
                             "binomial fluctuation, normal with s = 1/(2 sqrt N)"},
-      {"tau_T", "the model's tau on its series up to T, analysed as a DEM run of length T (what confirm.csv compares)"},
+      {"tau_T", "the tau rule on the model's series up to T at 90 % of its last quarter's mean |eps_1|, whatever the "
+                "verdict: what confirm.csv's dem_time_to_90pct_eps_raw is for each DEM run"},
       {"agreement", "model eps(T)_observed and the DEM's seed mean of eps(T) within t x the combined standard error, "
                     "t the two-sided 95 % Student-t quantile for seeds - 1 degrees of freedom"}};
   s["model"] = {{"smoothing", to_string(spec.smoothing)},
@@ -303,8 +304,8 @@ std::string design_report_markdown(const DesignResult& r) {
     md += "None (`--confirm 0`, or no feasible candidate).\n\n";
   } else {
     md += fmt::format("The best {} feasible candidates, each as {} double-cell DEM runs of T = {:g} s. eps(T) is the "
-                      "same average for both (|eps_1| over the last 5 s before T), and the model's tau is that of its "
-                      "series up to T analysed as a run of length T. Agreement: the difference within t x the "
+                      "same average for both (|eps_1| over the last 5 s before T), and the model's tau within T is the "
+                      "tau rule on its series up to T at 90 % of its last quarter's mean. Agreement: the difference within t x the "
                       "combined standard error (model bootstrap, DEM seed scatter), t = {:.3g} the two-sided 95 % "
                       "quantile of Student's t for {} seeds (one seed has no scatter: not resolved).\n\n",
                       r.confirmations.size(), r.confirmations.front().seeds, T,
