@@ -20,13 +20,13 @@ void mean_and_error(const std::vector<double>& v, std::optional<double>& mean, s
   if (v.size() >= 2) error = m.standard_error;
 }
 
+}  // namespace
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const std::size_t n = v.size();
   return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
-
-}  // namespace
 
 SeedStatistics seed_statistics(const std::vector<SeedOutcome>& runs) {
   SeedStatistics s;

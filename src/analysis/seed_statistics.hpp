@@ -48,6 +48,9 @@ struct SeedStatistics {
 
 SeedStatistics seed_statistics(const std::vector<SeedOutcome>& runs);
 
+// The median of a non-empty set of values (the mean of the middle two for an even count).
+double median(std::vector<double> values);
+
 // One run's outcome from the "segregation" object of its summary.json (segregation_json).
 SeedOutcome seed_outcome_of(const nlohmann::json& segregation);
 SegregationVerdict segregation_verdict_from(const std::string& text);  // to_string's inverse

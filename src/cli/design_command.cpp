@@ -484,11 +484,7 @@ void run_design(const DesignOptions& o) {
       }
       cr.stats = seed_statistics(seeds);
       cr.time_to_level_runs = to_level.size();
-      if (!to_level.empty()) {
-        std::sort(to_level.begin(), to_level.end());
-        const std::size_t m = to_level.size();
-        cr.time_to_level_median = m % 2 ? to_level[m / 2] : 0.5 * (to_level[m / 2 - 1] + to_level[m / 2]);
-      }
+      if (!to_level.empty()) cr.time_to_level_median = median(to_level);
       if (!at_time.empty()) {
         const MeanWithError m = block_mean(at_time);  // the seeds are independent samples
         cr.eps_at_time = m.mean;

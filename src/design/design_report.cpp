@@ -8,8 +8,8 @@
 #include <boost/math/distributions/students_t.hpp>
 #include <fmt/format.h>
 
-#include "analysis/block_average.hpp"
 #include "core/build_info.hpp"
+#include "flux/flux_uncertainty.hpp"
 #include "io/atomic_file.hpp"
 #include "io/csv_text.hpp"
 
@@ -66,6 +66,14 @@ std::optional<std::size_t> ranked(const DesignResult& r, std::size_t rank) {
   for (std::size_t i = 0; i < r.verdicts.size(); ++i)
     if (r.verdicts[i].rank == rank) return i;
   return std::nullopt;
+}
+
+// With no feasible design: the candidate whose broken limit is broken least (relative).
+std::optional<std::size_t> nearest_infeasible(const DesignResult& r) {
+  std::optional<std::size_t> nearest;
+  for (std::size_t i = 0; i < r.verdicts.size(); ++i)
+    if (!nearest || r.verdicts[i].violation < r.verdicts[*nearest].violation) nearest = i;
+  return nearest;
 }
 
 // The model's eps(T) as the DEM would show it (observed_abs_eps), with its error carried through
@@ -187,10 +195,7 @@ nlohmann::json design_summary(const DesignResult& r) {
     if (const auto ru = ranked(r, 2)) s["runner_up"] = candidate_json(r, *ru);
   } else {
     s["answer"] = "no feasible design";
-    std::optional<std::size_t> nearest;
-    for (std::size_t i = 0; i < r.verdicts.size(); ++i)
-      if (!nearest || r.verdicts[i].violation < r.verdicts[*nearest].violation) nearest = i;
-    if (nearest) {
+    if (const auto nearest = nearest_infeasible(r)) {
       s["nearest"] = candidate_json(r, *nearest);
       s["nearest_breaks"] = r.verdicts[*nearest].reason;
     }
@@ -237,16 +242,18 @@ std::string design_report_markdown(const DesignResult& r) {
                     spec.drives.size(), spec.counts.size(), spec.window_centers.size(),
                     spec.gravity.size() > 1 ? " x gravity on/off" : "", feasible);
   md += "## Answer\n\n";
-  const auto row = [&](std::size_t i) {
+  const auto values = [&](std::size_t i) {  // the model's numbers of a candidate, in words
     const auto& p = *r.predictions[i];
-    std::string tau = p.value.tau ? pm(*p.value.tau, p.tau_stderr, 0) + " s"
-                                  : p.value.segregated ? fmt::format("> {:g} s (censored)", kModelHorizonFactor * T) : "none (no segregation)";
-    return fmt::format("{}: eps(T) = {}, plateau eps = {}, tau = {}{}", describe(r.candidates[i]),
-                       pm(p.value.eps_at_time, p.eps_at_time_stderr), pm(p.value.eps, p.eps_stderr), tau,
+    std::string tau = p.value.tau        ? pm(*p.value.tau, p.tau_stderr, 0) + " s"
+                      : p.value.segregated ? fmt::format("> {:g} s (censored)", kModelHorizonFactor * T)
+                                           : "none (no segregation)";
+    return fmt::format("eps(T) = {}, plateau eps = {}, tau = {}{}", pm(p.value.eps_at_time, p.eps_at_time_stderr),
+                       pm(p.value.eps, p.eps_stderr), tau,
                        p.value.time_to_eps ? fmt::format(", time to eps = {} s", pm(*p.value.time_to_eps,
                                                                                    p.time_to_eps_stderr, 0))
                                            : std::string());
   };
+  const auto row = [&](std::size_t i) { return describe(r.candidates[i]) + ": " + values(i); };
   if (const auto b = ranked(r, 1)) {
     md += "**Best feasible design** (flux model): " + row(*b) + ".\n\n";
     if (const auto ru = ranked(r, 2)) {
@@ -264,8 +271,7 @@ std::string design_report_markdown(const DesignResult& r) {
         std::vector<double> diff(pb.eps_at_time_replicates.size());
         for (std::size_t k = 0; k < diff.size(); ++k)
           diff[k] = pb.eps_at_time_replicates[k] - pr.eps_at_time_replicates[k];
-        const MeanWithError m = block_mean(diff);
-        paired = m.standard_error * std::sqrt(static_cast<double>(diff.size()));  // the standard deviation
+        paired = replicate_spread(std::move(diff))->standard_deviation;
       }
       if (paired || (eb && er)) {
         const double s = paired ? *paired : std::sqrt(*eb * *eb + *er * *er);
@@ -281,10 +287,7 @@ std::string design_report_markdown(const DesignResult& r) {
     }
   } else {
     md += "**No feasible design**: no candidate meets every limit.";
-    std::optional<std::size_t> nearest;
-    for (std::size_t i = 0; i < r.verdicts.size(); ++i)
-      if (!nearest || r.verdicts[i].violation < r.verdicts[*nearest].violation) nearest = i;
-    if (nearest) md += fmt::format(" The nearest: {}, which breaks: {}.", describe(r.candidates[*nearest]),
+    if (const auto nearest = nearest_infeasible(r)) md += fmt::format(" The nearest: {}, which breaks: {}.", describe(r.candidates[*nearest]),
                                    r.verdicts[*nearest].reason);
     md += "\n\n";
   }
@@ -293,7 +296,7 @@ std::string design_report_markdown(const DesignResult& r) {
     md += "The base scenario's own choice, " + describe(r.candidates[i]) + ", " +
           (r.verdicts[i].feasible ? fmt::format("ranks {} of {} feasible", r.verdicts[i].rank, feasible)
                                   : "is not feasible: " + r.verdicts[i].reason) +
-          (r.predictions[i] ? "; " + row(i).substr(row(i).find(':') + 2) : std::string()) + ".\n\n";
+          (r.predictions[i] ? "; " + values(i) : std::string()) + ".\n\n";
   }
   md += "## Confirmation with the DEM\n\n";
   if (r.confirmations_pending > 0) {
