@@ -97,6 +97,7 @@ add_library(granseg_lib STATIC
   src/io/particle_csv.cpp
   src/io/vtk_writer.cpp
   src/io/atomic_file.cpp
+  src/io/timeseries_csv.cpp
   src/run/run.cpp
   src/run/checkpoint_file.cpp
   src/run/stop_signal.cpp

@@ -1,6 +1,7 @@
 // Ensembles: runs spread over workers give the same outputs as the same runs one after another,
 // and a finished run is reused, not rerun.
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <chrono>
 #include <csignal>
@@ -10,6 +11,7 @@
 #include <thread>
 
 #include "config/config.hpp"
+#include "analysis/segregation.hpp"
 #include "ensemble/ensemble.hpp"
 #include "run/stop_signal.hpp"
 
@@ -122,4 +124,45 @@ TEST(Ensemble, RunsStoppedByASignalAreInterruptedAndResumableNotFailed) {
   EXPECT_TRUE(std::filesystem::exists(root / "first" / "checkpoint.bin"));
   EXPECT_TRUE(out[1].interrupted);  // never started
   EXPECT_EQ(out[1].error.find("FAILED"), std::string::npos) << out[1].error;
+}
+
+// A double-cell run finished under earlier segregation rules (no "rules", or another version,
+// in its summary's segregation block) is analysed again from its timeseries.csv when reused:
+// the block becomes what the current rules give for the same series (the values the run wrote
+// itself, within the 10 digits of the CSV), on disk too, and is left alone after that.
+TEST(Ensemble, AReusedRunFinishedUnderOlderSegregationRulesIsAnalysedAgain) {
+  const auto root = std::filesystem::temp_directory_path() / "granseg_ensemble_rules";
+  std::filesystem::remove_all(root);
+  const Config c = load_config(std::string(GRANSEG_TEST_SOURCE_DIR) + "/scenarios/sj10.toml",
+                               {"particles.count=60", "run.duration=0.2", "run.output_interval=0.01",
+                                "run.snapshot_interval=0", "run.progress_interval=0"});
+  const std::vector<EnsembleRun> runs = {{"cell", c, root / "cell"}};
+  EnsembleOptions o;
+  o.quiet = true;
+  const auto first = run_ensemble(runs, o);
+  ASSERT_TRUE(first[0].error.empty()) << first[0].error;
+  const nlohmann::json written = first[0].summary.at("segregation");
+  EXPECT_EQ(written.at("rules").get<int>(), kSegregationRulesVersion);
+
+  nlohmann::json stale = first[0].summary;
+  stale["segregation"] = {{"verdict", "made up"}, {"eps_raw", -1.0}};  // rules absent: version 1
+  {
+    std::ofstream out(root / "cell" / "summary.json");
+    out << stale.dump(2) << "\n";
+  }
+  const auto again = run_ensemble(runs, o);
+  ASSERT_TRUE(again[0].reused);
+  const nlohmann::json fresh = again[0].summary.at("segregation");
+  EXPECT_EQ(fresh.at("reanalyzed_from"), "timeseries.csv");
+  EXPECT_EQ(fresh.at("verdict"), written.at("verdict"));
+  EXPECT_EQ(fresh.at("test"), written.at("test"));
+  for (const char* key : {"eps_raw", "eps1_mean", "eps_fluctuation", "eps_raw_stderr"}) {
+    EXPECT_NEAR(fresh.at(key).get<double>(), written.at(key).get<double>(), 1e-9) << key;
+  }
+  const std::string on_disk = read(root / "cell" / "summary.json");
+  EXPECT_EQ(nlohmann::json::parse(on_disk).at("segregation"), fresh);
+
+  const auto third = run_ensemble(runs, o);
+  ASSERT_TRUE(third[0].reused);
+  EXPECT_EQ(read(root / "cell" / "summary.json"), on_disk);  // current rules: not rewritten
 }

@@ -281,6 +281,43 @@ TEST(Segregation, StepToSmallPlateauIsDetectedOnceTheWindowHoldsEnoughCorrelatio
   EXPECT_GE(short_not_resolved, 35);  // about 90 % in a scan of 200 such series
 }
 
+// A strongly segregated DEM run whose count is nearly frozen (the SJ-10 design's confirmations,
+// N = 2800: eps_1 ~ -0.39, an sd of about one binomial spread, 0.0094, drifting slowly): eps_1
+// rises as -0.39 (1 + tanh((t - 150)/30))/2 plus AR(1) noise of sd 0.009 with a 300 s
+// correlation time, longer than the 150 s window of a 600 s run. The block test cannot measure
+// an error, but the window never comes within ten spreads (~0.095) of 0: segregated, eps within
+// 4 sd of the noise of 0.39, tau where the tanh reaches 90 %. Weakly away from even (0.06, six
+// binomial spreads at N = 2400, with the same slow noise of 0.01) is within the ten: never
+// called segregated by the bound, not resolved.
+TEST(Segregation, NearlyFrozenSegregatedCountIsSegregatedFarFromEven) {
+  Gaussian g(2800);
+  int far = 0, weak_not_resolved = 0;
+  for (int k = 0; k < 50; ++k) {
+    Series s = ar1(600.0, 0.1, 0.009, 300.0, g);
+    for (std::size_t i = 0; i < s.t.size(); ++i) s.eps1[i] += -0.39 * 0.5 * (1.0 + std::tanh((s.t[i] - 150.0) / 30.0));
+    const auto r = analyze_segregation(s.t, s.eps1, segregation_settings_for(2800.0));
+    ASSERT_EQ(r.verdict, SegregationVerdict::segregated) << "series " << k << ": " << r.reason;
+    far += r.test == SegregationTest::far_from_even ? 1 : 0;
+    EXPECT_GT(r.least_distance, r.far_threshold);
+    EXPECT_NEAR(*r.eps, 0.39, 4.0 * 0.009);
+    EXPECT_GT(r.eps_raw_stderr, 0.0);
+    // 0.9 x 0.39 is reached where (1 + tanh)/2 = 0.9, t = 150 + 30 atanh(0.8) = 183.0 s; the
+    // noise (sd 0.009, slow) moves the plateau and so the level by a few hundredths of it.
+    ASSERT_TRUE(r.tau.has_value());
+    EXPECT_NEAR(*r.tau, 150.0 + 30.0 * std::atanh(0.8), 25.0);
+
+    Series weak = ar1(600.0, 0.1, 0.01, 300.0, g);
+    for (auto& e : weak.eps1) e += 0.06;
+    const auto w = analyze_segregation(weak.t, weak.eps1, segregation_settings_for(2400.0));
+    EXPECT_NE(w.test, SegregationTest::far_from_even) << "series " << k;
+    weak_not_resolved += w.verdict == SegregationVerdict::not_resolved ? 1 : 0;
+  }
+  RecordProperty("far_from_even_of_50", far);
+  RecordProperty("weak_not_resolved_of_50", weak_not_resolved);
+  EXPECT_GE(far, 40) << "most such windows are too short for the block test";
+  EXPECT_GE(weak_not_resolved, 40);
+}
+
 // A 5 s run still rising: eps_1 = 0.06 t plus white noise 0.1. eps = mean over [3.75, 5] =
 // 0.2625; the centred 5 s window fits in the run up to t = 2.5 s, where it averages [0, 5] to
 // 0.15 < 0.9 eps = 0.236, so the level is never reached: tau censored, lower bound 2.5 s, never
@@ -302,17 +339,30 @@ TEST(Segregation, RiseCutOffByTheRunEndGivesACensoredTau) {
 
 // A run that ends while eps_1 still climbs: a linear ramp 0 -> 0.3 over [0, 300] s. Over the
 // last quarter the noise-free ramp has no stationary fluctuation to measure an error with (its
-// autocorrelation never decays): not resolved. With white noise of 0.1 on top, the noise sets
-// the errors: segregated, and the fitted line rises by 0.001 x 75 = 0.075, 29 % of eps
-// (0.2625): still changing, eps a lower bound.
-TEST(Segregation, RampWithoutPlateauIsNotResolvedOrStillChanging) {
+// autocorrelation never decays), but it never comes near 0: its least value 0.225 exceeds ten
+// times its sd over the window (0.075 / sqrt(12) = 0.0217 for the 751 samples), so the far-
+// from-even bound calls it segregated, still changing (the line rises by 0.075, 29 % of eps).
+// At N = 100 ten binomial spreads are 0.5: then not resolved. With white noise of 0.1 on top,
+// the noise sets the errors: segregated by the block test, and still changing.
+TEST(Segregation, RampWithoutPlateauIsStillChangingOrNotResolved) {
   Series s;
   s.t = uniform_times(300.0, 0.1);
   for (double t : s.t) s.eps1.push_back(0.001 * t);
   const auto clean = analyze_segregation(s.t, s.eps1, segregation_settings_for(2400.0));
-  EXPECT_EQ(clean.verdict, SegregationVerdict::not_resolved);
   EXPECT_FALSE(clean.correlation_time_resolved);
+  ASSERT_EQ(clean.verdict, SegregationVerdict::segregated) << clean.reason;
+  EXPECT_EQ(clean.test, SegregationTest::far_from_even);
   EXPECT_NEAR(clean.eps_raw, 0.2625, 1e-9);  // mean of 0.001 t over [225, 300]
+  EXPECT_NEAR(clean.least_distance, 0.225, 1e-9);
+  const double sd = 1e-4 * std::sqrt((751.0 * 751.0 - 1.0) / 12.0);  // of 751 equally spaced values
+  EXPECT_NEAR(clean.far_threshold, 10.0 * sd, 1e-6);
+  EXPECT_NEAR(clean.eps_raw_stderr, sd, 1e-6);  // one independent sample: the window's sd
+  EXPECT_NEAR(clean.steady_drift, 0.075, 1e-6);
+  EXPECT_TRUE(clean.still_changing);
+  const auto few = analyze_segregation(s.t, s.eps1, segregation_settings_for(100.0));
+  EXPECT_EQ(few.verdict, SegregationVerdict::not_resolved);
+  EXPECT_NEAR(few.far_threshold, 10.0 * 0.05, 1e-12);
+  EXPECT_FALSE(few.reason.empty());
 
   Gaussian g(11);
   for (auto& e : s.eps1) e += g(0.1);

@@ -47,6 +47,17 @@
 //   is segregated when |m| exceeds the threshold; below it, a deterministic series (the flux
 //   model at its fixed point) is not segregated, while a DEM count that never moved (no
 //   particle crossed, e.g. a run far too short) is not resolved.
+//   Far from even: when steps 2-3 cannot be done (the autocorrelation does not settle, or
+//   fewer than min_blocks blocks fit) the run is still segregated if the window stays on one
+//   side of 0, every sample farther from it than far_spreads (10) x max(sd, 1/(2 sqrt N)), sd
+//   the window's standard deviation of eps_1. The even state's eps_1 spreads about 0 by the
+//   binomial 1/(2 sqrt N), more where clusters form, which the window's sd shows; a window
+//   that never comes within ten such spreads of 0 is no excursion of it, however long its
+//   correlation time. This is the case of a strongly segregated DEM run whose count is nearly
+//   frozen and drifts slowly (eps_1 ~ 0.4 with an sd of one binomial spread), which the block
+//   test cannot measure an error for, while a count frozen exactly is decided by the constant
+//   rule above. The standard errors are then the window's sd (one independent sample: the
+//   correlation may be as long as the window), and test = "far_from_even".
 //   Not resolved: eps and tau absent; eps_raw, its error and the correlation time still given.
 //
 // * tau (segregated runs): the first time t at which the time average of |eps_1| over the
@@ -67,6 +78,15 @@
 //   where the averaged curve crossed 90 % of it, not yet the waiting time.
 
 namespace granseg {
+
+const char* to_string(SegregationTest t) {
+  switch (t) {
+    case SegregationTest::blocks: return "blocks";
+    case SegregationTest::constant: return "constant";
+    case SegregationTest::far_from_even: return "far_from_even";
+  }
+  return "?";
+}
 
 const char* to_string(SegregationVerdict v) {
   switch (v) {
@@ -110,9 +130,9 @@ void validate(std::span<const double> t, std::span<const double> eps1, const Seg
                                 std::to_string(s.tau_level));
   }
   if (!(s.particles >= 0.0) || !(s.block_correlation_times > 0.0) || s.min_blocks < 2 || !(s.sokal_window > 0.0) ||
-      !(s.sigmas > 0.0)) {
+      !(s.sigmas > 0.0) || !(s.far_spreads > 0.0)) {
     throw std::invalid_argument("analyze_segregation: particles >= 0, block_correlation_times > 0, min_blocks >= 2, "
-                                "sokal_window > 0 and sigmas > 0 are required");
+                                "sokal_window > 0, sigmas > 0 and far_spreads > 0 are required");
   }
 }
 
@@ -201,6 +221,7 @@ void test_against_even_state(std::span<const double> t, std::span<const double> 
 
   if (r.eps_fluctuation <= std::max(half_particle, 1e-12 * std::abs(r.eps1_mean))) {
     // Nothing to correlate: the window is constant to within half a particle.
+    r.test = SegregationTest::constant;
     r.correlation_time = 0.0;
     r.correlation_time_resolved = true;
     r.blocks = n;
@@ -254,10 +275,23 @@ void test_against_even_state(std::span<const double> t, std::span<const double> 
                              s.min_blocks,
                              static_cast<double>(s.min_blocks) * r.block_length / s.steady_fraction);
     }
+    const double side = r.eps1_mean < 0.0 ? -1.0 : 1.0;
+    r.least_distance = side * eps1[first];
+    for (std::size_t i = first; i < eps1.size(); ++i) r.least_distance = std::min(r.least_distance, side * eps1[i]);
+    r.far_threshold = s.far_spreads * std::max(r.eps_fluctuation, r.even_floor);
+    if (!r.reason.empty()) {
+      if (r.least_distance > r.far_threshold) {
+        r.test = SegregationTest::far_from_even;
+        r.reason.clear();
+        r.eps1_mean_stderr = r.eps_fluctuation;
+        r.eps_raw_stderr = standard_deviation(ax);
+        r.threshold = r.far_threshold;
+      }
+    }
   }
   if (!r.reason.empty()) {
     r.verdict = SegregationVerdict::not_resolved;
-  } else if (std::abs(r.eps1_mean) > r.threshold) {
+  } else if (r.test == SegregationTest::far_from_even || std::abs(r.eps1_mean) > r.threshold) {
     r.verdict = SegregationVerdict::segregated;
   } else {
     r.verdict = SegregationVerdict::not_segregated;
@@ -375,6 +409,10 @@ nlohmann::json segregation_json(const SegregationResult& r) {
   g["block_length"] = r.block_length;
   g["even_state_fluctuation"] = r.even_floor;
   g["threshold"] = r.threshold;
+  g["test"] = to_string(r.test);
+  g["least_distance"] = r.least_distance;
+  g["far_threshold"] = r.far_threshold;
+  g["rules"] = kSegregationRulesVersion;
   g["not_resolved_reason"] = r.reason.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.reason);
   g["tau"] = optional(r.tau);
   g["tau_censored"] = r.tau_censored;
@@ -385,9 +423,11 @@ nlohmann::json segregation_json(const SegregationResult& r) {
   g["definition"] =
       "eps_raw = mean |eps_1| over the last quarter, with its block standard error; test: m = mean eps_1 there, "
       "its standard error from blocks of 5 integrated autocorrelation times (Sokal window); segregated when "
-      "|m| > max(t-quantile(blocks-1, 3 sigma two-sided) x SE(m), 3/(2 sqrt N), 0.5/N); not resolved when the "
-      "autocorrelation does not settle, fewer than 10 blocks fit, or a DEM count never moved over the last quarter; eps = eps_raw (segregated), 0 (not segregated), "
-      "null (not resolved); tau = first time the centred 5 s mean of |eps_1| reaches 0.9 eps (segregated only; "
+      "|m| > max(t-quantile(blocks-1, 3 sigma two-sided) x SE(m), 3/(2 sqrt N), 0.5/N); when the "
+      "autocorrelation does not settle or fewer than 10 blocks fit: segregated (test far_from_even, standard "
+      "errors = the window's sd) if eps_1 stays on one side of 0 farther than 10 x max(sd, 1/(2 sqrt N)) over "
+      "the whole last quarter, else not resolved; not resolved also when a DEM count never moved over the last "
+      "quarter; eps = eps_raw (segregated), 0 (not segregated), null (not resolved); tau = first time the centred 5 s mean of |eps_1| reaches 0.9 eps (segregated only; "
       "the window shrinks symmetrically near the start and is used up to 2.5 s before the end), censored (tau "
       "null, tau_lower_bound = the run's end - 2.5 s) when never reached; still_changing when a line fitted "
       "to |eps_1| over the last quarter rises or falls by more than 0.1 eps across it (eps a lower bound)";

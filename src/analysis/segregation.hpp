@@ -40,6 +40,10 @@ struct SegregationSettings {
   std::size_t min_blocks = 10;           // fewer blocks in the steady window: not resolved
   double sokal_window = 5.0;             // autocorrelation sum cut at the first lag M >= this x (1 + 2 sum rho)
   double sigmas = 3.0;                   // significance: the two-sided normal tail beyond 3 sd (0.27 %)
+  // Far from even: when the correlation time cannot be measured, a steady window that stays on
+  // one side of 0, farther from it throughout than this many spreads max(sd, 1/(2 sqrt N)), is
+  // still segregated (see segregation.cpp).
+  double far_spreads = 10.0;
   // A deterministic series (the flux model) has no fluctuation to measure: a steady window
   // constant within the threshold is even, not "too short to tell" as a frozen DEM count is.
   bool deterministic = false;
@@ -54,6 +58,16 @@ inline SegregationSettings segregation_settings_for(double n_total) {
 
 enum class SegregationVerdict { segregated, not_segregated, not_resolved };
 const char* to_string(SegregationVerdict v);
+
+// Which form of the test decided (segregation.cpp): the block test on a resolved correlation
+// time, a window constant within half a particle, or the far-from-even bound.
+enum class SegregationTest { blocks, constant, far_from_even };
+const char* to_string(SegregationTest t);
+
+// The version of these rules, written into each summary's segregation block: a finished run
+// analysed under other rules is analysed again from its time series when it is reused
+// (ensemble), so that every table follows one set of rules. Raise it with any change of rule.
+inline constexpr int kSegregationRulesVersion = 2;
 
 struct SegregationResult {
   SegregationVerdict verdict = SegregationVerdict::not_resolved;
@@ -74,6 +88,11 @@ struct SegregationResult {
   double block_length = 0.0;     // [s]
   double even_floor = 0.0;       // 1/(2 sqrt N), the even state's binomial fluctuation (0 without N)
   double threshold = 0.0;        // |eps1_mean| above this is segregation (when resolved)
+  SegregationTest test = SegregationTest::blocks;
+  // Far from even: the least distance of eps_1 from 0 on m's side over the steady window, and
+  // far_spreads x max(sd, 1/(2 sqrt N)), which it must exceed (both 0 for a constant window).
+  double least_distance = 0.0;
+  double far_threshold = 0.0;
   std::string reason;            // why not resolved; empty otherwise
   std::optional<double> tau;     // waiting time [s]; segregated runs whose level was reached
   bool tau_censored = false;     // segregated, but the level was never reached before the end

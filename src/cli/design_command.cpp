@@ -29,6 +29,7 @@
 #include "flux/flux_table.hpp"
 #include "io/atomic_file.hpp"
 #include "io/csv_text.hpp"
+#include "io/timeseries_csv.hpp"
 #include "run/run.hpp"
 #include "run/stop_signal.hpp"
 #include "scenario/scenario.hpp"
@@ -181,31 +182,11 @@ struct DemRunView {
   std::optional<double> eps_at_time, time_to_level;
 };
 DemRunView dem_run_view(const std::filesystem::path& dir, double T, double eps_raw) {
-  const auto text = read_whole_file(dir / "timeseries.csv");
-  if (!text) return {};
-  std::vector<double> t, e;
-  std::size_t col_t = 0, col_e = 0, line_no = 0;
-  std::size_t start = 0;
-  while (start < text->size()) {
-    auto end = text->find('\n', start);
-    if (end == std::string::npos) end = text->size();
-    const std::string line = text->substr(start, end - start);
-    start = end + 1;
-    const std::vector<std::string> fields = split_at_commas(line);
-    if (line_no++ == 0) {
-      const auto find = [&](const std::string& name) {
-        const auto it = std::find(fields.begin(), fields.end(), name);
-        if (it == fields.end()) throw std::runtime_error(dir.string() + "/timeseries.csv has no column " + name);
-        return static_cast<std::size_t>(it - fields.begin());
-      };
-      col_t = find("t");
-      col_e = find("eps_1");
-      continue;
-    }
-    if (fields.size() <= std::max(col_t, col_e)) continue;
-    t.push_back(std::stod(fields[col_t]));
-    e.push_back(std::abs(std::stod(fields[col_e])));
-  }
+  const auto columns = read_timeseries_columns(dir / "timeseries.csv", {"t", "eps_1"});
+  if (!columns) return {};
+  const std::vector<double>& t = (*columns)[0];
+  std::vector<double> e = (*columns)[1];
+  for (double& v : e) v = std::abs(v);
   if (t.size() < 2) return {};
   const SegregationSettings rules = segregation_settings_for(1.0);
   return {time_average(t, e, T - rules.tau_window, T),

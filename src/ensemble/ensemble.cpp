@@ -16,6 +16,7 @@
 #include "core/clock_text.hpp"
 #include "io/atomic_file.hpp"
 #include "io/state_archive.hpp"
+#include "measure/compartment_counter.hpp"
 #include "run/run.hpp"
 #include "run/stop_signal.hpp"
 #include "scenario/scenario.hpp"
@@ -28,11 +29,16 @@ nlohmann::json finished_summary(const EnsembleRun& run) {
   if (!std::filesystem::exists(summary_file) || !std::filesystem::exists(config_file)) return nullptr;
   const auto config_text = read_whole_file(config_file), summary_text = read_whole_file(summary_file);
   if (!config_text || !summary_text || !same_config(*config_text, resolve_config(run.config))) return nullptr;
+  nlohmann::json summary;
   try {
-    return nlohmann::json::parse(*summary_text);
+    summary = nlohmann::json::parse(*summary_text);
   } catch (const nlohmann::json::exception&) {
     return nullptr;  // unreadable: run it again
   }
+  // A run finished under earlier segregation rules is analysed again, so that every table of a
+  // study follows the current rules whichever build made its runs.
+  if (refresh_segregation(run.dir, summary)) write_file_atomic(summary_file, summary.dump(2) + "\n");
+  return summary;
 }
 
 namespace {

@@ -5,6 +5,7 @@
 
 #include "engine/system.hpp"
 #include "io/state_archive.hpp"
+#include "io/timeseries_csv.hpp"
 
 namespace granseg {
 
@@ -93,6 +94,24 @@ void CompartmentCounter::checkpoint(StateArchive& a) {
 void CompartmentCounter::resume(const System& s) {
   if (n_ != s.positions().y.size()) throw CheckpointError("checkpoint: compartment counter of another particle count");
   plate_ = s.plate_index(plate_name_);
+}
+
+bool refresh_segregation(const std::filesystem::path& run_dir, nlohmann::json& summary) {
+  if (!summary.is_object() || !summary.contains("segregation")) return false;
+  const nlohmann::json& old = summary["segregation"];
+  if (old.is_object() && old.value("rules", 1) == kSegregationRulesVersion) return false;
+  const auto columns = read_timeseries_columns(run_dir / "timeseries.csv", {"t", "N_1", "N_2"});
+  if (!columns || (*columns)[0].size() < 2) return false;
+  const std::vector<double>& t = (*columns)[0];
+  const std::vector<double>& n1 = (*columns)[1];
+  const std::vector<double>& n2 = (*columns)[2];
+  const double n = n1[0] + n2[0];
+  std::vector<double> eps1(t.size());
+  for (std::size_t i = 0; i < t.size(); ++i) eps1[i] = eps1_of(n1[i], n);
+  nlohmann::json fresh = segregation_json(analyze_segregation(t, eps1, segregation_settings_for(n)));
+  fresh["reanalyzed_from"] = "timeseries.csv";
+  summary["segregation"] = std::move(fresh);
+  return true;
 }
 
 }  // namespace granseg

@@ -5,6 +5,7 @@
 // compartment 1 while its centre is below the divider (DividerPlate::upper_side). A crossing
 // outside the window is the containment guard's to catch, not this counter's.
 #include <cstdint>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -49,5 +50,12 @@ class CompartmentCounter : public Observer, public TimeSeriesColumns {
   double t_row_ = 0.0;
   std::vector<double> t_, eps1_;
 };
+
+// A finished run's summary whose segregation block was written under other rules than
+// kSegregationRulesVersion: the block analysed again from the run's timeseries.csv (eps_1 from
+// its N_1 and N_2 columns, exactly as sampled), marked "reanalyzed_from": "timeseries.csv".
+// Returns whether the summary changed; false for a summary without a segregation block, one
+// under the current rules, or a run directory without a readable time series.
+bool refresh_segregation(const std::filesystem::path& run_dir, nlohmann::json& summary);
 
 }  // namespace granseg
