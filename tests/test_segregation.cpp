@@ -428,6 +428,32 @@ TEST(Segregation, ConstantSeriesNeedNoCorrelationTime) {
   EXPECT_EQ(analyze_segregation(t, std::vector<double>(5, 0.01)).verdict, SegregationVerdict::segregated);
 }
 
+// A DEM count frozen at the even state (the bed with gravity below lift-off: no particle
+// reaches the window): over a steady window of 5 s or more (a 20 s run) no exchange, not
+// segregated, eps 0; over 4 s (a 16 s run) not resolved. Frozen beyond the threshold
+// (3 binomial spreads at N = 2400: 0.031; here 1/24): segregated by the constant rule.
+TEST(Segregation, ACountFrozenAtEvenOverFiveSecondsIsNoExchange) {
+  const auto frozen = [](double t_end, double eps1) {
+    Series s;
+    s.t = uniform_times(t_end, 0.1);
+    s.eps1.assign(s.t.size(), eps1);
+    return analyze_segregation(s.t, s.eps1, segregation_settings_for(2400.0));
+  };
+  const auto long_run = frozen(20.0, 0.0);
+  EXPECT_EQ(long_run.verdict, SegregationVerdict::not_segregated);
+  EXPECT_EQ(long_run.test, SegregationTest::no_exchange);
+  ASSERT_TRUE(long_run.eps.has_value());
+  EXPECT_EQ(*long_run.eps, 0.0);
+  const auto off_by_ten = frozen(20.0, 10.0 / 2400.0);  // within 0.031
+  EXPECT_EQ(off_by_ten.verdict, SegregationVerdict::not_segregated);
+  const auto short_run = frozen(16.0, 0.0);
+  EXPECT_EQ(short_run.verdict, SegregationVerdict::not_resolved);
+  EXPECT_NE(short_run.reason.find("no exchange"), std::string::npos) << short_run.reason;
+  const auto beyond = frozen(20.0, 100.0 / 2400.0);
+  EXPECT_EQ(beyond.verdict, SegregationVerdict::segregated);
+  EXPECT_EQ(beyond.test, SegregationTest::constant);
+}
+
 TEST(Segregation, StepReachesNinetyPercentWhenTheCentredWindowHoldsNinetyPercentOfIt) {
   const Series s = step_uniform();
   const auto r = analyze_segregation(s.t, s.eps1);

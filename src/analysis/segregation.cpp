@@ -45,8 +45,12 @@
 //   A window whose eps_1 varies by no more than half a particle (sd <= 0.5/N; exactly constant
 //   without N) has nothing to correlate: correlation time 0, standard errors the sd itself. It
 //   is segregated when |m| exceeds the threshold; below it, a deterministic series (the flux
-//   model at its fixed point) is not segregated, while a DEM count that never moved (no
-//   particle crossed, e.g. a run far too short) is not resolved.
+//   model at its fixed point) is not segregated, and so is a DEM count that never moved over a
+//   steady window of at least no_exchange_window (5 s): no particle crossed, the compartments
+//   do not exchange (the bed with gravity below lift-off, whose particles never reach the
+//   window) and stay at the even state within the threshold (test = "no_exchange"; zero
+//   crossings in D seconds put the crossing rate below 3/D per second at 95 %). A shorter
+//   window that never moved (a run far too short) is not resolved.
 //   Far from even: when steps 2-3 cannot be done (the autocorrelation does not settle, or
 //   fewer than min_blocks blocks fit) the run is still segregated if the window stays on one
 //   side of 0, every sample farther from it than far_spreads (10) x max(sd, 1/(2 sqrt N)), sd
@@ -84,6 +88,7 @@ const char* to_string(SegregationTest t) {
     case SegregationTest::blocks: return "blocks";
     case SegregationTest::constant: return "constant";
     case SegregationTest::far_from_even: return "far_from_even";
+    case SegregationTest::no_exchange: return "no_exchange";
   }
   return "?";
 }
@@ -130,9 +135,9 @@ void validate(std::span<const double> t, std::span<const double> eps1, const Seg
                                 std::to_string(s.tau_level));
   }
   if (!(s.particles >= 0.0) || !(s.block_correlation_times > 0.0) || s.min_blocks < 2 || !(s.sokal_window > 0.0) ||
-      !(s.sigmas > 0.0) || !(s.far_spreads > 0.0)) {
+      !(s.sigmas > 0.0) || !(s.far_spreads > 0.0) || !(s.no_exchange_window >= 0.0)) {
     throw std::invalid_argument("analyze_segregation: particles >= 0, block_correlation_times > 0, min_blocks >= 2, "
-                                "sokal_window > 0, sigmas > 0 and far_spreads > 0 are required");
+                                "sokal_window > 0, sigmas > 0, far_spreads > 0 and no_exchange_window >= 0 are required");
   }
 }
 
@@ -229,9 +234,14 @@ void test_against_even_state(std::span<const double> t, std::span<const double> 
     r.eps1_mean_stderr = r.eps_fluctuation;
     r.eps_raw_stderr = standard_deviation(ax);
     r.threshold = std::max({s.sigmas * r.eps1_mean_stderr, s.sigmas * r.even_floor, half_particle});
-    if (!s.deterministic && !(std::abs(r.eps1_mean) > r.threshold)) {
-      r.reason = "eps_1 does not change over the steady window (no particle crossed): nothing to measure its "
-                 "fluctuation with; run longer";
+    const double window = t[t.size() - 1] - t[first];
+    if (!s.deterministic && !(std::abs(r.eps1_mean) > r.threshold) && window >= s.no_exchange_window) {
+      r.test = SegregationTest::no_exchange;
+    } else if (!s.deterministic && !(std::abs(r.eps1_mean) > r.threshold)) {
+      r.reason = fmt::format("eps_1 does not change over the steady window ({:.3g} s, no particle crossed): nothing "
+                             "to measure its fluctuation with; run longer (a steady window of {:.3g} s or more with "
+                             "no crossing is read as no exchange)",
+                             window, s.no_exchange_window);
     }
   } else {
     const Autocorrelation ac = integrated_autocorrelation(x, s.sokal_window);
@@ -426,8 +436,8 @@ nlohmann::json segregation_json(const SegregationResult& r) {
       "|m| > max(t-quantile(blocks-1, 3 sigma two-sided) x SE(m), 3/(2 sqrt N), 0.5/N); when the "
       "autocorrelation does not settle or fewer than 10 blocks fit: segregated (test far_from_even, standard "
       "errors = the window's sd) if eps_1 stays on one side of 0 farther than 10 x max(sd, 1/(2 sqrt N)) over "
-      "the whole last quarter, else not resolved; not resolved also when a DEM count never moved over the last "
-      "quarter; eps = eps_raw (segregated), 0 (not segregated), null (not resolved); tau = first time the centred 5 s mean of |eps_1| reaches 0.9 eps (segregated only; "
+      "the whole last quarter, else not resolved; a DEM count that never moved over a last quarter of 5 s or more, within the "
+      "threshold of even: not segregated (test no_exchange), over a shorter one: not resolved; eps = eps_raw (segregated), 0 (not segregated), null (not resolved); tau = first time the centred 5 s mean of |eps_1| reaches 0.9 eps (segregated only; "
       "the window shrinks symmetrically near the start and is used up to 2.5 s before the end), censored (tau "
       "null, tau_lower_bound = the run's end - 2.5 s) when never reached; still_changing when a line fitted "
       "to |eps_1| over the last quarter rises or falls by more than 0.1 eps across it (eps a lower bound)";

@@ -44,6 +44,9 @@ struct SegregationSettings {
   // one side of 0, farther from it throughout than this many spreads max(sd, 1/(2 sqrt N)), is
   // still segregated (see segregation.cpp).
   double far_spreads = 10.0;
+  // A DEM count that never moved over a steady window at least this long [s], at the even
+  // state within the threshold: no exchange, not segregated (shorter: not resolved).
+  double no_exchange_window = 5.0;
   // A deterministic series (the flux model) has no fluctuation to measure: a steady window
   // constant within the threshold is even, not "too short to tell" as a frozen DEM count is.
   bool deterministic = false;
@@ -60,8 +63,9 @@ enum class SegregationVerdict { segregated, not_segregated, not_resolved };
 const char* to_string(SegregationVerdict v);
 
 // Which form of the test decided (segregation.cpp): the block test on a resolved correlation
-// time, a window constant within half a particle, or the far-from-even bound.
-enum class SegregationTest { blocks, constant, far_from_even };
+// time, a window constant within half a particle, the far-from-even bound, or a DEM count that
+// never moved over a long enough window (no exchange).
+enum class SegregationTest { blocks, constant, far_from_even, no_exchange };
 const char* to_string(SegregationTest t);
 
 // The version of these rules, written into each summary's segregation block: a finished run
