@@ -69,6 +69,18 @@ set -e
 [ "$rc" = 2 ] || { cat "$work/log4"; fail "a window outside the wall should exit 2, got $rc"; }
 grep -q "window.center" "$work/log4" || fail "the message should name window.center"
 [ ! -e "$work/bad" ] || fail "a refused design must not write its directory"
+# Confirming the base's own choice when it is not a candidate (the base here is the SJ-10
+# scenario, N = 2400): exit 2 naming confirm.base, no directory.
+sed "s|^base = .*|base = \"$src/scenarios/sj10.toml\"|" "$design" > "$work/base.toml"
+sed -i 's/^seeds = 2$/seeds = 2\nbase = true/' "$work/base.toml"
+grep -q '^base = true' "$work/base.toml" || fail "the test's design should ask for the base's confirmation"
+set +e
+"$granseg" design "$work/base.toml" --out "$work/base" > "$work/log8" 2>&1
+rc=$?
+set -e
+[ "$rc" = 2 ] || { cat "$work/log8"; fail "confirm.base without the base among the candidates should exit 2, got $rc"; }
+grep -q "confirm.base" "$work/log8" || fail "the message should name confirm.base"
+[ ! -e "$work/base" ] || fail "a refused design must not write its directory"
 # A limit that excludes everything: the answer is "no feasible design", with the nearest candidate.
 sed 's/max_gamma = 1.0/max_gamma = 0.1/' "$design" > "$work/none.toml"
 sed -i "s|^base = .*|base = \"$src/scenarios/sj10.toml\"|" "$work/none.toml"

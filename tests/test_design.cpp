@@ -209,6 +209,30 @@ TEST(DesignRanking, AgreementRuleIsStudentTTimesTheCombinedError) {
   EXPECT_EQ(design_agreement(0.20, std::nullopt, std::nullopt, std::nullopt, 3), "not resolved");
 }
 
+// The DEM's best against the base's own choice: d = 0.39 - 0.29 = 0.10 against SE(d) =
+// sqrt(0.01^2 + 0.01^2) = 0.01414 and t = 4.303 (2 seeds each: 2 degrees of freedom), tolerance
+// 0.0609: better; d = 0.04: not distinguishable; the other way round: worse; one seed on
+// either side: not resolved.
+TEST(DesignRanking, BestAgainstBaseIsAStudentTTestOfTheSeedMeans) {
+  const auto confirmation = [](double eps, std::size_t runs) {
+    DesignConfirmation k;
+    k.runs = k.seeds = runs;
+    k.eps_at_time = eps;
+    if (runs >= 2) k.eps_at_time_stderr = 0.01;
+    return k;
+  };
+  const auto better = compare_dem(confirmation(0.39, 2), confirmation(0.29, 2));
+  EXPECT_EQ(better.verdict, "better");
+  EXPECT_NEAR(better.difference, 0.10, 1e-12);
+  EXPECT_NEAR(better.standard_error, std::sqrt(2.0) * 0.01, 1e-12);
+  EXPECT_EQ(better.degrees, 2u);
+  EXPECT_NEAR(better.t, 4.303, 1e-3);
+  EXPECT_EQ(compare_dem(confirmation(0.33, 2), confirmation(0.29, 2)).verdict, "not distinguishable");
+  EXPECT_EQ(compare_dem(confirmation(0.29, 2), confirmation(0.39, 2)).verdict, "worse");
+  EXPECT_EQ(compare_dem(confirmation(0.39, 1), confirmation(0.29, 2)).verdict, "not resolved");
+  EXPECT_EQ(compare_dem(confirmation(0.39, 3), confirmation(0.29, 3)).degrees, 4u);
+}
+
 namespace {
 std::filesystem::path write_design(const std::string& name, const std::string& text) {
   const auto dir = std::filesystem::temp_directory_path() / "granseg_test_design";
@@ -259,4 +283,6 @@ TEST(DesignSpec, BadDesignsNameTheKey) {
   EXPECT_EQ(key_of("[candidates]\n\"particles.count\" = [5000]\n" + limits + "[flux]\ncounts = [100, 200, 300]\n"),
             "flux.counts");
   EXPECT_EQ(key_of("[set]\n\"particles.count\" = 10\n[candidates]\n" + limits), "set.particles.count");
+  EXPECT_EQ(key_of("[candidates]\n" + limits + "[confirm]\nbase = 1\n"), "confirm.base");
+  EXPECT_EQ(key_of("[candidates]\n" + limits + "[confirm]\ncount = 0\nbase = true\nseeds = 0\n"), "confirm.seeds");
 }

@@ -1,9 +1,11 @@
 // Ensembles: runs spread over workers give the same outputs as the same runs one after another,
 // and a finished run is reused, not rerun.
 #include <gtest/gtest.h>
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
@@ -127,9 +129,12 @@ TEST(Ensemble, RunsStoppedByASignalAreInterruptedAndResumableNotFailed) {
 }
 
 // A double-cell run finished under earlier segregation rules (no "rules", or another version,
-// in its summary's segregation block) is analysed again from its timeseries.csv when reused:
-// the block becomes what the current rules give for the same series (the values the run wrote
-// itself, within the 10 digits of the CSV), on disk too, and is left alone after that.
+// in its summary's segregation block) is analysed again from its timeseries.csv when reused.
+// The run's own series is replaced by a synthetic one of N = 2800 whose verdict the block does
+// not hold: eps_1 rising to -0.39 with a slow wobble and 12000 crossings, which the current
+// rules call segregated (far from even: the bound 5 sqrt(12000) / 2800 = 0.196). The block
+// becomes what analyze_segregation gives on the same arrays, on disk too, and is left alone
+// by the next reuse.
 TEST(Ensemble, AReusedRunFinishedUnderOlderSegregationRulesIsAnalysedAgain) {
   const auto root = std::filesystem::temp_directory_path() / "granseg_ensemble_rules";
   std::filesystem::remove_all(root);
@@ -141,28 +146,54 @@ TEST(Ensemble, AReusedRunFinishedUnderOlderSegregationRulesIsAnalysedAgain) {
   o.quiet = true;
   const auto first = run_ensemble(runs, o);
   ASSERT_TRUE(first[0].error.empty()) << first[0].error;
-  const nlohmann::json written = first[0].summary.at("segregation");
-  EXPECT_EQ(written.at("rules").get<int>(), kSegregationRulesVersion);
+  EXPECT_EQ(first[0].summary.at("segregation").at("rules").get<int>(), kSegregationRulesVersion);
 
-  nlohmann::json stale = first[0].summary;
-  stale["segregation"] = {{"verdict", "made up"}, {"eps_raw", -1.0}};  // rules absent: version 1
-  {
-    std::ofstream out(root / "cell" / "summary.json");
-    out << stale.dump(2) << "\n";
+  std::vector<double> t, eps1;
+  std::string csv = "t,N_1,N_2,eps_1,crossings_12,crossings_21\n";
+  for (int k = 0; k <= 6000; ++k) {
+    const double tk = 0.1 * k;
+    const double n1 = std::round(1400.0 - 0.39 * 2800.0 * 0.5 * (1.0 + std::tanh((tk - 150.0) / 30.0)) +
+                                 20.0 * std::sin(tk / 40.0));
+    t.push_back(std::stod(fmt::format("{:.10g}", tk)));
+    eps1.push_back(eps1_of(n1, 2800.0));
+    csv += fmt::format("{:.10g},{:.10g},{:.10g},{:.10g},{},{}\n", tk, n1, 2800.0 - n1, eps1.back(), k, k);
   }
+  {
+    std::ofstream(root / "cell" / "timeseries.csv") << csv;
+    nlohmann::json stale = first[0].summary;
+    stale["segregation"] = {{"verdict", "not resolved"}, {"eps_raw", -1.0}};  // rules absent: version 1
+    std::ofstream(root / "cell" / "summary.json") << stale.dump(2) << "\n";
+  }
+  SegregationSettings settings = segregation_settings_for(2800.0);
+  settings.crossings = 12000.0;
+  const SegregationResult expected = analyze_segregation(t, eps1, settings);
+  ASSERT_EQ(expected.verdict, SegregationVerdict::segregated) << expected.reason;
+  ASSERT_EQ(expected.test, SegregationTest::far_from_even);
+
   const auto again = run_ensemble(runs, o);
   ASSERT_TRUE(again[0].reused);
   const nlohmann::json fresh = again[0].summary.at("segregation");
   EXPECT_EQ(fresh.at("reanalyzed_from"), "timeseries.csv");
-  EXPECT_EQ(fresh.at("verdict"), written.at("verdict"));
-  EXPECT_EQ(fresh.at("test"), written.at("test"));
-  for (const char* key : {"eps_raw", "eps1_mean", "eps_fluctuation", "eps_raw_stderr"}) {
-    EXPECT_NEAR(fresh.at(key).get<double>(), written.at(key).get<double>(), 1e-9) << key;
-  }
+  nlohmann::json want = segregation_json(expected);
+  want["reanalyzed_from"] = "timeseries.csv";
+  EXPECT_EQ(fresh, want);
   const std::string on_disk = read(root / "cell" / "summary.json");
   EXPECT_EQ(nlohmann::json::parse(on_disk).at("segregation"), fresh);
 
   const auto third = run_ensemble(runs, o);
   ASSERT_TRUE(third[0].reused);
   EXPECT_EQ(read(root / "cell" / "summary.json"), on_disk);  // current rules: not rewritten
+
+  // A series that cannot be read keeps the old block, marked, and the run is still reused.
+  {
+    std::ofstream(root / "cell" / "timeseries.csv") << "t,N_1\n0,1\n";
+    nlohmann::json stale = first[0].summary;
+    stale["segregation"] = {{"verdict", "not resolved"}};
+    std::ofstream(root / "cell" / "summary.json") << stale.dump(2) << "\n";
+  }
+  const auto broken = run_ensemble(runs, o);
+  ASSERT_TRUE(broken[0].reused) << broken[0].error;
+  EXPECT_EQ(broken[0].summary.at("segregation").at("verdict"), "not resolved");
+  EXPECT_NE(broken[0].summary.at("segregation").at("refresh_error").get<std::string>().find("no column"),
+            std::string::npos);
 }

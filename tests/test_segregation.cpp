@@ -281,41 +281,66 @@ TEST(Segregation, StepToSmallPlateauIsDetectedOnceTheWindowHoldsEnoughCorrelatio
   EXPECT_GE(short_not_resolved, 35);  // about 90 % in a scan of 200 such series
 }
 
-// A strongly segregated DEM run whose count is nearly frozen (the SJ-10 design's confirmations,
-// N = 2800: eps_1 ~ -0.39, an sd of about one binomial spread, 0.0094, drifting slowly): eps_1
+// A strongly segregated DEM run whose eps_1 sits near its plateau and drifts slowly (the SJ-10
+// design's confirmations, N = 2800: eps_1 ~ -0.39, about 12000 crossings over 600 s): eps_1
 // rises as -0.39 (1 + tanh((t - 150)/30))/2 plus AR(1) noise of sd 0.009 with a 300 s
-// correlation time, longer than the 150 s window of a 600 s run. The block test cannot measure
-// an error, but the window never comes within ten spreads (~0.095) of 0: segregated, eps within
-// 4 sd of the noise of 0.39, tau where the tanh reaches 90 %. Weakly away from even (0.06, six
-// binomial spreads at N = 2400, with the same slow noise of 0.01) is within the ten: never
-// called segregated by the bound, not resolved.
-TEST(Segregation, NearlyFrozenSegregatedCountIsSegregatedFarFromEven) {
+// correlation time, longer than the 150 s window. The block test cannot measure an error;
+// 5 sqrt(12000) / 2800 = 0.196 is the far-from-even bound, which the window (|eps_1| >~ 0.36)
+// passes: segregated, eps within 4 noise sd of 0.39, tau where the tanh reaches 90 % (150 +
+// 30 atanh(0.8) = 183.0 s; the slow noise moves the plateau and so the level: +-25 s covers
+// a shift of the plateau by 0.036, four noise sd, at the tanh's slope there). Without the
+// crossings (a synthetic series) the same windows are not resolved.
+TEST(Segregation, SlowlyDriftingSegregatedCountIsSegregatedFarFromEven) {
   Gaussian g(2800);
-  int far = 0, weak_not_resolved = 0;
+  int far = 0;
   for (int k = 0; k < 50; ++k) {
     Series s = ar1(600.0, 0.1, 0.009, 300.0, g);
     for (std::size_t i = 0; i < s.t.size(); ++i) s.eps1[i] += -0.39 * 0.5 * (1.0 + std::tanh((s.t[i] - 150.0) / 30.0));
-    const auto r = analyze_segregation(s.t, s.eps1, segregation_settings_for(2800.0));
+    SegregationSettings settings = segregation_settings_for(2800.0);
+    settings.crossings = 12000.0;
+    const auto r = analyze_segregation(s.t, s.eps1, settings);
     ASSERT_EQ(r.verdict, SegregationVerdict::segregated) << "series " << k << ": " << r.reason;
-    far += r.test == SegregationTest::far_from_even ? 1 : 0;
-    EXPECT_GT(r.least_distance, r.far_threshold);
+    EXPECT_NEAR(r.far_threshold, 5.0 * std::sqrt(12000.0) / 2800.0, 1e-12);
+    if (r.test == SegregationTest::far_from_even) {
+      ++far;
+      EXPECT_GT(r.least_distance, r.far_threshold);
+      EXPECT_DOUBLE_EQ(r.eps1_mean_stderr, r.eps_fluctuation);
+      const auto blind = analyze_segregation(s.t, s.eps1, segregation_settings_for(2800.0));
+      EXPECT_EQ(blind.verdict, SegregationVerdict::not_resolved) << "series " << k;
+    }
     EXPECT_NEAR(*r.eps, 0.39, 4.0 * 0.009);
-    EXPECT_GT(r.eps_raw_stderr, 0.0);
-    // 0.9 x 0.39 is reached where (1 + tanh)/2 = 0.9, t = 150 + 30 atanh(0.8) = 183.0 s; the
-    // noise (sd 0.009, slow) moves the plateau and so the level by a few hundredths of it.
     ASSERT_TRUE(r.tau.has_value());
     EXPECT_NEAR(*r.tau, 150.0 + 30.0 * std::atanh(0.8), 25.0);
-
-    Series weak = ar1(600.0, 0.1, 0.01, 300.0, g);
-    for (auto& e : weak.eps1) e += 0.06;
-    const auto w = analyze_segregation(weak.t, weak.eps1, segregation_settings_for(2400.0));
-    EXPECT_NE(w.test, SegregationTest::far_from_even) << "series " << k;
-    weak_not_resolved += w.verdict == SegregationVerdict::not_resolved ? 1 : 0;
   }
   RecordProperty("far_from_even_of_50", far);
-  RecordProperty("weak_not_resolved_of_50", weak_not_resolved);
   EXPECT_GE(far, 40) << "most such windows are too short for the block test";
-  EXPECT_GE(weak_not_resolved, 40);
+}
+
+// A critical even state: mean 0, wide and slow fluctuations (sd 0.1 = ten binomial spreads at
+// N = 2400, correlation times 300-3000 s, longer than the 150 s window of a 600 s run), with the
+// crossings fluctuation-dissipation ties to them: for a count moved only by its crossings at a
+// rate F each way, var(eps_1) = F tau_c / N^2, so C = 2 F T = 2 sd^2 N^2 T / tau_c (23 000 at
+// 3000 s). Its wandering is made of those crossings, so the bound (5 sqrt(C) / N, 0.32 at
+// 3000 s) lies beyond 3 sd: at most 1 % of 400 series called segregated by it at each
+// correlation time (the window would have to stay 3.2 sd out; a window-sd bound called up to
+// 14 % of them segregated at 3000 s).
+TEST(Segregation, CriticalEvenStateIsRarelyCalledSegregatedFarFromEven) {
+  Gaussian g(3000);
+  for (const double tau_c : {300.0, 1000.0, 3000.0}) {
+    int far = 0, by_blocks = 0;
+    for (int k = 0; k < 400; ++k) {
+      const Series s = ar1(600.0, 0.1, 0.1, tau_c, g);
+      SegregationSettings settings = segregation_settings_for(2400.0);
+      settings.crossings = 2.0 * 0.1 * 0.1 * 2400.0 * 2400.0 * 600.0 / tau_c;
+      const auto r = analyze_segregation(s.t, s.eps1, settings);
+      far += r.segregated && r.test == SegregationTest::far_from_even ? 1 : 0;
+      by_blocks += r.segregated && r.test == SegregationTest::blocks ? 1 : 0;
+    }
+    RecordProperty("far_from_even_of_400_at_" + std::to_string(static_cast<int>(tau_c)), far);
+    // The block test's own false calls on such series (about 2 % at 300 s) are its documented level.
+    RecordProperty("blocks_segregated_of_400_at_" + std::to_string(static_cast<int>(tau_c)), by_blocks);
+    EXPECT_LE(far, 4) << "tau_c = " << tau_c;
+  }
 }
 
 // A 5 s run still rising: eps_1 = 0.06 t plus white noise 0.1. eps = mean over [3.75, 5] =
@@ -339,30 +364,17 @@ TEST(Segregation, RiseCutOffByTheRunEndGivesACensoredTau) {
 
 // A run that ends while eps_1 still climbs: a linear ramp 0 -> 0.3 over [0, 300] s. Over the
 // last quarter the noise-free ramp has no stationary fluctuation to measure an error with (its
-// autocorrelation never decays), but it never comes near 0: its least value 0.225 exceeds ten
-// times its sd over the window (0.075 / sqrt(12) = 0.0217 for the 751 samples), so the far-
-// from-even bound calls it segregated, still changing (the line rises by 0.075, 29 % of eps).
-// At N = 100 ten binomial spreads are 0.5: then not resolved. With white noise of 0.1 on top,
-// the noise sets the errors: segregated by the block test, and still changing.
-TEST(Segregation, RampWithoutPlateauIsStillChangingOrNotResolved) {
+// autocorrelation never decays): not resolved (no crossings given, so no far-from-even bound).
+// With white noise of 0.1 on top, the noise sets the errors: segregated, and the fitted line
+// rises by 0.001 x 75 = 0.075, 29 % of eps (0.2625): still changing, eps a lower bound.
+TEST(Segregation, RampWithoutPlateauIsNotResolvedOrStillChanging) {
   Series s;
   s.t = uniform_times(300.0, 0.1);
   for (double t : s.t) s.eps1.push_back(0.001 * t);
   const auto clean = analyze_segregation(s.t, s.eps1, segregation_settings_for(2400.0));
+  EXPECT_EQ(clean.verdict, SegregationVerdict::not_resolved);
   EXPECT_FALSE(clean.correlation_time_resolved);
-  ASSERT_EQ(clean.verdict, SegregationVerdict::segregated) << clean.reason;
-  EXPECT_EQ(clean.test, SegregationTest::far_from_even);
   EXPECT_NEAR(clean.eps_raw, 0.2625, 1e-9);  // mean of 0.001 t over [225, 300]
-  EXPECT_NEAR(clean.least_distance, 0.225, 1e-9);
-  const double sd = 1e-4 * std::sqrt((751.0 * 751.0 - 1.0) / 12.0);  // of 751 equally spaced values
-  EXPECT_NEAR(clean.far_threshold, 10.0 * sd, 1e-6);
-  EXPECT_NEAR(clean.eps_raw_stderr, sd, 1e-6);  // one independent sample: the window's sd
-  EXPECT_NEAR(clean.steady_drift, 0.075, 1e-6);
-  EXPECT_TRUE(clean.still_changing);
-  const auto few = analyze_segregation(s.t, s.eps1, segregation_settings_for(100.0));
-  EXPECT_EQ(few.verdict, SegregationVerdict::not_resolved);
-  EXPECT_NEAR(few.far_threshold, 10.0 * 0.05, 1e-12);
-  EXPECT_FALSE(few.reason.empty());
 
   Gaussian g(11);
   for (auto& e : s.eps1) e += g(0.1);
@@ -452,6 +464,24 @@ TEST(Segregation, ACountFrozenAtEvenOverFiveSecondsIsNoExchange) {
   const auto beyond = frozen(20.0, 100.0 / 2400.0);
   EXPECT_EQ(beyond.verdict, SegregationVerdict::segregated);
   EXPECT_EQ(beyond.test, SegregationTest::constant);
+
+  // A DEM run's rows fall on whole steps: with the SJ-10 dt a 20 s run ends at 19.99999953 s
+  // and its last quarter's samples span 4.95 s; the nominal window (a quarter of the run) is
+  // what counts, with half a sample of slack.
+  const double dt = 3.41848135926682e-06;
+  const auto steps = static_cast<std::uint64_t>(std::llround(20.0 / dt));
+  const auto row = static_cast<std::uint64_t>(std::llround(0.1 / dt));
+  Series s;
+  for (std::uint64_t k = 0; k <= steps; k += row) s.t.push_back(static_cast<double>(k) * dt);
+  if (s.t.back() < static_cast<double>(steps) * dt) s.t.push_back(static_cast<double>(steps) * dt);
+  s.eps1.assign(s.t.size(), 0.0);
+  const auto on_steps = analyze_segregation(s.t, s.eps1, segregation_settings_for(2400.0));
+  EXPECT_LT(on_steps.run_end - on_steps.steady_start, 5.0);
+  EXPECT_EQ(on_steps.test, SegregationTest::no_exchange) << on_steps.reason;
+  // One particle that crossed and came back within the window is exchange: not resolved.
+  s.eps1[s.eps1.size() - 10] = 1.0 / 2400.0;
+  EXPECT_EQ(analyze_segregation(s.t, s.eps1, segregation_settings_for(2400.0)).verdict,
+            SegregationVerdict::not_resolved);
 }
 
 TEST(Segregation, StepReachesNinetyPercentWhenTheCentredWindowHoldsNinetyPercentOfIt) {

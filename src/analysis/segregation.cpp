@@ -46,22 +46,31 @@
 //   without N) has nothing to correlate: correlation time 0, standard errors the sd itself. It
 //   is segregated when |m| exceeds the threshold; below it, a deterministic series (the flux
 //   model at its fixed point) is not segregated, and so is a DEM count that never moved over a
-//   steady window of at least no_exchange_window (5 s): no particle crossed, the compartments
-//   do not exchange (the bed with gravity below lift-off, whose particles never reach the
-//   window) and stay at the even state within the threshold (test = "no_exchange"; zero
-//   crossings in D seconds put the crossing rate below 3/D per second at 95 %). A shorter
-//   window that never moved (a run far too short) is not resolved.
-//   Far from even: when steps 2-3 cannot be done (the autocorrelation does not settle, or
-//   fewer than min_blocks blocks fit) the run is still segregated if the window stays on one
-//   side of 0, every sample farther from it than far_spreads (10) x max(sd, 1/(2 sqrt N)), sd
-//   the window's standard deviation of eps_1. The even state's eps_1 spreads about 0 by the
-//   binomial 1/(2 sqrt N), more where clusters form, which the window's sd shows; a window
-//   that never comes within ten such spreads of 0 is no excursion of it, however long its
-//   correlation time. This is the case of a strongly segregated DEM run whose count is nearly
-//   frozen and drifts slowly (eps_1 ~ 0.4 with an sd of one binomial spread), which the block
-//   test cannot measure an error for, while a count frozen exactly is decided by the constant
-//   rule above. The standard errors are then the window's sd (one independent sample: the
-//   correlation may be as long as the window), and test = "far_from_even".
+//   steady window of at least no_exchange_window (5 s; the same count at every sample): the
+//   compartments do not exchange (the bed with gravity below lift-off, whose particles never
+//   reach the window) and stay at the even state within the threshold (test = "no_exchange").
+//   What that shows is bounded by the window: no net crossing in D seconds puts the exchange
+//   rate below about 3/D per second (95 %), which over a run much longer than D could still
+//   segregate; the study that relies on it says why none is expected (fig10b: Gamma < 1 with
+//   gravity). A shorter window that never moved (a run far too short) is not resolved.
+//   Far from even (a DEM count whose crossings are known): when steps 2-3 cannot be done
+//   (the autocorrelation does not settle, or fewer than min_blocks blocks fit) the run is still
+//   segregated if every sample of the window lies on m's side farther than
+//   max(far_sigmas sqrt(C) / N, sigmas / (2 sqrt N)) from the even state and from the run's
+//   first sample, C the window's crossings over the whole run (both ways). Without a drift
+//   away from even, the count moves only by the imbalance of its crossings: after C of them,
+//   a random walk whose net displacement has a standard deviation of sqrt(C) particles (less
+//   with a restoring drift), and by the reflection principle it passes 5 sqrt(C) at any time
+//   with probability below 2 x 2.9e-7. A count that stays farther than that from where it
+//   started was driven there: the even state is unstable, which is segregation. This is the
+//   strongly segregated run whose eps_1 sits near 0.39 and drifts slowly over the window (the
+//   SJ-10 design's confirmations: 3000 crossings in the window, sqrt(12000) = 110 particles
+//   over the run against a transfer of 1100), whose autocorrelation does not settle within
+//   half the window. Slow wandering of a critical even state cannot pass it: its excursions
+//   are made of the same crossings (fluctuation-dissipation: var = F tau_c / N^2). Crossings
+//   in bursts (clusters) inflate the walk's variance; 5 leaves a factor 2.8 at 3 sigma. The
+//   standard errors are then the window's sd (a lower bound: the correlation may be as long
+//   as the window), test = "far_from_even".
 //   Not resolved: eps and tau absent; eps_raw, its error and the correlation time still given.
 //
 // * tau (segregated runs): the first time t at which the time average of |eps_1| over the
@@ -135,9 +144,10 @@ void validate(std::span<const double> t, std::span<const double> eps1, const Seg
                                 std::to_string(s.tau_level));
   }
   if (!(s.particles >= 0.0) || !(s.block_correlation_times > 0.0) || s.min_blocks < 2 || !(s.sokal_window > 0.0) ||
-      !(s.sigmas > 0.0) || !(s.far_spreads > 0.0) || !(s.no_exchange_window >= 0.0)) {
+      !(s.sigmas > 0.0) || !(s.far_sigmas > 0.0) || !(s.no_exchange_window >= 0.0) ||
+      (s.crossings && !(*s.crossings >= 0.0))) {
     throw std::invalid_argument("analyze_segregation: particles >= 0, block_correlation_times > 0, min_blocks >= 2, "
-                                "sokal_window > 0, sigmas > 0, far_spreads > 0 and no_exchange_window >= 0 are required");
+                                "sokal_window > 0, sigmas > 0, far_sigmas > 0, no_exchange_window >= 0 and crossings >= 0 are required");
   }
 }
 
@@ -234,11 +244,19 @@ void test_against_even_state(std::span<const double> t, std::span<const double> 
     r.eps1_mean_stderr = r.eps_fluctuation;
     r.eps_raw_stderr = standard_deviation(ax);
     r.threshold = std::max({s.sigmas * r.eps1_mean_stderr, s.sigmas * r.even_floor, half_particle});
+    // No exchange needs the count itself unchanged at every sample (not merely within half a
+    // particle), over the nominal window: the last quarter of a 20 s run whose last step falls
+    // a fraction of a step before 20 s still counts as 5 s (half a sample interval of slack).
     const double window = t[t.size() - 1] - t[first];
-    if (!s.deterministic && !(std::abs(r.eps1_mean) > r.threshold) && window >= s.no_exchange_window) {
+    const double nominal = s.steady_fraction * (t[t.size() - 1] - t[0]);
+    const double sample = (t[t.size() - 1] - t[0]) / static_cast<double>(t.size() - 1);
+    const bool unchanged =
+        std::all_of(eps1.begin() + static_cast<std::ptrdiff_t>(first), eps1.end(), [&](double v) { return v == eps1[first]; });
+    if (!s.deterministic && !(std::abs(r.eps1_mean) > r.threshold) && unchanged &&
+        nominal + 0.5 * sample >= s.no_exchange_window) {
       r.test = SegregationTest::no_exchange;
     } else if (!s.deterministic && !(std::abs(r.eps1_mean) > r.threshold)) {
-      r.reason = fmt::format("eps_1 does not change over the steady window ({:.3g} s, no particle crossed): nothing "
+      r.reason = fmt::format("eps_1 does not change over the steady window ({:.3g} s) by more than half a particle: nothing "
                              "to measure its fluctuation with; run longer (a steady window of {:.3g} s or more with "
                              "no crossing is read as no exchange)",
                              window, s.no_exchange_window);
@@ -285,11 +303,16 @@ void test_against_even_state(std::span<const double> t, std::span<const double> 
                              s.min_blocks,
                              static_cast<double>(s.min_blocks) * r.block_length / s.steady_fraction);
     }
-    const double side = r.eps1_mean < 0.0 ? -1.0 : 1.0;
-    r.least_distance = side * eps1[first];
-    for (std::size_t i = first; i < eps1.size(); ++i) r.least_distance = std::min(r.least_distance, side * eps1[i]);
-    r.far_threshold = s.far_spreads * std::max(r.eps_fluctuation, r.even_floor);
-    if (!r.reason.empty()) {
+    if (s.crossings && s.particles > 0.0) {
+      const double side = r.eps1_mean < 0.0 ? -1.0 : 1.0;
+      r.least_distance = std::min(side * eps1[first], side * (eps1[first] - eps1[0]));
+      for (std::size_t i = first; i < eps1.size(); ++i) {
+        r.least_distance = std::min({r.least_distance, side * eps1[i], side * (eps1[i] - eps1[0])});
+      }
+      r.far_threshold = std::max(s.far_sigmas * std::sqrt(std::max(*s.crossings, 1.0)) / s.particles,
+                                 s.sigmas * r.even_floor);
+    }
+    if (!r.reason.empty() && s.crossings && s.particles > 0.0) {
       if (r.least_distance > r.far_threshold) {
         r.test = SegregationTest::far_from_even;
         r.reason.clear();
@@ -435,8 +458,9 @@ nlohmann::json segregation_json(const SegregationResult& r) {
       "its standard error from blocks of 5 integrated autocorrelation times (Sokal window); segregated when "
       "|m| > max(t-quantile(blocks-1, 3 sigma two-sided) x SE(m), 3/(2 sqrt N), 0.5/N); when the "
       "autocorrelation does not settle or fewer than 10 blocks fit: segregated (test far_from_even, standard "
-      "errors = the window's sd) if eps_1 stays on one side of 0 farther than 10 x max(sd, 1/(2 sqrt N)) over "
-      "the whole last quarter, else not resolved; a DEM count that never moved over a last quarter of 5 s or more, within the "
+      "errors = the window's sd, a lower bound) if every sample of the last quarter lies on one side farther than "
+      "max(5 sqrt(C)/N, 3/(2 sqrt N)) from even and from the first sample, C the window's crossings over the "
+      "run (more than random crossings can move a count), else not resolved; a DEM count that never moved over a last quarter of 5 s or more, within the "
       "threshold of even: not segregated (test no_exchange), over a shorter one: not resolved; eps = eps_raw (segregated), 0 (not segregated), null (not resolved); tau = first time the centred 5 s mean of |eps_1| reaches 0.9 eps (segregated only; "
       "the window shrinks symmetrically near the start and is used up to 2.5 s before the end), censored (tau "
       "null, tau_lower_bound = the run's end - 2.5 s) when never reached; still_changing when a line fitted "

@@ -40,10 +40,14 @@ struct SegregationSettings {
   std::size_t min_blocks = 10;           // fewer blocks in the steady window: not resolved
   double sokal_window = 5.0;             // autocorrelation sum cut at the first lag M >= this x (1 + 2 sum rho)
   double sigmas = 3.0;                   // significance: the two-sided normal tail beyond 3 sd (0.27 %)
-  // Far from even: when the correlation time cannot be measured, a steady window that stays on
-  // one side of 0, farther from it throughout than this many spreads max(sd, 1/(2 sqrt N)), is
-  // still segregated (see segregation.cpp).
-  double far_spreads = 10.0;
+  // A DEM count: the window's crossings over the whole run, both ways (CompartmentCounter);
+  // absent for a series without them (the flux model, synthetic series): then no
+  // far-from-even bound.
+  std::optional<double> crossings;
+  // Far from even: when the correlation time cannot be measured, a steady window whose every
+  // sample lies farther from the even state, and from the run's start, than this many
+  // sqrt(crossings) particles (and 3 binomial spreads) is still segregated (segregation.cpp).
+  double far_sigmas = 5.0;
   // A DEM count that never moved over a steady window at least this long [s], at the even
   // state within the threshold: no exchange, not segregated (shorter: not resolved).
   double no_exchange_window = 5.0;
@@ -71,7 +75,7 @@ const char* to_string(SegregationTest t);
 // The version of these rules, written into each summary's segregation block: a finished run
 // analysed under other rules is analysed again from its time series when it is reused
 // (ensemble), so that every table follows one set of rules. Raise it with any change of rule.
-inline constexpr int kSegregationRulesVersion = 2;
+inline constexpr int kSegregationRulesVersion = 3;
 
 struct SegregationResult {
   SegregationVerdict verdict = SegregationVerdict::not_resolved;
@@ -93,8 +97,9 @@ struct SegregationResult {
   double even_floor = 0.0;       // 1/(2 sqrt N), the even state's binomial fluctuation (0 without N)
   double threshold = 0.0;        // |eps1_mean| above this is segregation (when resolved)
   SegregationTest test = SegregationTest::blocks;
-  // Far from even: the least distance of eps_1 from 0 on m's side over the steady window, and
-  // far_spreads x max(sd, 1/(2 sqrt N)), which it must exceed (both 0 for a constant window).
+  // Far from even: over the steady window, the least of eps_1 and of eps_1 - eps_1(t_0), on m's
+  // side; and max(far_sigmas sqrt(crossings) / N, sigmas / (2 sqrt N)), which it must exceed
+  // (both 0 for a constant window or without crossings).
   double least_distance = 0.0;
   double far_threshold = 0.0;
   std::string reason;            // why not resolved; empty otherwise

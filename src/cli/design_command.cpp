@@ -216,6 +216,21 @@ void run_design(const DesignOptions& o) {
   const std::vector<DesignCandidate> candidates = design_candidates(spec, magnitude(base.gravity.vector));
   const double T = spec.limits.time_limit;
 
+  // The base's own choice (e.g. what was flown), when it is a candidate.
+  std::optional<std::size_t> base_candidate;
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    const auto& c = candidates[i];
+    if (c.n == base.particles.count && same(c.window_center, base.window.center) &&
+        same_drive(c.drive, {base.drive.frequency, base.drive.amplitude}) && c.gravity == !is_zero(base.gravity.vector))
+      base_candidate = i;
+  }
+  if (spec.confirm_base && !base_candidate) {
+    throw ConfigError("confirm.base", fmt::format("the base's own choice (N = {}, window.center = {:g} m, {:g} Hz at "
+                                                  "{:g} m) is not one of the candidates",
+                                                  base.particles.count, base.window.center, base.drive.frequency,
+                                                  base.drive.amplitude));
+  }
+
   // Every run this design may make is checked before anything is written.
   std::vector<Config> confirm_configs;
   for (const auto& c : candidates) {
@@ -410,6 +425,8 @@ void run_design(const DesignOptions& o) {
     if (it == verdicts.end()) break;
     best.push_back(static_cast<std::size_t>(it - verdicts.begin()));
   }
+  const bool add_base = spec.confirm_base && std::find(best.begin(), best.end(), *base_candidate) == best.end();
+  if (add_base) best.push_back(*base_candidate);
   std::vector<EnsembleRun> confirm_runs;
   for (const auto i : best) {
     for (std::size_t s = 1; s <= spec.confirm_seeds; ++s) {
@@ -425,20 +442,16 @@ void run_design(const DesignOptions& o) {
   result.predictions = predictions;
   result.verdicts = verdicts;
   result.flux_sources = table_source;
-  for (std::size_t i = 0; i < candidates.size(); ++i) {
-    const auto& c = candidates[i];
-    if (c.n == base.particles.count && same(c.window_center, base.window.center) &&
-        same_drive(c.drive, {base.drive.frequency, base.drive.amplitude}) && c.gravity == !is_zero(base.gravity.vector))
-      result.base_candidate = i;
-  }
+  result.base_candidate = base_candidate;
   // The model's answer is known now: written before the DEM runs, which may take hours.
   result.confirmations_pending = confirm_runs.empty() ? 0 : best.size();
   write_design_outputs(out, result);
   result.confirmations_pending = 0;
   if (!confirm_runs.empty()) {
-    fmt::print(stderr, "granseg: design: model stage written to {}; confirming the best {} with {} double-cell runs "
+    fmt::print(stderr, "granseg: design: model stage written to {}; confirming the best {}{} with {} double-cell runs "
                        "of {:g} s\n",
-               out.string(), best.size(), confirm_runs.size(), T);
+               out.string(), best.size() - (add_base ? 1 : 0), add_base ? " and the base's own choice" : "",
+               confirm_runs.size(), T);
     const auto outcomes = run_ensemble(confirm_runs, eo);
     if (const int sig = stop_signal()) {
       throw RunInterrupted(sig, "design interrupted during the confirmation runs; run the same command again to go on "
@@ -448,6 +461,7 @@ void run_design(const DesignOptions& o) {
     for (const auto i : best) {
       DesignConfirmation cr;
       cr.candidate = i;
+      cr.base = add_base && i == *base_candidate;
       cr.seeds = spec.confirm_seeds;
       std::vector<SeedOutcome> seeds;
       std::vector<double> at_time, to_level;

@@ -68,6 +68,19 @@ std::optional<std::size_t> ranked(const DesignResult& r, std::size_t rank) {
   return std::nullopt;
 }
 
+// The DEM's rank-1 design against the base's own choice, when both were confirmed and differ.
+std::optional<DemComparison> best_against_base(const DesignResult& r) {
+  const auto best = ranked(r, 1);
+  if (!best || !r.base_candidate || *best == *r.base_candidate) return std::nullopt;
+  const DesignConfirmation *b = nullptr, *base = nullptr;
+  for (const auto& k : r.confirmations) {
+    if (k.candidate == *best) b = &k;
+    if (k.candidate == *r.base_candidate) base = &k;
+  }
+  if (!b || !base) return std::nullopt;
+  return compare_dem(*b, *base);
+}
+
 // With no feasible design: the candidate whose broken limit is broken least (relative).
 std::optional<std::size_t> nearest_infeasible(const DesignResult& r) {
   std::optional<std::size_t> nearest;
@@ -95,6 +108,23 @@ std::string agreement_of(const DesignResult& r, const DesignConfirmation& k) {
 }
 
 }  // namespace
+
+DemComparison compare_dem(const DesignConfirmation& best, const DesignConfirmation& base) {
+  DemComparison c;
+  if (!best.eps_at_time || !base.eps_at_time || !best.eps_at_time_stderr || !base.eps_at_time_stderr ||
+      best.runs < 2 || base.runs < 2) {
+    c.verdict = "not resolved";
+    return c;
+  }
+  c.difference = *best.eps_at_time - *base.eps_at_time;
+  c.standard_error = std::hypot(*best.eps_at_time_stderr, *base.eps_at_time_stderr);
+  c.degrees = best.runs + base.runs - 2;
+  c.t = agreement_tolerance_factor(c.degrees + 1);  // its quantile for `seeds - 1` degrees of freedom
+  c.verdict = c.difference > c.t * c.standard_error    ? "better"
+              : c.difference < -c.t * c.standard_error ? "worse"
+                                                : "not distinguishable";
+  return c;
+}
 
 double agreement_tolerance_factor(std::size_t seeds) {
   if (seeds < 2) return std::numeric_limits<double>::infinity();
@@ -137,14 +167,14 @@ std::string confirm_csv_text(const DesignResult& r) {
       "dem_not_segregated,dem_not_resolved,dem_eps_at_T,dem_eps_at_T_stderr,dem_eps_raw,dem_eps_raw_stderr,dem_tau,"
       "dem_tau_kind,dem_tau_lower_bound,model_eps_at_T,model_eps_at_T_stderr,model_eps_at_T_observed,"
       "model_eps_at_T_observed_stderr,model_tau_T,model_tau_T_stderr,agreement,agreement_tolerance,"
-      "dem_time_to_90pct_eps_raw,dem_time_to_90pct_runs\n";
+      "dem_time_to_90pct_eps_raw,dem_time_to_90pct_runs,base\n";
   for (const auto& k : r.confirmations) {
     const auto& c = r.candidates[k.candidate];
     const auto& p = *r.predictions[k.candidate];
     const auto& s = k.stats;
     const std::string kind = s.tau_median ? "median" : s.tau_lower_bound ? "lower_bound" : "";
     const auto [observed, observed_error] = observed_at_time(c, p);
-    csv += fmt::format("{},{},{},{:.9g},{:.9g},{:.9g},{:.6g},{:.6g},{},{},{},{},{},{},{},{},{},{},{},{:.6g},{},{:.6g},{},{},{},{},{},{},{}\n",
+    csv += fmt::format("{},{},{},{:.9g},{:.9g},{:.9g},{:.6g},{:.6g},{},{},{},{},{},{},{},{},{},{},{},{:.6g},{},{:.6g},{},{},{},{},{},{},{},{}\n",
                        c.id, r.verdicts[k.candidate].rank, c.n, c.window_center, c.drive.frequency, c.drive.amplitude,
                        c.gamma, c.gravity_magnitude, k.runs, s.segregated, s.not_segregated, s.not_resolved,
                        num(k.eps_at_time), num(k.eps_at_time_stderr), num(s.eps_raw_mean), num(s.eps_raw_stderr),
@@ -152,7 +182,7 @@ std::string confirm_csv_text(const DesignResult& r) {
                        p.value.eps_at_time, num(p.eps_at_time_stderr), observed, num(observed_error),
                        num(p.value.tau_within_time), num(p.tau_within_time_stderr), agreement_of(r, k),
                        k.runs >= 2 ? fmt::format("{:.3g}", agreement_tolerance_factor(k.runs)) : std::string(),
-                       num(k.time_to_level_median), k.time_to_level_runs);
+                       num(k.time_to_level_median), k.time_to_level_runs, k.base ? 1 : 0);
   }
   return csv;
 }
@@ -216,9 +246,14 @@ nlohmann::json design_summary(const DesignResult& r) {
                     {"dem_time_to_90pct_eps_raw", opt(k.time_to_level_median)},
                     {"model_eps_at_T", p.value.eps_at_time},
                     {"model_eps_at_T_observed", observed_at_time(r.candidates[k.candidate], p).first},
-                    {"agreement", agreement_of(r, k)}});
+                    {"agreement", agreement_of(r, k)},
+                    {"base", k.base}});
   }
   s["confirmed"] = conf;
+  if (const auto cmp = best_against_base(r)) {
+    s["dem_best_against_base"] = {{"difference", cmp->difference}, {"stderr", cmp->standard_error}, {"t", cmp->t},
+                                  {"verdict", cmp->verdict}};
+  }
   s["confirmations_pending"] = r.confirmations_pending;
   s["confirmation_runs_failed"] = r.confirmation_runs_failed;
   return s;
@@ -311,7 +346,8 @@ std::string design_report_markdown(const DesignResult& r) {
                       "tau rule on its series up to T at 90 % of its last quarter's mean. Agreement: the difference within t x the "
                       "combined standard error (model bootstrap, DEM seed scatter), t = {:.3g} the two-sided 95 % "
                       "quantile of Student's t for {} seeds (one seed has no scatter: not resolved).\n\n",
-                      r.confirmations.size(), r.confirmations.front().seeds, T,
+                      std::count_if(r.confirmations.begin(), r.confirmations.end(), [](const auto& k) { return !k.base; }),
+                      r.confirmations.front().seeds, T,
                       agreement_tolerance_factor(r.confirmations.front().seeds), r.confirmations.front().seeds);
     md += "The model has no fluctuation; a DEM run's |eps_1| has the even state's, binomial for independent "
           "particles, s = 1/(2 sqrt N), so the model's value is compared as a DEM run would show it, E|eps + xi| with "
@@ -328,7 +364,8 @@ std::string design_report_markdown(const DesignResult& r) {
                                                       : "–";
       const auto [observed, observed_error] = observed_at_time(r.candidates[k.candidate], p);
       md += fmt::format("| {} | {} | {} | {} | {} | {} of {} | {} | {} | {} | {} |\n", r.verdicts[k.candidate].rank,
-                        describe(r.candidates[k.candidate]), pm(p.value.eps_at_time, p.eps_at_time_stderr),
+                        describe(r.candidates[k.candidate]) + (k.base ? " (the base's own)" : ""),
+                        pm(p.value.eps_at_time, p.eps_at_time_stderr),
                         pm(observed, observed_error),
                         k.eps_at_time ? pm(*k.eps_at_time, k.eps_at_time_stderr) : std::string("–"), s.segregated,
                         k.runs, p.value.tau_within_time ? pm(*p.value.tau_within_time, p.tau_within_time_stderr, 0)
@@ -343,6 +380,18 @@ std::string design_report_markdown(const DesignResult& r) {
       md += fmt::format("\n**{} confirmation runs failed** (see the command's messages); their candidates have fewer "
                         "seeds than asked for.\n",
                         r.confirmation_runs_failed);
+    }
+    if (const auto cmp = best_against_base(r)) {
+      const auto i = *r.base_candidate;
+      md += fmt::format("\n**The best against the base's own choice in the DEM** ({}, confirmed with the same seeds): "
+                        "eps(T) differs by {:+.3f} ± {:.3f} (best minus base; standard error from the seed scatter of "
+                        "both), t = {:.3g} (95 %, {} degrees of freedom): **{}**.\n",
+                        describe(r.candidates[i]), cmp->difference, cmp->standard_error, cmp->t,
+                        cmp->degrees,
+                        cmp->verdict == "better" ? "the best design segregates more than the base's within T"
+                        : cmp->verdict == "worse" ? "the base's choice segregates more than the model's best within T"
+                        : cmp->verdict == "not distinguishable" ? "not distinguishable with these seeds"
+                                                               : "not resolved (fewer than 2 seeds)");
     }
     md += "\nWhere the DEM and the model differ, trust the DEM: the model takes the single cell's wall-collision "
           "rate at x_l for the window's exchange rate, which neglects the window's own effect on the gas.\n\n";

@@ -25,6 +25,7 @@ struct DesignConfirmation {
   // runs that reached it, and how many did (design_command.cpp, dem_run_view).
   std::optional<double> time_to_level_median;
   std::size_t time_to_level_runs = 0;
+  bool base = false;  // the base's own choice ([confirm] base), confirmed beside the best
 };
 
 struct DesignResult {
@@ -49,6 +50,17 @@ struct DesignResult {
 double agreement_tolerance_factor(std::size_t seeds);
 std::string design_agreement(double model, std::optional<double> model_stderr, std::optional<double> dem,
                              std::optional<double> dem_stderr, std::size_t seeds);
+
+// The DEM's best confirmed design against the base's own choice: d = eps(T) of the best minus
+// the base's, over the seeds; "better" when d > t x SE(d), "worse" when d < -t x SE(d), else
+// "not distinguishable", t the two-sided 95 % Student-t quantile with (S_best - 1) + (S_base -
+// 1) degrees of freedom; "not resolved" below 2 seeds on either side.
+struct DemComparison {
+  double difference = 0.0, standard_error = 0.0, t = 0.0;
+  std::size_t degrees = 0;
+  std::string verdict;
+};
+DemComparison compare_dem(const DesignConfirmation& best, const DesignConfirmation& base);
 
 std::string design_csv_text(const DesignResult& r);
 std::string confirm_csv_text(const DesignResult& r);

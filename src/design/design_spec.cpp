@@ -251,7 +251,11 @@ DesignSpec read_design(const std::filesystem::path& file) {
   }
 
   if (const toml::table* conf = table_at(t, "confirm")) {
-    only_keys(*conf, "confirm", {"count", "seeds"});
+    only_keys(*conf, "confirm", {"count", "seeds", "base"});
+    if (const toml::node* n = conf->get("base")) {
+      if (!n->is_boolean()) throw ConfigError("confirm.base", "expected true or false");
+      spec.confirm_base = *n->value<bool>();
+    }
     for (const auto& [key, target] : {std::pair<std::string, std::size_t*>{"count", &spec.confirm_count},
                                       std::pair<std::string, std::size_t*>{"seeds", &spec.confirm_seeds}}) {
       if (const toml::node* n = conf->get(key)) {
@@ -260,7 +264,7 @@ DesignSpec read_design(const std::filesystem::path& file) {
         *target = static_cast<std::size_t>(*n->value<std::int64_t>());
       }
     }
-    if (spec.confirm_count > 0 && spec.confirm_seeds == 0)
+    if ((spec.confirm_count > 0 || spec.confirm_base) && spec.confirm_seeds == 0)
       throw ConfigError("confirm.seeds", "at least 1 for a confirmation (count = 0 confirms nothing)");
   }
   if (const toml::table* model = table_at(t, "model")) {

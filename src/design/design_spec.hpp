@@ -24,6 +24,8 @@
 //   [confirm]
 //   count = 3                              # K best feasible candidates run as double-cell DEM
 //   seeds = 2                              # S seeds each, T long
+//   base = true                            # also confirm the base's own choice (e.g. what was
+//                                          #   flown), which must be a candidate (default false)
 //   [model]
 //   bootstrap = 100                        # replicates for the model's uncertainty (0: none)
 //   smooth = "makima"                      # as granseg model --smooth
@@ -69,6 +71,7 @@ struct DesignSpec {
   double flux_duration = 40.0;
   std::vector<std::int64_t> flux_seeds{1};
   std::size_t confirm_count = 3, confirm_seeds = 2;
+  bool confirm_base = false;
   std::size_t bootstrap = 100;
   FluxSmoothing smoothing = FluxSmoothing::makima;
   bool start_at_fluctuation = false;

@@ -23,7 +23,7 @@
 
 namespace granseg {
 
-nlohmann::json finished_summary(const EnsembleRun& run) {
+nlohmann::json finished_summary(const EnsembleRun& run, bool refresh_rules) {
   const auto summary_file = run.dir / "summary.json";
   const auto config_file = run.dir / "config.toml";
   if (!std::filesystem::exists(summary_file) || !std::filesystem::exists(config_file)) return nullptr;
@@ -37,7 +37,7 @@ nlohmann::json finished_summary(const EnsembleRun& run) {
   }
   // A run finished under earlier segregation rules is analysed again, so that every table of a
   // study follows the current rules whichever build made its runs.
-  if (refresh_segregation(run.dir, summary)) write_file_atomic(summary_file, summary.dump(2) + "\n");
+  if (refresh_rules && refresh_segregation(run.dir, summary)) write_file_atomic(summary_file, summary.dump(2) + "\n");
   return summary;
 }
 

@@ -50,8 +50,10 @@ std::vector<std::size_t> longest_first(const std::vector<EnsembleRun>& runs);
 double particle_steps_of(const Config& config);
 
 // The summary of a finished run in run.dir with the same resolved config (one the ensemble
-// would reuse), or null.
-nlohmann::json finished_summary(const EnsembleRun& run);
+// would reuse), or null. With refresh_rules, a double-cell run analysed under other
+// segregation rules is analysed again and its summary.json rewritten (refresh_segregation);
+// without (planning, which only counts), nothing is written.
+nlohmann::json finished_summary(const EnsembleRun& run, bool refresh_rules = true);
 
 // Worker count the options give for `runs` runs on this machine.
 int ensemble_workers(const EnsembleOptions& options, std::size_t runs);

@@ -8,7 +8,8 @@
 
 namespace granseg {
 
-// Writes `text` to path.tmp, flushes it to disk (fsync), then renames it over `path`.
+// Writes `text` to path.tmp.<pid>.<thread> (one writer's own), flushes it to disk (fsync),
+// then renames it over `path`.
 void write_file_atomic(const std::filesystem::path& path, std::string_view text);
 
 // The whole file (bytes as they are), or nothing when it cannot be opened: callers raise the

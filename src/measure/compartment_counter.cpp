@@ -61,7 +61,9 @@ void CompartmentCounter::sample(const System& s, std::vector<double>& v) {
 }
 
 SegregationResult CompartmentCounter::segregation() const {
-  return analyze_segregation(t_, eps1_, segregation_settings_for(static_cast<double>(n_)));
+  SegregationSettings s = segregation_settings_for(static_cast<double>(n_));
+  s.crossings = static_cast<double>(c12_ + c21_);
+  return analyze_segregation(t_, eps1_, s);
 }
 
 void CompartmentCounter::write_summary(nlohmann::json& summary) const {
@@ -100,15 +102,31 @@ bool refresh_segregation(const std::filesystem::path& run_dir, nlohmann::json& s
   if (!summary.is_object() || !summary.contains("segregation")) return false;
   const nlohmann::json& old = summary["segregation"];
   if (old.is_object() && old.value("rules", 1) == kSegregationRulesVersion) return false;
-  const auto columns = read_timeseries_columns(run_dir / "timeseries.csv", {"t", "N_1", "N_2"});
-  if (!columns || (*columns)[0].size() < 2) return false;
-  const std::vector<double>& t = (*columns)[0];
-  const std::vector<double>& n1 = (*columns)[1];
-  const std::vector<double>& n2 = (*columns)[2];
-  const double n = n1[0] + n2[0];
-  std::vector<double> eps1(t.size());
-  for (std::size_t i = 0; i < t.size(); ++i) eps1[i] = eps1_of(n1[i], n);
-  nlohmann::json fresh = segregation_json(analyze_segregation(t, eps1, segregation_settings_for(n)));
+  nlohmann::json fresh;
+  try {
+    const auto columns =
+        read_timeseries_columns(run_dir / "timeseries.csv", {"t", "N_1", "N_2", "crossings_12", "crossings_21"});
+    if (!columns || (*columns)[0].size() < 2) throw std::runtime_error("no time series of two rows or more");
+    const std::vector<double>& t = (*columns)[0];
+    const std::vector<double>& n1 = (*columns)[1];
+    const std::vector<double>& n2 = (*columns)[2];
+    const double n = n1[0] + n2[0];
+    if (!(n > 0.0)) throw std::runtime_error("N_1 + N_2 is not positive");
+    std::vector<double> eps1(t.size());
+    for (std::size_t i = 0; i < t.size(); ++i) eps1[i] = eps1_of(n1[i], n);
+    SegregationSettings s = segregation_settings_for(n);
+    s.crossings = (*columns)[3].back() + (*columns)[4].back();
+    fresh = segregation_json(analyze_segregation(t, eps1, s));
+  } catch (const std::exception& e) {
+    // Kept as it was, and said so: a table row of it follows the older rules.
+    if (summary["segregation"].is_object() && !summary["segregation"].contains("refresh_error")) {
+      summary["segregation"]["refresh_error"] =
+          std::string("not analysed again under rules version ") + std::to_string(kSegregationRulesVersion) + ": " +
+          e.what();
+      return true;
+    }
+    return false;
+  }
   fresh["reanalyzed_from"] = "timeseries.csv";
   summary["segregation"] = std::move(fresh);
   return true;

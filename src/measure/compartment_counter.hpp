@@ -53,9 +53,10 @@ class CompartmentCounter : public Observer, public TimeSeriesColumns {
 
 // A finished run's summary whose segregation block was written under other rules than
 // kSegregationRulesVersion: the block analysed again from the run's timeseries.csv (eps_1 from
-// its N_1 and N_2 columns, exactly as sampled), marked "reanalyzed_from": "timeseries.csv".
-// Returns whether the summary changed; false for a summary without a segregation block, one
-// under the current rules, or a run directory without a readable time series.
+// its N_1 and N_2 columns, exactly as sampled; the crossings from its last row), marked
+// "reanalyzed_from": "timeseries.csv". A time series that cannot be read or analysed leaves
+// the block as it was, with "refresh_error" saying why (once). Returns whether the summary
+// changed; false for a summary without a segregation block or one under the current rules.
 bool refresh_segregation(const std::filesystem::path& run_dir, nlohmann::json& summary);
 
 }  // namespace granseg

@@ -6,6 +6,8 @@
 #include <csignal>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -113,10 +115,16 @@ RunDirectoryContents inspect_run_directory(const std::filesystem::path& dir) {
 }
 
 void remove_run_outputs(const std::filesystem::path& dir) {
-  for (const char* name : kRunOutputs) {
-    std::filesystem::remove_all(dir / name);
-    std::filesystem::remove(dir / (std::string(name) + ".tmp"));  // left by a kill during an atomic write
+  for (const char* name : kRunOutputs) std::filesystem::remove_all(dir / name);
+  // Temporaries left by a kill during an atomic write: NAME.tmp.<pid>.<thread> (atomic_file).
+  if (!std::filesystem::is_directory(dir)) return;
+  std::vector<std::filesystem::path> stale;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    const std::string file = entry.path().filename().string();
+    for (const char* name : kRunOutputs)
+      if (file.rfind(std::string(name) + ".tmp", 0) == 0) stale.push_back(entry.path());
   }
+  for (const auto& p : stale) std::filesystem::remove(p);
 }
 
 RunInterrupted::RunInterrupted(int signal, std::filesystem::path dir, double time)

@@ -78,7 +78,7 @@ ReproductionPlan plan_reproduction(const std::vector<PlannedStudyRuns>& studies,
       ++p.regimes[regime];
       if (run.config.run.until_steady) ++p.adaptive;
       p.core_hours_all += seconds / 3600.0;
-      if (count_finished && !finished_summary(run).is_null()) {
+      if (count_finished && !finished_summary(run, false).is_null()) {
         ++p.done;
         continue;
       }
