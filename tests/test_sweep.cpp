@@ -279,3 +279,53 @@ TEST(Sweep, EveryShippedStudyLoadsInBothModes) {
   }
   EXPECT_GE(studies, 8u);
 }
+
+// A flux table per choice: a sweep over particles.count x contact.wall.restitution writes one
+// F(N) table per restitution (DIR/flux/g000, g001, listed in index.csv), each the same as the
+// table of a sweep over particles.count alone at that restitution (DIR/flux.csv). Without
+// particles.count among the swept keys, flux_table is refused when the file is read.
+TEST(Sweep, FluxTablesPerChoiceOfTheOtherSweptKeys) {
+  const fs::path dir = fs::temp_directory_path() / "granseg_sweep_flux_groups";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string head = std::string("base = \"") + GRANSEG_TEST_SOURCE_DIR + "/scenarios/single_cell.toml\"\n" +
+                           "seeds = 1\n[set]\n\"run.duration\" = 1.0\n\"run.snapshot_interval\" = 0.0\n"
+                           "\"run.progress_interval\" = 0.0\n[analysis]\nflux_table = true\n";
+  std::ofstream(dir / "both.toml") << head << "[grid]\n\"particles.count\" = [40, 80]\n"
+                                   << "\"contact.wall.restitution\" = [0.5, 0.9]\n";
+  // The same runs at restitution 0.9 only (the key in [set], before [analysis]).
+  std::ofstream(dir / "one.toml") << std::string("base = \"") + GRANSEG_TEST_SOURCE_DIR + "/scenarios/single_cell.toml\"\n"
+                                  << "seeds = 1\n[set]\n\"run.duration\" = 1.0\n\"run.snapshot_interval\" = 0.0\n"
+                                  << "\"run.progress_interval\" = 0.0\n\"contact.wall.restitution\" = 0.9\n"
+                                  << "[analysis]\nflux_table = true\n[grid]\n\"particles.count\" = [40, 80]\n";
+  EnsembleOptions o;
+  o.quiet = true;
+  ASSERT_EQ(run_sweep(read_sweep(dir / "both.toml"), dir / "both.toml", dir / "both", o).failed, 0u);
+  ASSERT_EQ(run_sweep(read_sweep(dir / "one.toml"), dir / "one.toml", dir / "one", o).failed, 0u);
+  const auto index = read_csv(dir / "both" / "flux" / "index.csv");
+  ASSERT_EQ(index.size(), 3u);
+  EXPECT_EQ(index[0], (std::vector<std::string>{"group", "contact.wall.restitution"}));
+  EXPECT_EQ(index[1], (std::vector<std::string>{"g000", "0.5"}));
+  EXPECT_EQ(index[2], (std::vector<std::string>{"g001", "0.9"}));
+  EXPECT_FALSE(fs::exists(dir / "both" / "flux.csv"));
+  ASSERT_TRUE(fs::exists(dir / "one" / "flux.csv"));
+  const auto read = [](const fs::path& p) {
+    std::ifstream in(p);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+  };
+  EXPECT_EQ(read(dir / "both" / "flux" / "g001" / "flux.csv"), read(dir / "one" / "flux.csv"));
+  EXPECT_NE(read(dir / "both" / "flux" / "g000" / "flux.csv"), read(dir / "one" / "flux.csv"));
+  EXPECT_EQ(read_csv(dir / "both" / "flux" / "g000" / "flux.csv").size(),
+            read_csv(dir / "one" / "flux.csv").size());
+
+  std::ofstream(dir / "bad.toml") << std::string("base = \"") + GRANSEG_TEST_SOURCE_DIR + "/scenarios/single_cell.toml\"\n"
+                                  << "[analysis]\nflux_table = true\n[grid]\n\"drive.frequency\" = [7.0, 9.0]\n";
+  try {
+    read_sweep(dir / "bad.toml");
+    ADD_FAILURE() << "a flux table without particles.count was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), "analysis.flux_table");
+  }
+}

@@ -143,6 +143,9 @@ SweepSpec read_sweep(const std::filesystem::path& file, SweepMode mode) {
     if (std::count(spec.keys.begin(), spec.keys.end(), key) > 1) throw ConfigError(key, "swept twice (grid and zip)");
     if (key == "run.seed") throw ConfigError(key, "use seeds = ... for the seeds, not a swept run.seed");
   }
+  if (spec.analysis.flux_table && std::find(spec.keys.begin(), spec.keys.end(), "particles.count") == spec.keys.end()) {
+    throw ConfigError("analysis.flux_table", "needs particles.count among the swept keys (F(N) is a table over N)");
+  }
   // The cartesian product, last axis fastest.
   std::vector<std::size_t> index(axes.size(), 0);
   std::size_t count = 1;
@@ -183,22 +186,53 @@ std::vector<EnsembleRun> sweep_runs(const SweepSpec& spec, const std::filesystem
 
 namespace {
 
-// flux.csv of a sweep over particles.count: each point's seeds together.
+// flux.csv from the runs' virtual-window rates, each count's seeds together: DIR/flux.csv for
+// a sweep over particles.count alone; with other swept keys, one table per combination of
+// their values (the choice a calibration compares), DIR/flux/g000/flux.csv, ... in order of
+// first appearance, listed in DIR/flux/index.csv (group, then each other key's value).
 void write_sweep_flux_table(const SweepSpec& spec, const std::vector<EnsembleRun>& runs,
                             const std::vector<EnsembleOutcome>& outcomes, const std::filesystem::path& dir) {
-  if (spec.keys.size() != 1 || spec.keys.front() != "particles.count") {
-    throw ConfigError("analysis.flux_table", "needs a sweep over particles.count alone");
-  }
-  std::vector<std::pair<std::int64_t, std::vector<nlohmann::json>>> by_count;
+  const auto count_key = static_cast<std::size_t>(
+      std::find(spec.keys.begin(), spec.keys.end(), "particles.count") - spec.keys.begin());
+  std::vector<std::vector<std::string>> groups;  // the other keys' values of each group
+  std::vector<std::vector<std::pair<std::int64_t, std::vector<nlohmann::json>>>> by_count;
   std::size_t k = 0;
-  for (std::size_t p = 0; p < spec.points.size(); ++p) {
+  for (const auto& point : spec.points) {
+    std::vector<std::string> others;
+    for (std::size_t key = 0; key < spec.keys.size(); ++key)
+      if (key != count_key) others.push_back(point.values[key]);
+    auto g = static_cast<std::size_t>(std::find(groups.begin(), groups.end(), others) - groups.begin());
+    if (g == groups.size()) {
+      groups.push_back(others);
+      by_count.emplace_back();
+    }
     std::vector<nlohmann::json> done;
     for (std::size_t s = 0; s < spec.seeds.size(); ++s, ++k)
       if (outcomes[k].error.empty()) done.push_back(outcomes[k].summary);
-    if (!done.empty()) by_count.push_back({runs[k - 1].config.particles.count, std::move(done)});
+    if (!done.empty()) by_count[g].push_back({runs[k - 1].config.particles.count, std::move(done)});
   }
-  const FluxTable table = flux_table_from_runs(by_count);
-  if (!table.windows.empty()) write_file_atomic(dir / "flux.csv", flux_csv_text(table));
+  if (spec.keys.size() == 1) {
+    const FluxTable table = flux_table_from_runs(by_count.front());
+    if (!table.windows.empty()) write_file_atomic(dir / "flux.csv", flux_csv_text(table));
+    return;
+  }
+  std::string index = "group";
+  for (std::size_t key = 0; key < spec.keys.size(); ++key)
+    if (key != count_key) index.append(",").append(csv_field(spec.keys[key]));
+  index += "\n";
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    const std::string name = fmt::format("g{:03}", g);
+    index += name;
+    for (const auto& v : groups[g]) index.append(",").append(csv_field(v));
+    index += "\n";
+    std::sort(by_count[g].begin(), by_count[g].end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    const FluxTable table = flux_table_from_runs(by_count[g]);
+    if (table.windows.empty()) continue;
+    std::filesystem::create_directories(dir / "flux" / name);
+    write_file_atomic(dir / "flux" / name / "flux.csv", flux_csv_text(table));
+  }
+  std::filesystem::create_directories(dir / "flux");
+  write_file_atomic(dir / "flux" / "index.csv", index);
 }
 
 }  // namespace

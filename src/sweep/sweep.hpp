@@ -17,7 +17,9 @@
 //   grid = { "particles.count" = [800, 1200] }  # replaces the lists of these grid keys
 //   zip = { ... }                     #   replaces the zip lists (all zip keys, equal lengths)
 //   [analysis]                        # optional
-//   flux_table = true                 #   write flux.csv from the runs (grid over particles.count)
+//   flux_table = true                 #   write flux.csv from the runs (particles.count swept; with other
+//                                     #   swept keys one table per choice of them: flux/g000/flux.csv, ...,
+//                                     #   flux/index.csv)
 //   model_window = "x20mm"            #   granseg reproduce: the flux model from this window
 //
 // Outputs in DIR: runs/<point>/<seed>/ (each run's usual outputs), results.csv (one row per run:
