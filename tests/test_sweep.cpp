@@ -265,7 +265,8 @@ TEST(Sweep, QuickTableMayOnlyChangeKeysTheSweepHas) {
 // loads and passes the checks (particles fit the cell, dt below t_c/5, ...).
 TEST(Sweep, EveryShippedStudyLoadsInBothModes) {
   std::size_t studies = 0;
-  for (const auto& e : fs::directory_iterator(fs::path(GRANSEG_TEST_SOURCE_DIR) / "studies")) {
+  // studies/ and studies/calibration/ (the calibration sweeps, which reproduce does not run).
+  for (const auto& e : fs::recursive_directory_iterator(fs::path(GRANSEG_TEST_SOURCE_DIR) / "studies")) {
     // cost_model.toml is reproduce --plan's cost model, not a study.
     if (e.path().extension() != ".toml" || e.path().filename() == "cost_model.toml") continue;
     ++studies;
@@ -277,7 +278,7 @@ TEST(Sweep, EveryShippedStudyLoadsInBothModes) {
       for (const auto& r : runs) EXPECT_NO_THROW(resolve_config(r.config));
     }
   }
-  EXPECT_GE(studies, 8u);
+  EXPECT_GE(studies, 11u);
 }
 
 // A flux table per choice: a sweep over particles.count x contact.wall.restitution writes one
