@@ -13,6 +13,8 @@
 #include "config/config.hpp"
 #include "scenario/scenario.hpp"
 #include "analysis/seed_statistics.hpp"
+#include "flux/flux_function.hpp"
+#include "flux/flux_table.hpp"
 #include "sweep/sweep.hpp"
 
 using namespace granseg;
@@ -291,14 +293,15 @@ TEST(Sweep, FluxTablesPerChoiceOfTheOtherSweptKeys) {
   fs::create_directories(dir);
   const std::string head = std::string("base = \"") + GRANSEG_TEST_SOURCE_DIR + "/scenarios/single_cell.toml\"\n" +
                            "seeds = 1\n[set]\n\"run.duration\" = 1.0\n\"run.snapshot_interval\" = 0.0\n"
-                           "\"run.progress_interval\" = 0.0\n[analysis]\nflux_table = true\n";
-  std::ofstream(dir / "both.toml") << head << "[grid]\n\"particles.count\" = [40, 80]\n"
+                           "\"run.progress_interval\" = 0.0\n[analysis]\nflux_table = true\n"
+                           "model_window = \"x20mm\"\nmodel_totals = [60, 500]\n";
+  std::ofstream(dir / "both.toml") << head << "[grid]\n\"particles.count\" = [40, 60, 80]\n"
                                    << "\"contact.wall.restitution\" = [0.5, 0.9]\n";
   // The same runs at restitution 0.9 only (the key in [set], before [analysis]).
   std::ofstream(dir / "one.toml") << std::string("base = \"") + GRANSEG_TEST_SOURCE_DIR + "/scenarios/single_cell.toml\"\n"
                                   << "seeds = 1\n[set]\n\"run.duration\" = 1.0\n\"run.snapshot_interval\" = 0.0\n"
                                   << "\"run.progress_interval\" = 0.0\n\"contact.wall.restitution\" = 0.9\n"
-                                  << "[analysis]\nflux_table = true\n[grid]\n\"particles.count\" = [40, 80]\n";
+                                  << "[analysis]\nflux_table = true\nmodel_window = \"x20mm\"\n[grid]\n\"particles.count\" = [40, 60, 80]\n";
   EnsembleOptions o;
   o.quiet = true;
   ASSERT_EQ(run_sweep(read_sweep(dir / "both.toml"), dir / "both.toml", dir / "both", o).failed, 0u);
@@ -320,6 +323,30 @@ TEST(Sweep, FluxTablesPerChoiceOfTheOtherSweptKeys) {
   EXPECT_NE(read(dir / "both" / "flux" / "g000" / "flux.csv"), read(dir / "one" / "flux.csv"));
   EXPECT_EQ(read_csv(dir / "both" / "flux" / "g000" / "flux.csv").size(),
             read_csv(dir / "one" / "flux.csv").size());
+  // critical.csv: per choice, N_c = 2 x the first maximum of the x20mm table read back and
+  // smoothed (makima); a total beyond the table (500 > 80, the largest count) has empty fields.
+  const auto critical = read_csv(dir / "both" / "flux" / "critical.csv");
+  ASSERT_EQ(critical.size(), 3u);
+  const auto column = [&](const std::string& name) {
+    const auto it = std::find(critical[0].begin(), critical[0].end(), name);
+    EXPECT_NE(it, critical[0].end()) << name;
+    return static_cast<std::size_t>(it - critical[0].begin());
+  };
+  for (std::size_t g = 0; g < 2; ++g) {
+    const auto& row = critical[g + 1];
+    ASSERT_EQ(row.size(), critical[0].size());
+    EXPECT_EQ(row[column("window")], "x20mm");
+    const FluxFunction f(read_flux_csv(dir / "both" / "flux" / row[0] / "flux.csv").of("x20mm"), FluxSmoothing::makima);
+    const auto first = f.first_maximum();
+    if (first) {
+      EXPECT_NEAR(std::stod(row[column("critical_total_N")]), 2.0 * first->n, 1e-4 * first->n);
+    } else {
+      EXPECT_EQ(row[column("critical_total_N")], "");
+    }
+    EXPECT_EQ(row[column("bootstrap_replicates")], "200");
+    EXPECT_EQ(row[column("stable_eps_N500")], "");
+    EXPECT_NE(row[column("stable_eps_N60")], "");
+  }
 
   std::ofstream(dir / "bad.toml") << std::string("base = \"") + GRANSEG_TEST_SOURCE_DIR + "/scenarios/single_cell.toml\"\n"
                                   << "[analysis]\nflux_table = true\n[grid]\n\"drive.frequency\" = [7.0, 9.0]\n";

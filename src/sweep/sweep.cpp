@@ -10,7 +10,9 @@
 #include <toml++/toml.h>
 
 #include "analysis/seed_statistics.hpp"
+#include "flux/flux_function.hpp"
 #include "flux/flux_table.hpp"
+#include "flux/flux_uncertainty.hpp"
 #include "io/atomic_file.hpp"
 #include "io/csv_text.hpp"
 
@@ -70,15 +72,22 @@ SweepSpec read_sweep(const std::filesystem::path& file, SweepMode mode) {
   SweepSpec spec;
   spec.mode = mode;
   if (const toml::node* a = t.get("analysis")) {
-    if (!a->is_table()) throw ConfigError("analysis", "expected a table (flux_table, model_window)");
+    if (!a->is_table()) throw ConfigError("analysis", "expected a table (flux_table, model_window, model_totals)");
     for (const auto& [k, v] : *a->as_table()) {
       const std::string key(k.str());
       if (key == "flux_table" && v.is_boolean()) {
         spec.analysis.flux_table = v.value<bool>().value_or(false);
       } else if (key == "model_window" && v.is_string()) {
         spec.analysis.model_window = v.value<std::string>().value_or("");
+      } else if (key == "model_totals" && v.is_array()) {
+        for (const auto& e : *v.as_array()) {
+          const auto n = e.value<double>();
+          if (!n || !(*n > 0.0)) throw ConfigError("analysis.model_totals", "expected a list of positive totals N");
+          spec.analysis.model_totals.push_back(*n);
+        }
       } else {
-        throw ConfigError("analysis." + key, "expected flux_table = true/false or model_window = \"name\"");
+        throw ConfigError("analysis." + key,
+                          "expected flux_table = true/false, model_window = \"name\" or model_totals = [N, ...]");
       }
     }
   }
@@ -178,6 +187,12 @@ std::vector<EnsembleRun> sweep_runs(const SweepSpec& spec, const std::filesystem
       } catch (const ConfigError& e) {
         throw ConfigError(e.key(), fmt::format("{} (sweep point {}, seed {})", e.message(), point.name, seed));
       }
+      if (spec.analysis.flux_table && !spec.analysis.model_window.empty() &&
+          std::none_of(c.virtual_windows.begin(), c.virtual_windows.end(),
+                       [&](const auto& w) { return w.name == spec.analysis.model_window; })) {
+        throw ConfigError("analysis.model_window", fmt::format("no virtual window named {} in the runs (sweep point {})",
+                                                               spec.analysis.model_window, point.name));
+      }
       runs.push_back({fmt::format("{}/s{}", point.name, seed), c, dir / "runs" / point.name / fmt::format("s{}", seed)});
     }
   }
@@ -185,6 +200,54 @@ std::vector<EnsembleRun> sweep_runs(const SweepSpec& spec, const std::filesystem
 }
 
 namespace {
+
+// One row of flux/critical.csv: the flux model on one choice's table (the model_window's points,
+// makima as granseg model's default): N_c = 2 x the N of F's first maximum, its spread over 200
+// bootstrap replicates of the table (flux_uncertainty), and the largest stable eps at each of
+// model_totals (0: only the even state is stable). Empty fields where F has no maximum or a
+// total exceeds the table.
+std::string critical_row(const std::string& name, const std::vector<std::string>& values, const FluxTable& table,
+                         const SweepAnalysis& a) {
+  std::string row = name;
+  for (const auto& v : values) row.append(",").append(csv_field(v));
+  row.append(",").append(csv_field(a.model_window));
+  const auto blank = [&](std::size_t fields) {
+    for (std::size_t k = 0; k < fields; ++k) row += ",";
+    return row + "\n";
+  };
+  const std::size_t eps_fields = 2 * a.model_totals.size();
+  if (std::find(table.windows.begin(), table.windows.end(), a.model_window) == table.windows.end())
+    throw ConfigError("analysis.model_window", "no window " + a.model_window + " in the flux table of " + name);
+  const std::vector<FluxPoint>& points = table.of(a.model_window);
+  std::optional<FluxFunction> f;
+  try {
+    f.emplace(points, FluxSmoothing::makima);
+  } catch (const FluxTableError&) {
+    return blank(8 + eps_fields);  // fewer than 3 counts finished
+  }
+  std::vector<double> totals;
+  for (const double n : a.model_totals)
+    if (n <= f->n_max()) totals.push_back(n);
+  const FluxModelUncertainty u = bootstrap_flux_model(points, FluxSmoothing::makima, totals, 200);
+  const auto num = [](std::optional<double> v) { return v ? fmt::format("{:.6g}", *v) : std::string(); };
+  const auto first = f->first_maximum();
+  const auto& c = u.critical_total_n;
+  row += fmt::format(",{},{},{},{},{},{},{},{}", num(first ? std::optional(2.0 * first->n) : std::nullopt),
+                     num(c ? std::optional(c->standard_deviation) : std::nullopt), num(c ? std::optional(c->p16) : std::nullopt),
+                     num(c ? std::optional(c->p84) : std::nullopt), u.replicates, u.without_maximum,
+                     num(first ? std::optional(first->n) : std::nullopt),
+                     num(first ? std::optional(first->rate) : std::nullopt));
+  std::size_t t = 0;
+  for (const double n : a.model_totals) {
+    if (n > f->n_max()) {
+      row += ",,";
+      continue;
+    }
+    const auto& e = u.stable_eps[t++];
+    row += fmt::format(",{},{}", num(largest_stable_eps(*f, n)), num(e ? std::optional(e->standard_deviation) : std::nullopt));
+  }
+  return row + "\n";
+}
 
 // flux.csv from the runs' virtual-window rates, each count's seeds together: DIR/flux.csv for
 // a sweep over particles.count alone; with other swept keys, one table per combination of
@@ -216,10 +279,15 @@ void write_sweep_flux_table(const SweepSpec& spec, const std::vector<EnsembleRun
     if (!table.windows.empty()) write_file_atomic(dir / "flux.csv", flux_csv_text(table));
     return;
   }
-  std::string index = "group";
+  std::string index = "group", critical = "group";
   for (std::size_t key = 0; key < spec.keys.size(); ++key)
     if (key != count_key) index.append(",").append(csv_field(spec.keys[key]));
+  critical += index.substr(5);
   index += "\n";
+  critical += ",window,critical_total_N,critical_total_N_stderr,critical_total_N_p16,critical_total_N_p84,"
+              "bootstrap_replicates,replicates_without_maximum,flux_first_maximum_N,flux_first_maximum_rate";
+  for (const double n : spec.analysis.model_totals) critical += fmt::format(",stable_eps_N{0:g},stable_eps_N{0:g}_stderr", n);
+  critical += "\n";
   for (std::size_t g = 0; g < groups.size(); ++g) {
     const std::string name = fmt::format("g{:03}", g);
     index += name;
@@ -230,9 +298,11 @@ void write_sweep_flux_table(const SweepSpec& spec, const std::vector<EnsembleRun
     if (table.windows.empty()) continue;
     std::filesystem::create_directories(dir / "flux" / name);
     write_file_atomic(dir / "flux" / name / "flux.csv", flux_csv_text(table));
+    if (!spec.analysis.model_window.empty()) critical += critical_row(name, groups[g], table, spec.analysis);
   }
   std::filesystem::create_directories(dir / "flux");
   write_file_atomic(dir / "flux" / "index.csv", index);
+  if (!spec.analysis.model_window.empty()) write_file_atomic(dir / "flux" / "critical.csv", critical);
 }
 
 }  // namespace

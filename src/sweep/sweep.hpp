@@ -20,7 +20,10 @@
 //   flux_table = true                 #   write flux.csv from the runs (particles.count swept; with other
 //                                     #   swept keys one table per choice of them: flux/g000/flux.csv, ...,
 //                                     #   flux/index.csv)
-//   model_window = "x20mm"            #   granseg reproduce: the flux model from this window
+//   model_window = "x20mm"            #   the flux model from this window: granseg reproduce runs it on
+//                                     #   flux.csv; with one table per choice, the sweep writes
+//                                     #   flux/critical.csv (N_c and the stable eps per choice)
+//   model_totals = [2400]             #   optional: totals N for critical.csv's stable eps
 //
 // Outputs in DIR: runs/<point>/<seed>/ (each run's usual outputs), results.csv (one row per run:
 // point, swept values, seed, the segregation verdict, eps, eps_raw with its error, the
@@ -48,7 +51,8 @@ enum class SweepMode { kFull, kQuick };
 
 struct SweepAnalysis {
   bool flux_table = false;   // DIR/flux.csv from the runs' virtual-window rates
-  std::string model_window;  // the window the flux model uses (granseg reproduce)
+  std::string model_window;  // the window the flux model uses (reproduce; critical.csv per choice)
+  std::vector<double> model_totals;  // totals N for critical.csv's stable eps
 };
 
 struct SweepSpec {
