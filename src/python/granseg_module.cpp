@@ -315,13 +315,15 @@ PYBIND11_MODULE(_granseg, m) {
         py::arg("duration"), py::arg("n1"), py::arg("smooth"), py::arg("sample_interval"));
   m.def(
       "segregation",
-      [](const std::vector<double>& t, const std::vector<double>& eps1, double total) {
-        return py::module_::import("json").attr("loads")(
-            segregation_json(analyze_segregation(t, eps1, segregation_settings_for(total))).dump());
+      [](const std::vector<double>& t, const std::vector<double>& eps1, double total, std::optional<double> crossings) {
+        SegregationSettings s = segregation_settings_for(total);
+        s.crossings = crossings;
+        return py::module_::import("json").attr("loads")(segregation_json(analyze_segregation(t, eps1, s)).dump());
       },
-      py::arg("t"), py::arg("eps_1"), py::arg("total"),
+      py::arg("t"), py::arg("eps_1"), py::arg("total"), py::arg("crossings") = py::none(),
       "the segregation analysis of an eps_1(t) series of N = total particles, by granseg's definitions "
-      "(docs/statistics.md): what a double-cell run's summary.json holds");
+      "(docs/statistics.md): what a double-cell run's summary.json holds; crossings: the window's crossings over "
+      "the run, both ways (the time series' last crossings_12 + crossings_21), for the far-from-even bound");
   m.def("_run_into", &run_into, py::arg("config"), py::arg("out"), py::arg("progress"));
 
   py::class_<SystemHandle>(m, "System")

@@ -152,7 +152,8 @@ def test_segregation_of_a_series_is_the_runs_own(tmp_path):
                           "run": {"duration": 0.5, "progress_interval": 0, "output_interval": 0.01}})
     run = granseg.run(cfg, out=tmp_path / "d", progress=False)
     ts = run.timeseries
-    again = granseg.segregation(np.asarray(ts["t"]), np.asarray(ts["eps_1"]), 200)
+    crossings = ts["crossings_12"][-1] + ts["crossings_21"][-1]
+    again = granseg.segregation(np.asarray(ts["t"]), np.asarray(ts["eps_1"]), 200, crossings)
     # The same analysis of the series as written (timeseries.csv rounds to 10 digits).
     assert again.keys() == run.segregation.keys()
     for key, value in run.segregation.items():
