@@ -59,28 +59,27 @@ grep -q "matches no candidate" "$work/log6" || fail "the message should say the 
 # Without a confirmation, no confirm.csv of an earlier call stays.
 "$granseg" design "$design" --out "$out" --confirm 0 > "$work/log7" 2>&1 || { cat "$work/log7"; fail "--confirm 0 failed"; }
 [ ! -e "$out/confirm.csv" ] || fail "a stale confirm.csv stayed"
+# A design refused before anything is written: exit 2, the message names KEY, no DIR.
+expect_refused() {  # FILE NAME KEY WHAT
+  local rc
+  set +e
+  "$granseg" design "$1" --out "$work/$2" > "$work/log_$2" 2>&1
+  rc=$?
+  set -e
+  [ "$rc" = 2 ] || { cat "$work/log_$2"; fail "$4 should exit 2, got $rc"; }
+  grep -q "$3" "$work/log_$2" || fail "the message should name $3"
+  [ ! -e "$work/$2" ] || fail "a refused design must not write its directory"
+}
 # Bad input: a window outside the wall exits 2, names the key, and writes no directory.
 sed 's/"window.center" = \[0.015, 0.030\]/"window.center" = [0.015, 0.078]/' "$design" > "$work/bad.toml"
 sed -i "s|^base = .*|base = \"$src/scenarios/sj10.toml\"|" "$work/bad.toml"
-set +e
-"$granseg" design "$work/bad.toml" --out "$work/bad" > "$work/log4" 2>&1
-rc=$?
-set -e
-[ "$rc" = 2 ] || { cat "$work/log4"; fail "a window outside the wall should exit 2, got $rc"; }
-grep -q "window.center" "$work/log4" || fail "the message should name window.center"
-[ ! -e "$work/bad" ] || fail "a refused design must not write its directory"
+expect_refused "$work/bad.toml" bad window.center "a window outside the wall"
 # Confirming the base's own choice when it is not a candidate (the base here is the SJ-10
 # scenario, N = 2400): exit 2 naming confirm.base, no directory.
 sed "s|^base = .*|base = \"$src/scenarios/sj10.toml\"|" "$design" > "$work/base.toml"
 sed -i 's/^seeds = 2$/seeds = 2\nbase = true/' "$work/base.toml"
 grep -q '^base = true' "$work/base.toml" || fail "the test's design should ask for the base's confirmation"
-set +e
-"$granseg" design "$work/base.toml" --out "$work/base" > "$work/log8" 2>&1
-rc=$?
-set -e
-[ "$rc" = 2 ] || { cat "$work/log8"; fail "confirm.base without the base among the candidates should exit 2, got $rc"; }
-grep -q "confirm.base" "$work/log8" || fail "the message should name confirm.base"
-[ ! -e "$work/base" ] || fail "a refused design must not write its directory"
+expect_refused "$work/base.toml" base confirm.base "confirm.base without the base among the candidates"
 # A limit that excludes everything: the answer is "no feasible design", with the nearest candidate.
 sed 's/max_gamma = 1.0/max_gamma = 0.1/' "$design" > "$work/none.toml"
 sed -i "s|^base = .*|base = \"$src/scenarios/sj10.toml\"|" "$work/none.toml"
