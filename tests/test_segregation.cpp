@@ -496,6 +496,26 @@ TEST(Segregation, StepReachesNinetyPercentWhenTheCentredWindowHoldsNinetyPercent
   EXPECT_NEAR(*r.tau, 50.0 + (0.9 - 0.5) * 5.0, 0.1);
 }
 
+// The development times on the step 0 -> 0.3 at t = 50 s: the centred 5 s window holds 0.3 over
+// t + 2.5 - 50 of its 5 s, so it reaches L at 50 + (L / 0.3 - 1/2) x 5: 49.17 s for 0.1,
+// 50.83 s for 0.2, 52.5 s for 0.3 (the whole window on the plateau). A level above the plateau
+// is never reached.
+TEST(Segregation, DevelopmentTimesAreTheTauRuleAtFixedLevels) {
+  const Series s = step_uniform();
+  const auto r = analyze_segregation(s.t, s.eps1);
+  ASSERT_EQ(r.development.size(), 3u);
+  for (std::size_t k = 0; k < 3; ++k) {
+    ASSERT_TRUE(r.development[k].has_value()) << k;
+    EXPECT_NEAR(*r.development[k], 50.0 + (kDevelopmentLevels[k] / 0.3 - 0.5) * 5.0, 0.1) << kDevelopmentLevels[k];
+  }
+  Series low = s;
+  for (auto& e : low.eps1) e *= 0.5;  // plateau 0.15: 0.2 and 0.3 never
+  const auto q = analyze_segregation(low.t, low.eps1);
+  EXPECT_TRUE(q.development[0].has_value());
+  EXPECT_FALSE(q.development[1].has_value());
+  EXPECT_FALSE(q.development[2].has_value());
+}
+
 TEST(Segregation, SettingsChangeWindowAndLevel) {
   const Series s = step_uniform();
   SegregationSettings st;

@@ -392,6 +392,8 @@ SegregationResult analyze_segregation(std::span<const double> t, std::span<const
   r.steady_start = t[first];
   r.run_end = t_end;
   r.eps_raw = int_abs / duration;
+  for (const double level : kDevelopmentLevels)
+    r.development.push_back(first_time_window_mean_reaches(t, abs_eps, level, settings.tau_window));
   test_against_even_state(t, eps1, first, settings, r);
   r.segregated = r.verdict == SegregationVerdict::segregated;
   if (r.verdict == SegregationVerdict::not_segregated) r.eps = 0.0;
@@ -446,6 +448,10 @@ nlohmann::json segregation_json(const SegregationResult& r) {
   g["least_distance"] = r.least_distance;
   g["far_threshold"] = r.far_threshold;
   g["rules"] = kSegregationRulesVersion;
+  nlohmann::json development = nlohmann::json::array();
+  for (std::size_t k = 0; k < r.development.size(); ++k)
+    development.push_back({{"level", kDevelopmentLevels[k]}, {"time", optional(r.development[k])}});
+  g["development"] = development;
   g["not_resolved_reason"] = r.reason.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.reason);
   g["tau"] = optional(r.tau);
   g["tau_censored"] = r.tau_censored;
@@ -464,7 +470,9 @@ nlohmann::json segregation_json(const SegregationResult& r) {
       "threshold of even: not segregated (test no_exchange), over a shorter one: not resolved; eps = eps_raw (segregated), 0 (not segregated), null (not resolved); tau = first time the centred 5 s mean of |eps_1| reaches 0.9 eps (segregated only; "
       "the window shrinks symmetrically near the start and is used up to 2.5 s before the end), censored (tau "
       "null, tau_lower_bound = the run's end - 2.5 s) when never reached; still_changing when a line fitted "
-      "to |eps_1| over the last quarter rises or falls by more than 0.1 eps across it (eps a lower bound)";
+      "to |eps_1| over the last quarter rises or falls by more than 0.1 eps across it (eps a lower bound); "
+      "development: the first time the centred 5 s mean of |eps_1| reaches 0.1, 0.2 and 0.3, whatever the "
+      "verdict (null: not within the run)";
   return g;
 }
 

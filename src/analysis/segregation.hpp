@@ -16,6 +16,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json_fwd.hpp>
 
@@ -75,7 +76,7 @@ const char* to_string(SegregationTest t);
 // The version of these rules, written into each summary's segregation block: a finished run
 // analysed under other rules is analysed again from its time series when it is reused
 // (ensemble), so that every table follows one set of rules. Raise it with any change of rule.
-inline constexpr int kSegregationRulesVersion = 3;
+inline constexpr int kSegregationRulesVersion = 4;
 
 struct SegregationResult {
   SegregationVerdict verdict = SegregationVerdict::not_resolved;
@@ -113,7 +114,15 @@ struct SegregationResult {
   // ended before a plateau, eps is a lower bound and tau is not yet the waiting time.
   double steady_drift = 0.0;
   bool still_changing = false;
+  // How fast the run develops, whatever the verdict: the first time the centred tau_window mean
+  // of |eps_1| reaches each of kDevelopmentLevels (the tau rule at a fixed level, e.g. the
+  // SJ-10 flight's "segregation appears"); empty when never (then at least the run's end -
+  // tau_window/2).
+  std::vector<std::optional<double>> development;
 };
+
+// The fixed levels of SegregationResult::development.
+inline constexpr double kDevelopmentLevels[] = {0.1, 0.2, 0.3};
 
 // t: sample times (increasing, not necessarily uniform); eps1: eps_1 at those times.
 SegregationResult analyze_segregation(std::span<const double> t, std::span<const double> eps1,

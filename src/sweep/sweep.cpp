@@ -346,7 +346,7 @@ SweepResult run_sweep(const SweepSpec& spec, const std::filesystem::path& sweep_
   std::string results =
       header +
       ",seed,verdict,eps,eps_raw,eps_raw_stderr,correlation_time,tau,tau_censored,tau_lower_bound,segregated,"
-      "still_changing,simulated_time,stop_reason,wall_time_s\n";
+      "still_changing,time_to_eps_0.1,time_to_eps_0.2,time_to_eps_0.3,simulated_time,stop_reason,wall_time_s\n";
   std::string summary =
       header +
       ",runs,segregated_runs,not_segregated_runs,not_resolved_runs,still_changing_runs,segregated_fraction,"
@@ -375,7 +375,7 @@ SweepResult run_sweep(const SweepSpec& spec, const std::filesystem::path& sweep_
       }
       const auto& s = out.summary;
       ++done;
-      std::string fields = ",,,,,,,,,";
+      std::string fields = ",,,,,,,,,,,,";
       if (s.contains("segregation")) {
         const auto& seg = s["segregation"];
         const SeedOutcome o = seed_outcome_of(seg);
@@ -386,6 +386,12 @@ SweepResult run_sweep(const SweepSpec& spec, const std::filesystem::path& sweep_
                              number(optional_of(seg.at("correlation_time"))), number(o.tau),
                              seg.at("tau_censored").get<bool>() ? 1 : 0, number(o.tau_lower_bound),
                              o.verdict == SegregationVerdict::segregated ? 1 : 0, o.still_changing ? 1 : 0);
+        // The development times (segregation.hpp), whatever the verdict; empty when not reached.
+        const nlohmann::json development = seg.value("development", nlohmann::json::array());
+        for (std::size_t d = 0; d < std::size(kDevelopmentLevels); ++d) {
+          fields += ',';
+          if (d < development.size()) fields += number(optional_of(development[d].at("time")));
+        }
       }
       // How long the run went and why it ended there (an adaptive run: its plateau or its maximum).
       const std::string stop = s.contains("stop") ? s["stop"].value("reason", "") : "";
