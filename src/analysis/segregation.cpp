@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -305,15 +306,13 @@ void test_against_even_state(std::span<const double> t, std::span<const double> 
     }
     if (s.crossings && s.particles > 0.0) {
       const double side = r.eps1_mean < 0.0 ? -1.0 : 1.0;
-      r.least_distance = std::min(side * eps1[first], side * (eps1[first] - eps1[0]));
+      r.least_distance = std::numeric_limits<double>::infinity();
       for (std::size_t i = first; i < eps1.size(); ++i) {
         r.least_distance = std::min({r.least_distance, side * eps1[i], side * (eps1[i] - eps1[0])});
       }
       r.far_threshold = std::max(s.far_sigmas * std::sqrt(std::max(*s.crossings, 1.0)) / s.particles,
                                  s.sigmas * r.even_floor);
-    }
-    if (!r.reason.empty() && s.crossings && s.particles > 0.0) {
-      if (r.least_distance > r.far_threshold) {
+      if (!r.reason.empty() && r.least_distance > r.far_threshold) {
         r.test = SegregationTest::far_from_even;
         r.reason.clear();
         r.eps1_mean_stderr = r.eps_fluctuation;

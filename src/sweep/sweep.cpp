@@ -216,8 +216,7 @@ std::string critical_row(const std::string& name, const std::vector<std::string>
     return row + "\n";
   };
   const std::size_t eps_fields = 2 * a.model_totals.size();
-  if (std::find(table.windows.begin(), table.windows.end(), a.model_window) == table.windows.end())
-    throw ConfigError("analysis.model_window", "no window " + a.model_window + " in the flux table of " + name);
+  // (sweep_runs checked before the runs that every run has the window.)
   const std::vector<FluxPoint>& points = table.of(a.model_window);
   std::optional<FluxFunction> f;
   try {
@@ -293,7 +292,6 @@ void write_sweep_flux_table(const SweepSpec& spec, const std::vector<EnsembleRun
     index += name;
     for (const auto& v : groups[g]) index.append(",").append(csv_field(v));
     index += "\n";
-    std::sort(by_count[g].begin(), by_count[g].end(), [](const auto& a, const auto& b) { return a.first < b.first; });
     const FluxTable table = flux_table_from_runs(by_count[g]);
     if (table.windows.empty()) continue;
     std::filesystem::create_directories(dir / "flux" / name);
