@@ -336,6 +336,11 @@ TEST(Sweep, FluxTablesPerChoiceOfTheOtherSweptKeys) {
     const auto& row = critical[g + 1];
     ASSERT_EQ(row.size(), critical[0].size());
     EXPECT_EQ(row[column("window")], "x20mm");
+    // Every count of the choice finished, one seed each: 3 of 3 counts, 3 of 3 runs.
+    EXPECT_EQ(row[column("counts_finished")], "3");
+    EXPECT_EQ(row[column("counts_planned")], "3");
+    EXPECT_EQ(row[column("runs_finished")], "3");
+    EXPECT_EQ(row[column("runs_planned")], "3");
     const FluxFunction f(read_flux_csv(dir / "both" / "flux" / row[0] / "flux.csv").of("x20mm"), FluxSmoothing::makima);
     const auto first = f.first_maximum();
     if (first) {

@@ -205,12 +205,20 @@ namespace {
 // makima as granseg model's default): N_c = 2 x the N of F's first maximum, its spread over 200
 // bootstrap replicates of the table (flux_uncertainty), and the largest stable eps at each of
 // model_totals (0: only the even state is stable). Empty fields where F has no maximum or a
-// total exceeds the table.
+// total exceeds the table. How much of the choice's plan the table holds (counts with a finished
+// run, runs finished, each against the plan) comes first: an interrupted sweep's row rests on
+// part of its counts, and its N_c may move when the rest finish.
+struct GroupProgress {
+  std::size_t counts_done = 0, counts_planned = 0, runs_done = 0, runs_planned = 0;
+};
+
 std::string critical_row(const std::string& name, const std::vector<std::string>& values, const FluxTable& table,
-                         const SweepAnalysis& a) {
+                         const GroupProgress& progress, const SweepAnalysis& a) {
   std::string row = name;
   for (const auto& v : values) row.append(",").append(csv_field(v));
   row.append(",").append(csv_field(a.model_window));
+  row += fmt::format(",{},{},{},{}", progress.counts_done, progress.counts_planned, progress.runs_done,
+                     progress.runs_planned);
   const auto blank = [&](std::size_t fields) {
     for (std::size_t k = 0; k < fields; ++k) row += ",";
     return row + "\n";
@@ -258,6 +266,7 @@ void write_sweep_flux_table(const SweepSpec& spec, const std::vector<EnsembleRun
       std::find(spec.keys.begin(), spec.keys.end(), "particles.count") - spec.keys.begin());
   std::vector<std::vector<std::string>> groups;  // the other keys' values of each group
   std::vector<std::vector<std::pair<std::int64_t, std::vector<nlohmann::json>>>> by_count;
+  std::vector<GroupProgress> progress;
   std::size_t k = 0;
   for (const auto& point : spec.points) {
     std::vector<std::string> others;
@@ -267,10 +276,15 @@ void write_sweep_flux_table(const SweepSpec& spec, const std::vector<EnsembleRun
     if (g == groups.size()) {
       groups.push_back(others);
       by_count.emplace_back();
+      progress.emplace_back();
     }
     std::vector<nlohmann::json> done;
     for (std::size_t s = 0; s < spec.seeds.size(); ++s, ++k)
       if (outcomes[k].error.empty()) done.push_back(outcomes[k].summary);
+    progress[g].counts_planned += 1;
+    progress[g].runs_planned += spec.seeds.size();
+    progress[g].runs_done += done.size();
+    progress[g].counts_done += done.empty() ? 0 : 1;
     if (!done.empty()) by_count[g].push_back({runs[k - 1].config.particles.count, std::move(done)});
   }
   if (spec.keys.size() == 1) {
@@ -283,7 +297,7 @@ void write_sweep_flux_table(const SweepSpec& spec, const std::vector<EnsembleRun
     if (key != count_key) index.append(",").append(csv_field(spec.keys[key]));
   critical += index.substr(5);
   index += "\n";
-  critical += ",window,critical_total_N,critical_total_N_stderr,critical_total_N_p16,critical_total_N_p84,"
+  critical += ",window,counts_finished,counts_planned,runs_finished,runs_planned,critical_total_N,critical_total_N_stderr,critical_total_N_p16,critical_total_N_p84,"
               "bootstrap_replicates,replicates_without_maximum,flux_first_maximum_N,flux_first_maximum_rate";
   for (const double n : spec.analysis.model_totals) critical += fmt::format(",stable_eps_N{0:g},stable_eps_N{0:g}_stderr", n);
   critical += "\n";
@@ -296,7 +310,7 @@ void write_sweep_flux_table(const SweepSpec& spec, const std::vector<EnsembleRun
     if (table.windows.empty()) continue;
     std::filesystem::create_directories(dir / "flux" / name);
     write_file_atomic(dir / "flux" / name / "flux.csv", flux_csv_text(table));
-    if (!spec.analysis.model_window.empty()) critical += critical_row(name, groups[g], table, spec.analysis);
+    if (!spec.analysis.model_window.empty()) critical += critical_row(name, groups[g], table, progress[g], spec.analysis);
   }
   std::filesystem::create_directories(dir / "flux");
   write_file_atomic(dir / "flux" / "index.csv", index);
