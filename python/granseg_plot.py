@@ -14,6 +14,9 @@ For a sweep directory (granseg sweep):
   sweep.png     eps and tau (mean and standard error over the seeds) against the first swept key,
                 one line per combination of the other keys; with --model MODEL_DIR (granseg model
                 --bifurcation) the model's fixed points are drawn over eps (paper Fig. 9b)
+  flux_groups.png  with [analysis] flux_table and keys swept beside particles.count (the
+                calibration sweeps): F(N) of each choice for the model window (flux/gNNN/flux.csv),
+                and each choice's critical N_c with its bootstrap spread (flux/critical.csv)
 For a flux scan directory (granseg flux):
   flux.png      F(N): steady collision rate per window with block errors (paper Fig. 6a)
 For a flux-model directory (granseg model):
@@ -222,6 +225,57 @@ def plot_sweep(sweep_dir, model_dir=None):
                  f"{caption}" + (" (first run's config; the swept keys vary)" if configs else ""), fontsize="medium")
     fig.tight_layout()
     return save(fig, sweep_dir, "sweep.png")
+
+
+def plot_flux_groups(sweep_dir):
+    """F(N) per choice of the keys swept beside particles.count, and each choice's N_c."""
+    index_path = os.path.join(sweep_dir, "flux", "index.csv")
+    groups = read_rows(index_path)
+    keys = [k for k in groups[0].keys() if k != "group"] if groups else []
+    critical_path = os.path.join(sweep_dir, "flux", "critical.csv")
+    critical = {r["group"]: r for r in read_rows(critical_path)} if os.path.exists(critical_path) else {}
+    window = next((r["window"] for r in critical.values() if r.get("window")), None)
+    fig, (ax_f, ax_c) = plt.subplots(1, 2, figsize=(12, 4.8), gridspec_kw={"width_ratios": [3, 2]})
+    labels, ncs, errs = [], [], []
+    for k, g in enumerate(groups):
+        label = ", ".join(f"{key.split('.')[-2] + '.' if key.count('.') > 1 else ''}{key.split('.')[-1]} = {g[key]}"
+                          for key in keys)
+        table = os.path.join(sweep_dir, "flux", g["group"], "flux.csv")
+        if not os.path.exists(table):
+            continue
+        rows = read_rows(table)
+        w = window or rows[0]["window"]
+        pts = sorted((int(r["N"]), float(r["rate"]), float(r["rate_stderr"])) for r in rows if r["window"] == w)
+        color = plt.cm.viridis(k / max(1, len(groups) - 1))
+        ax_f.errorbar([p[0] for p in pts], [p[1] for p in pts], yerr=[p[2] for p in pts], marker="o", ms=3,
+                      capsize=2, lw=1, color=color, label=label)
+        c = critical.get(g["group"], {})
+        done = f" ({c['counts_finished']}/{c['counts_planned']} counts)" if c.get("counts_planned") and \
+            c.get("counts_finished") != c.get("counts_planned") else ""
+        labels.append(label + done)
+        ncs.append(number_or_none(c.get("critical_total_N", "")))
+        errs.append(number_or_none(c.get("critical_total_N_stderr", "")) or 0.0)
+    ax_f.set_xlabel("N (particles in the single cell)")
+    ax_f.set_ylabel(f"F(N): collisions per second, window {window or '?'}")
+    ax_f.set_xlim(left=0)
+    ax_f.set_ylim(bottom=0)
+    ax_f.legend(fontsize="x-small")
+    ys = list(range(len(labels)))
+    for y, nc, e in zip(ys, ncs, errs):
+        if nc is None:
+            ax_c.text(0.02, y, "no maximum of F in the table", va="center", fontsize="x-small",
+                      transform=ax_c.get_yaxis_transform())
+        else:
+            ax_c.errorbar([nc], [y], xerr=[e], marker="s", ms=5, capsize=3, color="k")
+    ax_c.set_yticks(ys)
+    ax_c.set_yticklabels(labels, fontsize="x-small")
+    ax_c.invert_yaxis()
+    ax_c.set_xlabel("critical total $N_c$ = 2 x argmax F (bootstrap spread)")
+    configs = sorted(glob.glob(os.path.join(sweep_dir, "runs", "*", "s*", "config.toml")))
+    caption = config_caption(read_toml(configs[0]) if configs else None, n=False, seeds=[])
+    fig.suptitle(f"Flux function per choice of {', '.join(keys)}\n{caption}", fontsize="medium")
+    fig.tight_layout()
+    return save(fig, sweep_dir, "flux_groups.png")
 
 
 def flux_scan_caption(flux_file):
@@ -993,9 +1047,11 @@ def main(argv):
             print(f"granseg plot: wrote {w}")
         return 0
     if os.path.exists(os.path.join(run_dir, "points.csv")) and os.path.exists(os.path.join(run_dir, "sweep.toml")):
-        written = plot_sweep(run_dir, model_dir)
-        if written:
-            print(f"granseg plot: wrote {written}")
+        written = [plot_sweep(run_dir, model_dir)]
+        if os.path.exists(os.path.join(run_dir, "flux", "index.csv")):
+            written.append(plot_flux_groups(run_dir))
+        for w in filter(None, written):
+            print(f"granseg plot: wrote {w}")
         return 0
     if os.path.exists(os.path.join(run_dir, "model_config.json")):
         for w in plot_model(run_dir):

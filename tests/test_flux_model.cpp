@@ -285,6 +285,33 @@ TEST(FluxFunction, CriticalNComesFromTheFirstMaximumNotTheHighest) {
   EXPECT_FALSE(rising.first_maximum().has_value());
 }
 
+// A maximum counts for N_c only where the table shows F rising to it and falling after it.
+// The interpolant of a table that starts past the peak (what a sweep interrupted with its
+// largest N done first holds) rises from F(0) = 0 to the first count and peaks there: that is
+// where the data stop. Likewise a peak that the points around it match within their errors.
+TEST(FluxFunction, AMaximumWhereTheDataStopIsNotSupportedByTheTable) {
+  // Rising 100-300, falling after: supported, at the pchip maximum (300, a data point).
+  const std::vector<FluxPoint> full{{100, 10, 1}, {200, 20, 1}, {300, 30, 1}, {400, 25, 1}, {500, 20, 1}};
+  const FluxFunction f(full, FluxSmoothing::pchip);
+  const auto peak = supported_first_maximum(f, full);
+  ASSERT_TRUE(peak.has_value());
+  EXPECT_NEAR(peak->n, 300.0, 1e-3);
+  // Only the falling half (counts 300-500): the interpolant's first maximum is at the first
+  // count, and no count below it lies under the peak.
+  const std::vector<FluxPoint> falling{{300, 30, 1}, {400, 25, 1}, {500, 20, 1}};
+  const FluxFunction g(falling, FluxSmoothing::pchip);
+  ASSERT_TRUE(g.first_maximum().has_value());
+  EXPECT_FALSE(supported_first_maximum(g, falling).has_value());
+  // A rise within the errors: 29 +- 2 before a peak of 30 is not below it by more than its error.
+  const std::vector<FluxPoint> flat{{200, 29, 2}, {300, 30, 2}, {400, 25, 1}, {500, 20, 1}};
+  const FluxFunction h(flat, FluxSmoothing::pchip);
+  ASSERT_TRUE(h.first_maximum().has_value());
+  EXPECT_FALSE(supported_first_maximum(h, flat).has_value());
+  // Rising to the last count: no maximum at all.
+  const std::vector<FluxPoint> rising{{100, 1, 0}, {200, 2, 0}, {300, 3, 0}};
+  EXPECT_FALSE(supported_first_maximum(FluxFunction(rising, FluxSmoothing::pchip), rising).has_value());
+}
+
 // Seeds of one count together: the mean rate, and as its error the larger of the scatter
 // between seeds and the combined block errors (computed here by hand).
 TEST(FluxTable, FromRunsAveragesSeedsWithTheLargerOfScatterAndBlockErrors) {

@@ -342,10 +342,20 @@ TEST(Sweep, FluxTablesPerChoiceOfTheOtherSweptKeys) {
     EXPECT_EQ(row[column("runs_finished")], "3");
     EXPECT_EQ(row[column("runs_planned")], "3");
     const FluxFunction f(read_flux_csv(dir / "both" / "flux" / row[0] / "flux.csv").of("x20mm"), FluxSmoothing::makima);
+    // N_c only where the table shows F rising to its first maximum and falling after it: a
+    // count on each side whose rate plus its error lies below the maximum.
     const auto first = f.first_maximum();
-    if (first) {
+    const auto table = read_flux_csv(dir / "both" / "flux" / row[0] / "flux.csv").of("x20mm");
+    const auto below = [&](bool before) {
+      return std::any_of(table.begin(), table.end(), [&](const FluxPoint& p) {
+        return (before ? p.n < first->n : p.n > first->n) && p.rate + p.rate_stderr < first->rate;
+      });
+    };
+    if (first && below(true) && below(false)) {
+      EXPECT_EQ(row[column("maximum_within_table")], "1");
       EXPECT_NEAR(std::stod(row[column("critical_total_N")]), 2.0 * first->n, 1e-4 * first->n);
     } else {
+      EXPECT_EQ(row[column("maximum_within_table")], first ? "0" : "");
       EXPECT_EQ(row[column("critical_total_N")], "");
     }
     EXPECT_EQ(row[column("bootstrap_replicates")], "200");

@@ -226,12 +226,20 @@ void run_model(const ModelCommandOptions& o) {
   }
   summary["flux_table_N_max"] = f.n_max();
   summary["flux_peak"] = {{"N", peak.n}, {"rate", peak.rate}};
-  const auto first_max = f.first_maximum();
+  const auto first_max = supported_first_maximum(f, points);
   summary["critical_total_N"] = first_max ? nlohmann::json(2.0 * first_max->n) : nlohmann::json(nullptr);
   summary["critical_total_N_definition"] =
       "2 x the N of the first maximum of F (the symmetric state is unstable where F'(N/2) < 0); null when F rises "
-      "over the whole table";
+      "over the whole table, or when the table does not show F rising to that maximum and falling after it (a "
+      "count on each side whose rate plus its error lies below it)";
   if (first_max) summary["flux_first_maximum"] = {{"N", first_max->n}, {"rate", first_max->rate}};
+  if (const auto m = f.first_maximum(); m && !first_max) {
+    summary["unsupported_first_maximum"] = {{"N", m->n}, {"rate", m->rate}};
+    warnings.push_back(fmt::format("the smoothed F's first maximum (N = {:.4g}) is not shown by the table (no count "
+                                   "on each side below it by more than its error): no critical N; measure counts "
+                                   "around it",
+                                   m->n));
+  }
   {
     // Noise bumps: an interpolant keeps every maximum of the data, and N_c comes from the first.
     int maxima = 0;

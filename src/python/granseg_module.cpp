@@ -268,7 +268,7 @@ py::dict flux_model(const std::vector<std::int64_t>& n, const std::vector<double
     r = run_flux_model(f, o);
   }
   py::dict d;
-  const auto first_max = f.first_maximum();
+  const auto first_max = supported_first_maximum(f, points);
   d["critical_total_N"] = first_max ? py::cast(2.0 * first_max->n) : py::none();
   d["t"] = py::array_t<double>(static_cast<py::ssize_t>(r.solution.t.size()), r.solution.t.data());
   d["N_1"] = py::array_t<double>(static_cast<py::ssize_t>(r.solution.n1.size()), r.solution.n1.data());

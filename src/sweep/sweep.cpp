@@ -205,7 +205,8 @@ namespace {
 // makima as granseg model's default): N_c = 2 x the N of F's first maximum, its spread over 200
 // bootstrap replicates of the table (flux_uncertainty), and the largest stable eps at each of
 // model_totals (0: only the even state is stable). Empty fields where F has no maximum or a
-// total exceeds the table. How much of the choice's plan the table holds (counts with a finished
+// total exceeds the table, and no N_c where the table does not show F rising to its first
+// maximum and falling after it (maximum_within_table 0; empty: F has no maximum). How much of the choice's plan the table holds (counts with a finished
 // run, runs finished, each against the plan) comes first: an interrupted sweep's row rests on
 // part of its counts, and its N_c may move when the rest finish.
 struct GroupProgress {
@@ -230,15 +231,18 @@ std::string critical_row(const std::string& name, const std::vector<std::string>
   try {
     f.emplace(points, FluxSmoothing::makima);
   } catch (const FluxTableError&) {
-    return blank(8 + eps_fields);  // fewer than 3 counts finished
+    return blank(9 + eps_fields);  // fewer than 3 counts finished
   }
   std::vector<double> totals;
   for (const double n : a.model_totals)
     if (n <= f->n_max()) totals.push_back(n);
   const FluxModelUncertainty u = bootstrap_flux_model(points, FluxSmoothing::makima, totals, 200);
   const auto num = [](std::optional<double> v) { return v ? fmt::format("{:.6g}", *v) : std::string(); };
-  const auto first = f->first_maximum();
-  const auto& c = u.critical_total_n;
+  // (supported_first_maximum: a maximum where the data stop gives no N_c, nor a spread.)
+  const auto any_maximum = f->first_maximum();
+  const auto first = supported_first_maximum(*f, points);
+  row += first ? ",1" : (any_maximum ? ",0" : ",");
+  const auto& c = first ? u.critical_total_n : std::nullopt;
   row += fmt::format(",{},{},{},{},{},{},{},{}", num(first ? std::optional(2.0 * first->n) : std::nullopt),
                      num(c ? std::optional(c->standard_deviation) : std::nullopt), num(c ? std::optional(c->p16) : std::nullopt),
                      num(c ? std::optional(c->p84) : std::nullopt), u.replicates, u.without_maximum,
@@ -297,7 +301,7 @@ void write_sweep_flux_table(const SweepSpec& spec, const std::vector<EnsembleRun
     if (key != count_key) index.append(",").append(csv_field(spec.keys[key]));
   critical += index.substr(5);
   index += "\n";
-  critical += ",window,counts_finished,counts_planned,runs_finished,runs_planned,critical_total_N,critical_total_N_stderr,critical_total_N_p16,critical_total_N_p84,"
+  critical += ",window,counts_finished,counts_planned,runs_finished,runs_planned,maximum_within_table,critical_total_N,critical_total_N_stderr,critical_total_N_p16,critical_total_N_p84,"
               "bootstrap_replicates,replicates_without_maximum,flux_first_maximum_N,flux_first_maximum_rate";
   for (const double n : spec.analysis.model_totals) critical += fmt::format(",stable_eps_N{0:g},stable_eps_N{0:g}_stderr", n);
   critical += "\n";
