@@ -206,9 +206,10 @@ namespace {
 // bootstrap replicates of the table (flux_uncertainty), and the largest stable eps at each of
 // model_totals (0: only the even state is stable). Empty fields where F has no maximum or a
 // total exceeds the table, and no N_c where the table does not show F rising to its first
-// maximum and falling after it (maximum_within_table 0; empty: F has no maximum). How much of the choice's plan the table holds (counts with a finished
-// run, runs finished, each against the plan) comes first: an interrupted sweep's row rests on
-// part of its counts, and its N_c may move when the rest finish.
+// maximum and falling after it (maximum_within_table 0; empty: F has no maximum). How much of
+// the choice's plan the table holds (counts with a finished run, runs finished, each against
+// the plan) comes first: an interrupted sweep's row rests on part of its counts, and its N_c
+// may move when the rest finish.
 struct GroupProgress {
   std::size_t counts_done = 0, counts_planned = 0, runs_done = 0, runs_planned = 0;
 };
