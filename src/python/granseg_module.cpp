@@ -315,15 +315,21 @@ PYBIND11_MODULE(_granseg, m) {
         py::arg("duration"), py::arg("n1"), py::arg("smooth"), py::arg("sample_interval"));
   m.def(
       "segregation",
-      [](const std::vector<double>& t, const std::vector<double>& eps1, double total, std::optional<double> crossings) {
+      [](const std::vector<double>& t, const std::vector<double>& eps1, double total, std::optional<double> crossings,
+         double tau_level, double tau_window) {
         SegregationSettings s = segregation_settings_for(total);
         s.crossings = crossings;
+        s.tau_level = tau_level;
+        s.tau_window = tau_window;
         return py::module_::import("json").attr("loads")(segregation_json(analyze_segregation(t, eps1, s)).dump());
       },
       py::arg("t"), py::arg("eps_1"), py::arg("total"), py::arg("crossings") = py::none(),
+      py::arg("tau_level") = SegregationSettings{}.tau_level, py::arg("tau_window") = SegregationSettings{}.tau_window,
       "the segregation analysis of an eps_1(t) series of N = total particles, by granseg's definitions "
       "(docs/statistics.md): what a double-cell run's summary.json holds; crossings: the window's crossings over "
-      "the run, both ways (the time series' last crossings_12 + crossings_21), for the far-from-even bound");
+      "the run, both ways (the time series' last crossings_12 + crossings_21), for the far-from-even bound; "
+      "tau_level, tau_window: tau's level (a fraction of eps) and centred averaging window [s] (the brief's 0.9 "
+      "and 5 s), other values to measure what the definition does; the window also sets the development times'");
   m.def("_run_into", &run_into, py::arg("config"), py::arg("out"), py::arg("progress"));
 
   py::class_<SystemHandle>(m, "System")

@@ -1,6 +1,7 @@
 """`import granseg`: configs validated as the CLI validates them, runs equal to the CLI's
 bitwise, a System stepped by hand equal to a run. Needs the module built (build/python on
 PYTHONPATH, as scripts/test.sh sets it); skipped where pybind11 was not found."""
+import math
 import os
 import subprocess
 
@@ -161,3 +162,23 @@ def test_segregation_of_a_series_is_the_runs_own(tmp_path):
             assert again[key] == pytest.approx(value, rel=1e-6, abs=1e-12), key
         else:
             assert again[key] == value, key
+
+
+def test_segregation_tau_definition_options_on_an_analytic_rise():
+    """tau_level and tau_window replace the brief's tau (90 %, centred 5 s mean): on
+    eps_1 = E (1 - exp(-t/T)) with window 0 the level L eps is first reached at
+    t = -T ln(1 - L eps / E) (eps: the last quarter's mean, a hair below E), to one sample."""
+    t = np.arange(0.0, 300.0 + 1e-9, 0.05)
+    big, rise = 0.4, 20.0
+    series = big * (1.0 - np.exp(-t / rise))
+    for level in (0.5, 1.0 - math.exp(-1.0), 0.9):
+        seg = granseg.segregation(t, series, 2400, tau_level=level, tau_window=0.0)
+        assert seg["verdict"] == "segregated"
+        exact = -rise * math.log(1.0 - level * seg["eps"] / big)
+        assert exact - 1e-9 <= seg["tau"] <= exact + 0.05 + 1e-9, (level, seg["tau"], exact)
+    # The defaults are the brief's: a 5 s centred mean of a concave rise lags the series itself.
+    default = granseg.segregation(t, series, 2400)
+    assert default["tau"] == granseg.segregation(t, series, 2400, tau_level=0.9, tau_window=5.0)["tau"]
+    assert default["tau"] > granseg.segregation(t, series, 2400, tau_level=0.9, tau_window=0.0)["tau"]
+    with pytest.raises(ValueError):
+        granseg.segregation(t, series, 2400, tau_level=1.5)
