@@ -2,7 +2,9 @@
 // observers, as `granseg run` does, but without writing files.
 //
 //   granseg_bench_run CASE [STEPS] [WARMUP_SECONDS] [THREADS]
-//   CASE: single1000 | single2000 | double2400 | gravity2400 | bed<N> | floor<N> (free flight of N particles)
+//   CASE: single1000 | single2000 | double2400 | gravity2400[@F] | bed<N> | floor<N> (free flight of N particles)
+//   gravity2400@F: the same with the piston at F Hz instead of 9.12 (A = 3 mm: Gamma = 0.0362 F^2),
+//   the drives of Fig. 10b/12 (12.9, 20.3, 28.8 Hz: Gamma 2, 5, 10), where the bed lifts off.
 //   bed<N>: the single cell with N particles and g = 9.81 m/s^2 along +x, towards the piston
 //   (f = 10 Hz, A = 3 mm, Gamma 1.2): a dense bed bouncing on the piston once it has settled
 //   (warm up about 1 s), the contact-heavy case of bench/vs_lammps --gravity.
@@ -41,18 +43,22 @@ Config case_config(const std::string& name) {
   if (name == "single1000") c.particles.count = 1000;
   else if (name == "single2000") c.particles.count = 2000;
   else if (name == "double2400") c.particles.count = 2400;
-  else if (name == "gravity2400") {
-    // Fig. 10b/12's kind of run at Gamma = 1: a dense bed bouncing on the piston, the most
-    // contact-heavy state of the studies.
+  else if (name == "gravity2400" || name.rfind("gravity2400@", 0) == 0) {
+    // Fig. 10b/12's kind of run, by default at Gamma = 1: a dense bed bouncing on the piston,
+    // the most contact-heavy state of the studies.
     c.particles.count = 2400;
     c.gravity.vector = {9.81, 0.0, 0.0};
     c.drive.amplitude = 3.0e-3;
-    c.drive.frequency = 9.12;
+    c.drive.frequency = name.size() > 12 ? std::atof(name.c_str() + 12) : 9.12;
+    if (!(c.drive.frequency > 0.0)) {
+      std::fprintf(stderr, "case '%s': the drive frequency after @ must be a positive number\n", name.c_str());
+      std::exit(2);
+    }
   } else if (bed && std::strtoul(name.c_str() + 3, nullptr, 10) > 0) {
     c.particles.count = static_cast<std::int64_t>(std::strtoul(name.c_str() + 3, nullptr, 10));
     c.gravity.vector = {9.81, 0.0, 0.0};
   } else {
-    std::fprintf(stderr, "unknown case '%s' (single1000, single2000, double2400, gravity2400, bed<N>, floor<N>)\n",
+    std::fprintf(stderr, "unknown case '%s' (single1000, single2000, double2400, gravity2400[@F], bed<N>, floor<N>)\n",
                  name.c_str());
     std::exit(2);
   }

@@ -3,12 +3,14 @@
 // finished runs counted as done, and the longest-first wall time on K cores.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
 
 #include "config/config.hpp"
 #include "run/run.hpp"
+#include "core/constants.hpp"
 #include "scenario/scenario.hpp"
 #include "sweep/plan.hpp"
 #include "sweep/sweep.hpp"
@@ -29,7 +31,8 @@ fs::path cost_model(const fs::path& dir) {
   write(dir / "cost_model.toml",
         "[single_zero_g]\nns_per_particle_step = 2.0\nmeasured = \"by hand\"\n"
         "[double_zero_g]\nns_per_particle_step = 4.0\nmeasured = \"by hand\"\n"
-        "[gravity_bed]\nns_per_particle_step = 100.0\nmeasured = \"by hand\"\n");
+        "[gravity_bed]\nns_per_particle_step = 100.0\nmeasured = \"by hand\"\n"
+        "[gravity_fluidized]\nns_per_particle_step = 10.0\nmeasured = \"by hand\"\n");
   return dir / "cost_model.toml";
 }
 }  // namespace
@@ -102,6 +105,30 @@ TEST(Plan, CostsEachRunByItsRegimeAtItsLongestDurationAndCountsFinishedRunsAsDon
   EXPECT_NE(text.find("| b_double | 1 | 0 | 1 |"), std::string::npos) << text;
   EXPECT_NE(text.find("costed at their run.max_duration"), std::string::npos) << text;
   EXPECT_NE(text.find("gravity_bed: 100 ns (by hand)"), std::string::npos) << text;
+}
+
+// With gravity the regime follows the piston's peak acceleration against |g|: below 2 |g| the
+// bed rests on the piston, from 2 |g| on it is thrown off into a gas (kFluidizedGamma).
+TEST(Plan, GravityRunsAreABedBelowTwiceGAndFluidizedFromIt) {
+  Config c = load_config(kSource + "/scenarios/sj10.toml");
+  EXPECT_EQ(regime_of(c), "double_zero_g");
+  c.gravity.vector = {9.81, 0.0, 0.0};
+  c.drive.amplitude = 3.0e-3;
+  const auto at_gamma = [&](double gamma, double g) {  // A (2 pi f)^2 = gamma g
+    c.gravity.vector = {0.0, 0.0, g};
+    c.drive.frequency = std::sqrt(gamma * g / c.drive.amplitude) / (2.0 * kPi);
+    return regime_of(c);
+  };
+  EXPECT_EQ(at_gamma(1.0, 9.81), "gravity_bed");
+  EXPECT_EQ(at_gamma(1.99, 9.81), "gravity_bed");
+  EXPECT_EQ(at_gamma(2.01, 9.81), "gravity_fluidized");
+  EXPECT_EQ(at_gamma(10.0, 9.81), "gravity_fluidized");
+  // Against the gravity the run has, not the standard one: the same drive on the Moon is fluidized.
+  c.drive.frequency = 10.0;  // A (2 pi f)^2 = 11.8 m/s^2: 1.2 g on Earth, 7.3 g on the Moon
+  c.gravity.vector = {9.81, 0.0, 0.0};
+  EXPECT_EQ(regime_of(c), "gravity_bed");
+  c.gravity.vector = {1.62, 0.0, 0.0};
+  EXPECT_EQ(regime_of(c), "gravity_fluidized");
 }
 
 TEST(Plan, ABadCostModelIsRefusedNamingTheKey) {

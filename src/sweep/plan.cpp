@@ -1,6 +1,9 @@
 #include "sweep/plan.hpp"
 
+#include "core/constants.hpp"
+
 #include <algorithm>
+#include <cmath>
 #include <functional>
 #include <queue>
 
@@ -40,7 +43,13 @@ CostModel read_cost_model(const std::filesystem::path& file) {
 
 std::string regime_of(const Config& c) {
   const auto& g = c.gravity.vector;
-  if (g[0] != 0.0 || g[1] != 0.0 || g[2] != 0.0) return "gravity_bed";
+  const double g_abs = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+  if (g_abs > 0.0) {
+    // The piston's peak acceleration against this gravity: from twice g on, the measured
+    // state is a gas thrown off the piston, not a bed resting on it (docs/performance.md).
+    const double omega = 2.0 * kPi * c.drive.frequency;
+    return c.drive.amplitude * omega * omega >= kFluidizedGamma * g_abs ? "gravity_fluidized" : "gravity_bed";
+  }
   return c.cell.kind == "double" ? "double_zero_g" : "single_zero_g";
 }
 

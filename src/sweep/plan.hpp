@@ -8,7 +8,8 @@
 //   ns_per_particle_step = 3.7
 //   measured = "where and when"     # the source of the figure, printed with the plan
 //   [double_zero_g]                 # the double cell without gravity
-//   [gravity_bed]                   # any cell with gravity (a dense bed on the piston)
+//   [gravity_bed]                   # gravity, the piston's A (2 pi f)^2 below 2 |g|: a dense bed on it
+//   [gravity_fluidized]             # gravity, A (2 pi f)^2 >= 2 |g|: the bed thrown off into a gas
 //
 // Runs already finished in the output directory (ones the ensemble would reuse) count as done.
 // The wall time on K cores is that of the ensemble's schedule: the runs left, longest first,
@@ -36,7 +37,12 @@ using CostModel = std::map<std::string, RegimeCost>;
 // that is not a positive number, an unknown key).
 CostModel read_cost_model(const std::filesystem::path& file);
 
-// "gravity_bed" (any nonzero gravity), "double_zero_g" or "single_zero_g".
+// With gravity, "gravity_fluidized" when the driven piston's peak acceleration A (2 pi f)^2 is
+// at least kFluidizedGamma times |g|, else "gravity_bed"; without, "double_zero_g" or
+// "single_zero_g". The threshold is where the SJ-10 cell's bed was measured to lift off
+// (docs/performance.md: N = 2400, A = 3 mm, 3-42 contacts at Gamma = 2-10 against 1149 at
+// Gamma = 1; Gamma 1-2 is costed as the bed, an upper bound).
+inline constexpr double kFluidizedGamma = 2.0;
 std::string regime_of(const Config& config);
 
 struct StudyPlan {
