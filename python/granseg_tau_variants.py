@@ -3,7 +3,7 @@
 
     PYTHONPATH=build/python /usr/bin/python3 python/granseg_tau_variants.py SWEEP_DIR [--csv OUT]
 
-For every run of a sweep directory (runs/<point>/s<seed>/timeseries.csv with its config.toml),
+For every finished run of a sweep directory (runs/<point>/s<seed>/ with summary.json),
 granseg's own segregation analysis (granseg.segregation, the code that writes summary.json) is
 repeated with tau's level and averaging window changed:
   brief        90 % of eps, centred 5 s mean of |eps_1| (granseg's default, physics brief)
@@ -24,7 +24,10 @@ import sys
 
 import numpy as np
 
-import granseg
+# This file's directory holds the granseg package's sources (python/granseg) without the
+# compiled core; the built package is the one on PYTHONPATH (build/python).
+sys.path = [p for p in sys.path if os.path.abspath(p or ".") != os.path.dirname(os.path.abspath(__file__))]
+import granseg  # noqa: E402
 
 VARIANTS = [("brief", 0.9, 5.0), ("level 63 %", 1.0 - math.exp(-1.0), 5.0), ("level 50 %", 0.5, 5.0),
             ("instant 90 %", 0.9, 0.0), ("instant 50 %", 0.5, 0.0)]
@@ -53,6 +56,8 @@ def main(argv):
     rows = []
     for ts_path in sorted(glob.glob(os.path.join(sweep, "runs", "*", "s*", "timeseries.csv"))):
         run_dir = os.path.dirname(ts_path)
+        if not os.path.exists(os.path.join(run_dir, "summary.json")):
+            continue  # running or interrupted: its series is not the run's
         cfg = read_toml(os.path.join(run_dir, "config.toml"))
         d = np.genfromtxt(ts_path, delimiter=",", names=True)
         total = cfg["particles"]["count"]
