@@ -43,13 +43,13 @@ Config case_config(const std::string& name) {
   if (name == "single1000") c.particles.count = 1000;
   else if (name == "single2000") c.particles.count = 2000;
   else if (name == "double2400") c.particles.count = 2400;
-  else if (name == "gravity2400" || name.rfind("gravity2400@", 0) == 0) {
+  else if (const std::string at = "gravity2400@"; name == "gravity2400" || name.rfind(at, 0) == 0) {
     // Fig. 10b/12's kind of run, by default at Gamma = 1: a dense bed bouncing on the piston,
     // the most contact-heavy state of the studies.
     c.particles.count = 2400;
     c.gravity.vector = {9.81, 0.0, 0.0};
     c.drive.amplitude = 3.0e-3;
-    c.drive.frequency = name.size() > 12 ? std::atof(name.c_str() + 12) : 9.12;
+    c.drive.frequency = name == "gravity2400" ? 9.12 : std::atof(name.c_str() + at.size());
     if (!(c.drive.frequency > 0.0)) {
       std::fprintf(stderr, "case '%s': the drive frequency after @ must be a positive number\n", name.c_str());
       std::exit(2);

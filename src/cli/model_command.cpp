@@ -226,19 +226,21 @@ void run_model(const ModelCommandOptions& o) {
   }
   summary["flux_table_N_max"] = f.n_max();
   summary["flux_peak"] = {{"N", peak.n}, {"rate", peak.rate}};
-  const auto first_max = supported_first_maximum(f, points);
+  const auto any_max = f.first_maximum();
+  std::optional<FluxFunction::Peak> first_max;
+  if (any_max && table_shows_peak(points, *any_max)) first_max = any_max;
   summary["critical_total_N"] = first_max ? nlohmann::json(2.0 * first_max->n) : nlohmann::json(nullptr);
   summary["critical_total_N_definition"] =
       "2 x the N of the first maximum of F (the symmetric state is unstable where F'(N/2) < 0); null when F rises "
       "over the whole table, or when the table does not show F rising to that maximum and falling after it (a "
       "count on each side whose rate plus its error lies below it)";
   if (first_max) summary["flux_first_maximum"] = {{"N", first_max->n}, {"rate", first_max->rate}};
-  if (const auto m = f.first_maximum(); m && !first_max) {
-    summary["unsupported_first_maximum"] = {{"N", m->n}, {"rate", m->rate}};
+  if (any_max && !first_max) {
+    summary["unsupported_first_maximum"] = {{"N", any_max->n}, {"rate", any_max->rate}};
     warnings.push_back(fmt::format("the smoothed F's first maximum (N = {:.4g}) is not shown by the table (no count "
                                    "on each side below it by more than its error): no critical N; measure counts "
                                    "around it",
-                                   m->n));
+                                   any_max->n));
   }
   {
     // Noise bumps: an interpolant keeps every maximum of the data, and N_c comes from the first.
@@ -363,7 +365,8 @@ void run_model(const ModelCommandOptions& o) {
                             : std::string();
   fmt::print(stderr, "granseg: window {}: F peaks at N = {:.0f} ({:.3g} /s), critical total N_c = {}; wrote {}\n",
              window, peak.n, peak.rate,
-             first_max ? fmt::format("{:.0f}{}", 2.0 * first_max->n, nc_error) : std::string("none (F rises over the table)"),
+             first_max ? fmt::format("{:.0f}{}", 2.0 * first_max->n, nc_error)
+                       : std::string(any_max ? "none (the table does not show F's maximum)" : "none (F rises over the table)"),
              out.string());
 }
 

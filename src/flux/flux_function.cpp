@@ -223,16 +223,19 @@ FluxFunction::Peak FluxFunction::refine_maximum(double lo, double hi, double gri
   return {grid_n, (*this)(grid_n)};
 }
 
-std::optional<FluxFunction::Peak> supported_first_maximum(const FluxFunction& f, const std::vector<FluxPoint>& points) {
-  const auto peak = f.first_maximum();
-  if (!peak) return std::nullopt;
+bool table_shows_peak(const std::vector<FluxPoint>& points, const FluxFunction::Peak& peak) {
   const auto below_peak_on = [&](bool before) {
     return std::any_of(points.begin(), points.end(), [&](const FluxPoint& p) {
       const auto n = static_cast<double>(p.n);
-      return (before ? n < peak->n : n > peak->n) && p.rate + p.rate_stderr < peak->rate;
+      return (before ? n < peak.n : n > peak.n) && p.rate + p.rate_stderr < peak.rate;
     });
   };
-  if (!below_peak_on(true) || !below_peak_on(false)) return std::nullopt;
+  return below_peak_on(true) && below_peak_on(false);
+}
+
+std::optional<FluxFunction::Peak> supported_first_maximum(const FluxFunction& f, const std::vector<FluxPoint>& points) {
+  const auto peak = f.first_maximum();
+  if (!peak || !table_shows_peak(points, *peak)) return std::nullopt;
   return peak;
 }
 

@@ -90,10 +90,12 @@ class FluxFunction {
   double chi2_per_dof_ = 0.0, chi2_p_value_ = 0.0;
 };
 
-// f's first maximum where the table f was built from shows one: a count below it and a count
-// above it whose rate plus its error lies below the maximum. Otherwise empty: the maximum of
-// the interpolant is then where the data stop (a partial table that starts at high N peaks at
-// its first count), or lies within the noise of the table's end.
+// Whether the table shows `peak` (a maximum of the interpolant built from it): a count below it
+// and a count above it whose rate plus its error lies below the peak. Otherwise the maximum is
+// where the data stop (a partial table that starts at high N peaks at its first count), or lies
+// within the noise of the table's end.
+bool table_shows_peak(const std::vector<FluxPoint>& points, const FluxFunction::Peak& peak);
+// f's first maximum when the table f was built from shows it, else empty.
 std::optional<FluxFunction::Peak> supported_first_maximum(const FluxFunction& f, const std::vector<FluxPoint>& points);
 
 }  // namespace granseg

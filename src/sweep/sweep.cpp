@@ -239,9 +239,10 @@ std::string critical_row(const std::string& name, const std::vector<std::string>
     if (n <= f->n_max()) totals.push_back(n);
   const FluxModelUncertainty u = bootstrap_flux_model(points, FluxSmoothing::makima, totals, 200);
   const auto num = [](std::optional<double> v) { return v ? fmt::format("{:.6g}", *v) : std::string(); };
-  // (supported_first_maximum: a maximum where the data stop gives no N_c, nor a spread.)
+  // A maximum the table does not show (table_shows_peak) gives no N_c, nor a spread.
   const auto any_maximum = f->first_maximum();
-  const auto first = supported_first_maximum(*f, points);
+  std::optional<FluxFunction::Peak> first;
+  if (any_maximum && table_shows_peak(points, *any_maximum)) first = any_maximum;
   row += first ? ",1" : (any_maximum ? ",0" : ",");
   const auto& c = first ? u.critical_total_n : std::nullopt;
   row += fmt::format(",{},{},{},{},{},{},{},{}", num(first ? std::optional(2.0 * first->n) : std::nullopt),
@@ -302,7 +303,8 @@ void write_sweep_flux_table(const SweepSpec& spec, const std::vector<EnsembleRun
     if (key != count_key) index.append(",").append(csv_field(spec.keys[key]));
   critical += index.substr(5);
   index += "\n";
-  critical += ",window,counts_finished,counts_planned,runs_finished,runs_planned,maximum_within_table,critical_total_N,critical_total_N_stderr,critical_total_N_p16,critical_total_N_p84,"
+  critical += ",window,counts_finished,counts_planned,runs_finished,runs_planned,maximum_within_table,"
+              "critical_total_N,critical_total_N_stderr,critical_total_N_p16,critical_total_N_p84,"
               "bootstrap_replicates,replicates_without_maximum,flux_first_maximum_N,flux_first_maximum_rate";
   for (const double n : spec.analysis.model_totals) critical += fmt::format(",stable_eps_N{0:g},stable_eps_N{0:g}_stderr", n);
   critical += "\n";
