@@ -1000,31 +1000,37 @@ def plot_topview(run_dir, summary, config):
         skip("topview.png", "the snapshot files listed in snapshot_index.csv are missing")
         return None
     L, W = 1e3 * geo["length"], 1e3 * geo["width"]
+    D = 1e3 * geo.get("divider_thickness", 0.0)
+    mid = W + 0.5 * D  # compartment 1 below, 2 above
     x_lo = 1e3 * (geo["window_center"] - 0.5 * geo["window_width"])
     x_hi = 1e3 * (geo["window_center"] + 0.5 * geo["window_width"])
     chosen = pick_snapshots(index)
     panel_w = 4.0
-    panel_h = min(8.0, max(1.5, panel_w * 2.0 * W / L)) + 0.9
+    panel_h = min(8.0, max(1.5, panel_w * (2.0 * W + D) / L)) + 0.9
     fig, axes = plt.subplots(1, len(chosen), figsize=(panel_w * len(chosen), panel_h), squeeze=False)
     for ax, (t, rel) in zip(axes[0], chosen):
         points, radius = read_vtk_particles(os.path.join(run_dir, rel))
         r_default = summary.get("radius", 0.5e-3)
         radii = radius if radius is not None else [r_default] * len(points)
         # Colour by compartment so that the imbalance is visible at a glance.
-        n1 = sum(1 for p in points if 1e3 * p[1] < W)
+        n1 = sum(1 for p in points if 1e3 * p[1] < mid)
         circles = [Circle((1e3 * p[0], 1e3 * p[1]), 1e3 * r) for p, r in zip(points, radii)]
-        colors = ["#cc3311" if 1e3 * p[1] < W else "#0044aa" for p in points]
+        colors = ["#cc3311" if 1e3 * p[1] < mid else "#0044aa" for p in points]
         ax.add_collection(PatchCollection(circles, facecolors=colors, edgecolors="none", alpha=0.8))
-        ax.add_patch(Rectangle((0, 0), L, 2 * W, fill=False, ec="k", lw=1.2))
-        # The divider: solid plate with the window as a gap.
-        ax.plot([0, x_lo], [W, W], color="k", lw=3, solid_capstyle="butt")
-        ax.plot([x_hi, L], [W, W], color="k", lw=3, solid_capstyle="butt")
+        ax.add_patch(Rectangle((0, 0), L, 2 * W + D, fill=False, ec="k", lw=1.2))
+        # The divider: solid plate with the window as a gap (a band where it has a thickness).
+        if D > 0:
+            ax.add_patch(Rectangle((0, W), x_lo, D, fc="k", ec="none"))
+            ax.add_patch(Rectangle((x_hi, W), L - x_hi, D, fc="k", ec="none"))
+        else:
+            ax.plot([0, x_lo], [W, W], color="k", lw=3, solid_capstyle="butt")
+            ax.plot([x_hi, L], [W, W], color="k", lw=3, solid_capstyle="butt")
         ax.set_xlim(-0.03 * L, 1.03 * L)
-        ax.set_ylim(-0.03 * 2 * W, 1.03 * 2 * W)
+        ax.set_ylim(-0.03 * (2 * W + D), 1.03 * (2 * W + D))
         ax.set_aspect("equal")
         ax.set_title(f"t = {t:.3g} s\n$N_1$ = {n1}, $N_2$ = {len(points) - n1}", fontsize="medium")
         ax.set_xlabel("x [mm] (driven pistons at x = L)")
-    axes[0][0].set_ylabel("y [mm] (1: y < W, 2: y > W)")
+    axes[0][0].set_ylabel("y [mm] (1: y < W, 2: y > W)" if D == 0 else "y [mm] (1: y < W, 2: y > W + D)")
     fig.suptitle(f"Top view, {config_caption(config)}", fontsize="medium")
     fig.tight_layout()
     return save(fig, run_dir, "topview.png")

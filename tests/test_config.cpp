@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "config/config.hpp"
+#include "run/run.hpp"
 #include "scenario/scenario.hpp"
 
 using namespace granseg;
@@ -155,4 +156,33 @@ TEST(Config, VirtualWindowsGivenForADoubleCellAreRefusedNamingTheKey) {
             "virtual_windows");
   EXPECT_NE(message.find("double cell"), std::string::npos) << message;
   EXPECT_EQ(error_key("", {"cell.kind=double"}), "");  // the default windows are not "given"
+}
+
+// A run directory's config.toml written before a key existed still describes the same run
+// when the key's default is what the run used (a finished run is reused by a newer build);
+// any written key with another value, or the new key set otherwise, makes it another run.
+TEST(Config, ARunsConfigWithoutAKeyAddedSinceIsTheSameRunAtThatKeysDefault) {
+  Config c;
+  c.cell.kind = "double";
+  const Config resolved = resolve_config(c);
+  const std::string text = config_to_string(resolved);
+  const std::string key_line = "divider_thickness = 0.0\n";
+  const auto at = text.find(key_line);
+  ASSERT_NE(at, std::string::npos) << text;
+  std::string older = text;
+  older.erase(at, key_line.size());  // as a build before cell.divider_thickness wrote it
+  EXPECT_TRUE(same_config(text, resolved));
+  EXPECT_TRUE(same_config(older, resolved));
+
+  Config thick = c;
+  thick.cell.divider_thickness = 1e-3;
+  EXPECT_FALSE(same_config(older, resolve_config(thick)));
+
+  std::string wider = older;
+  const std::string width_line = "width = 0.025000000000000001\n";
+  ASSERT_NE(wider.find(width_line), std::string::npos) << wider;
+  wider.replace(wider.find(width_line), width_line.size(), "width = 0.026\n");
+  EXPECT_FALSE(same_config(wider, resolved));
+  EXPECT_FALSE(same_config(older + "\n[retired]\nkey = 1\n", resolved));  // unknown to this build
+  EXPECT_FALSE(same_config("not toml [", resolved));
 }

@@ -297,3 +297,152 @@ TEST(DoubleCell, WindowInTheStrokeOfDifferentlyMovingPistonsIsAConfigError) {
   same.pistons.right_2.amplitude.reset();  // follows drive.*, as right_1 does
   EXPECT_NO_THROW(resolve_config(same));
 }
+
+// ---- A divider with a thickness (cell.divider_thickness): faces, tunnel walls, the slab ----
+
+namespace {
+constexpr double kD = 2e-3;  // a 2 mm divider: the window is a 2 mm long tunnel
+Config thick(Config c) {
+  c.cell.divider_thickness = kD;
+  return c;
+}
+}  // namespace
+
+TEST(ThickDivider, ParticleThroughTheTunnelTouchesNothingAndCrossesAtTheMidPlane) {
+  const double W = 0.025, H = 0.025, xl = 0.020;
+  // From 3R before the first face to past the second one (W + D) by 2R: 2D + 5R = 6.5 mm.
+  Config c = thick(still_cell("tunnel", {{{xl, W - 3 * kR, H / 2}, {0, 0.1, 0}, {}}}, 0.8, 0.3));
+  c.run.duration = 0.065;
+  Scenario sc = build_scenario(c);
+  auto obs = sc.observer_list();
+  for (auto* o : obs) o->start(*sc.system);
+  for (std::uint64_t k = 0; k < sc.total_steps; ++k) {
+    sc.system->step();
+    for (auto* o : obs) o->after_step(*sc.system);
+    ASSERT_EQ(sc.system->ledger().contacts, 0u) << "contact at t = " << sc.system->time();
+    const bool past_mid = sc.system->snapshot().y[0] >= W + 0.5 * kD;
+    ASSERT_EQ(find_observer<CompartmentCounter>(sc)->n1(), past_mid ? 0 : 1) << "y = " << sc.system->snapshot().y[0];
+  }
+  EXPECT_GT(sc.system->snapshot().y[0], W + kD + kR);
+  EXPECT_EQ(find_observer<CompartmentCounter>(sc)->crossings_12(), 1u);
+  EXPECT_EQ(sc.system->snapshot().vy[0], 0.1);
+}
+
+// The faces of a thick divider are planes at y = W (compartment 1) and y = W + D (compartment
+// 2): a head-on hit on the solid part rebounds as from the zero-thickness plate at y = W, the
+// same contact shifted by D for compartment 2.
+TEST(ThickDivider, FacesAreAtWAndWPlusDAndReboundAsTheThinPlate) {
+  const double W = 0.025, H = 0.025, v = 0.2;
+  const Body a{{0.050, W - kR - 1e-4, H / 2}, {0, v, 0}, {}};
+  const Body b{{0.050, W + kD + kR + 1e-4, H / 2}, {0, -v, 0}, {}};
+  auto run_one = [](Config c) {
+    c.run.duration = 0.004;
+    Scenario sc = build_scenario(c);
+    run_scenario(sc);
+    return sc.system->snapshot();
+  };
+  const ParticleStore thin = run_one(still_cell("thin_face", {a}, 0.8, 0.3));
+  const ParticleStore face1 = run_one(thick(still_cell("thick_face1", {a}, 0.8, 0.3)));
+  const ParticleStore face2 = run_one(thick(still_cell("thick_face2", {b}, 0.8, 0.3)));
+  ASSERT_LT(thin.vy[0], -0.5 * v) << "the thin plate's particle must have rebounded";
+  EXPECT_NEAR(face1.vy[0], thin.vy[0], 1e-9 * v);
+  EXPECT_NEAR(face1.y[0], thin.y[0], 1e-12);
+  EXPECT_NEAR(face2.vy[0], -thin.vy[0], 1e-9 * v);
+  EXPECT_NEAR(face2.y[0] - (W + kD), W - thin.y[0], 1e-12);
+}
+
+// Inside the tunnel, off the mid-plane, a frictionless particle moving along -x meets the
+// tunnel's wall x = x_l - w/2, a plane: it must leave along +x with e times its speed and no y
+// velocity. (A zero-thickness plate's rim, a line at y = W, would have turned it in y.)
+TEST(ThickDivider, TunnelWallIsAPlane) {
+  const double W = 0.025, H = 0.025, xl = 0.020, ww = 0.012, v = 0.1, e = 0.8;
+  const double y = W + 0.5 * kD + 0.4 * kR;  // in the slab (half-thickness 2R), above the mid-plane
+  Config c = thick(still_cell("tunnel_wall", {{{xl - 0.5 * ww + 2 * kR, y, H / 2}, {-v, 0, 0}, {}}}, e, 0.0));
+  c.run.duration = 0.02;
+  Scenario sc = build_scenario(c);
+  run_scenario(sc);
+  const ParticleStore p = sc.system->snapshot();
+  EXPECT_NEAR(p.vx[0] / v, e, 5e-3);  // e at dt = t_c/100
+  EXPECT_EQ(p.vy[0], 0.0);
+  EXPECT_EQ(p.vz[0], 0.0);
+  EXPECT_EQ(p.y[0], y);
+}
+
+TEST(DividerPlate, ThickPlateSeparatesWhereTheSegmentInsideTheSlabMeetsTheSolid) {
+  DividerPlate d;
+  d.y0 = 0.026;
+  d.half_thickness = 1e-3;  // the slab y in [0.025, 0.027]
+  d.plate = {-0.001, 0.081, 0.0, 0.025};
+  d.opening = {0.014, 0.026, 0.0, 0.025};
+  const double below = 0.025 - 0.4e-3, above = 0.027 + 0.4e-3, in_slab = 0.0262;
+  EXPECT_TRUE(d.separates(0.050, below, 0.01, 0.050, above, 0.01));   // across the solid
+  EXPECT_FALSE(d.separates(0.020, below, 0.01, 0.020, above, 0.01));  // along the tunnel
+  EXPECT_FALSE(d.separates(0.050, below, 0.01, 0.050, below - 1e-4, 0.01));  // both short of the slab
+  // One centre in the tunnel, the other on the same side of the mid-plane but out over the
+  // solid face: the segment enters the slab at x = 0.0270, on the solid (no zero-thickness
+  // plate could be between them: they are on one side of its plane).
+  EXPECT_TRUE(d.separates(0.0250, in_slab, 0.01, 0.0290, 0.0275, 0.01));
+  // The same centres with the other one over the opening: the slab part stays in the tunnel.
+  EXPECT_FALSE(d.separates(0.0250, in_slab, 0.01, 0.0230, 0.0275, 0.01));
+  // A segment parallel to the faces inside the slab: solid once it leaves the opening.
+  EXPECT_FALSE(d.separates(0.015, in_slab, 0.01, 0.025, in_slab, 0.01));
+  EXPECT_TRUE(d.separates(0.020, in_slab, 0.01, 0.027, in_slab, 0.01));
+  EXPECT_FALSE(d.separates(0.050, 0.0245, 0.01, 0.050, 0.0245, 0.02));  // parallel, outside the slab
+}
+
+TEST(ThickDivider, RandomStartKeepsClearOfTheSlabAndTheCellIsWiderByD) {
+  Config c;
+  c.cell.kind = "double";
+  c.cell.divider_thickness = kD;
+  c.particles.count = 600;
+  Scenario sc = build_scenario(c);
+  const double W = c.cell.width, mid = W + 0.5 * kD;
+  std::int64_t n1 = 0;
+  const ParticleStore p = sc.system->snapshot();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    n1 += p.y[i] < mid;
+    EXPECT_TRUE(p.y[i] <= W - kR || p.y[i] >= W + kD + kR) << "particle " << i << " at y = " << p.y[i];
+    EXPECT_LE(p.y[i], 2 * W + kD - kR);
+  }
+  EXPECT_EQ(n1, 300);
+  EXPECT_EQ(sc.system->plates().front().y0, mid);
+  const PlaneWall& far_side = sc.system->walls()[sc.system->wall_index("side_y2W")];
+  EXPECT_EQ(far_side.motion.mean, 2 * W + kD);
+}
+
+TEST(ThickDivider, PopulationsAndCrossingsAddUpExactly) {
+  Config c;
+  c.cell.kind = "double";
+  c.cell.divider_thickness = kD;
+  c.particles.count = 400;
+  c.drive.frequency = 25.0;
+  c.run.duration = 0.6;
+  c.run.output_interval = 0.005;
+  c.run.progress_interval = 0;
+  Scenario sc = build_scenario(c);
+  run_scenario(sc);
+  const auto& ts = *sc.timeseries;
+  const auto iN1 = ts.column("N_1"), iN2 = ts.column("N_2"), ic12 = ts.column("crossings_12"),
+             ic21 = ts.column("crossings_21");
+  const double n1_0 = ts.rows().front()[iN1];
+  for (const auto& row : ts.rows()) {
+    EXPECT_EQ(row[iN1] + row[iN2], 400.0);
+    EXPECT_EQ(row[iN1] - n1_0, row[ic21] - row[ic12]);
+  }
+  std::int64_t n1 = 0;
+  for (double y : sc.system->positions().y) n1 += y < c.cell.width + 0.5 * kD ? 1 : 0;
+  auto* cc = find_observer<CompartmentCounter>(sc);
+  EXPECT_EQ(cc->n1(), n1);
+  EXPECT_GT(cc->crossings_12() + cc->crossings_21(), 10u) << "the test needs traffic through the tunnel";
+}
+
+TEST(ThickDivider, OnlyTheDoubleCellTakesAThickness) {
+  Config c;
+  c.cell.divider_thickness = kD;  // the single cell (the default)
+  try {
+    resolve_config(c);
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), "cell.divider_thickness");
+  }
+}

@@ -93,7 +93,7 @@ void expect_lists_complete(const System& s, const char* regime) {
         const DividerPlate& d = s.plates()[k - s.walls().size()];
         double cx, cz;
         const bool solid = d.closest_point(p.x[i], p.z[i], cx, cz);
-        const double dx = p.x[i] - cx, dy = p.y[i] - d.y0, dz = p.z[i] - cz;
+        const double dx = p.x[i] - cx, dy = p.y[i] - d.closest_y(p.y[i]), dz = p.z[i] - cz;
         touches = solid && dx * dx + dy * dy + dz * dz < R * R;
       }
       if (touches) {

@@ -82,6 +82,7 @@ struct Config {
     double length = 0.080;
     double width = 0.025;
     double height = 0.025;
+    double divider_thickness = 0.0;  // double cell: the plate between the compartments [m]
   } cell;
   struct Window {  // double cell: the opening in the divider
     double center = 0.020;  // x_l, from the left piston's mean position [m]

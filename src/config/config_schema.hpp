@@ -99,6 +99,10 @@ void visit_config(V& v, Config& c) {
   v.value("cell.width", c.cell.width, "width W along y [m] (of each compartment in the double cell)",
           Rule::positive());
   v.value("cell.height", c.cell.height, "height H along z [m]", Rule::positive());
+  v.value("cell.divider_thickness", c.cell.divider_thickness,
+          "double cell: thickness of the divider between the compartments [m]; the window is a tunnel through "
+          "it and the cell is 2W + thickness wide; 0 (the brief): a plate of zero thickness",
+          Rule::non_negative());
 
   v.value("window.center", c.window.center, "double cell: x_l, the window centre's distance from the left piston [m]",
           Rule::non_negative());

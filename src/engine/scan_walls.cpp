@@ -138,25 +138,27 @@ void System::scan_walls(std::size_t particle_begin, std::size_t particle_end, Bl
       }
       continue;
     }
-    // Divider plate: face, edge or corner by one rule, the normal from the closest solid point
-    // to the centre. Few particles touch a plate; these stay scalar.
+    // Divider plate: face, edge, corner or tunnel wall by one rule, the normal from the closest
+    // solid point to the centre. Few particles touch a plate; these stay scalar.
     const DividerPlate& d = plates_[k - nplanes];
+    const double reach = R + d.half_thickness;
     nhits = compact_passing(lo, hi_e, [&](std::size_t e) {
       const std::uint32_t i = entry[e];
-      return (std::abs(pos[1][i] - d.y0) < R) | ((bits[i] & bit) != 0);
+      return (std::abs(pos[1][i] - d.y0) < reach) | ((bits[i] & bit) != 0);
     }, hits);
     w.reserve_rows(w.size + nhits);
     const std::uint32_t plate_bit = 1u << (k - nplanes);
     for (std::size_t h = 0; h < nhits; ++h) {
       const std::uint32_t i = entry[hits[h]];
-      // Only a centre within R of the plane can have crossed it in the last step.
+      // Only a centre within R of the slab can have crossed its mid-plane in the last step.
       const bool upper = d.upper_side(pos[1][i]);
       if (upper != ((plate_side_bits_[i] & plate_bit) != 0))
         out.crossings.push_back({i, k - nplanes, upper, pos[0][i], pos[1][i], pos[2][i]});
       const bool was_touching = (bits[i] & bit) != 0;
       double cx, cz;
       const bool solid = d.closest_point(pos[0][i], pos[2][i], cx, cz);
-      const double dx = pos[0][i] - cx, dy = pos[1][i] - d.y0, dz = pos[2][i] - cz;
+      const double cy = d.closest_y(pos[1][i]);
+      const double dx = pos[0][i] - cx, dy = pos[1][i] - cy, dz = pos[2][i] - cz;
       const double r2 = dx * dx + dy * dy + dz * dz;
       if (!(solid && r2 < R * R && r2 > 0.0)) {
         if (was_touching) out.releases.push_back({i, k});
@@ -173,7 +175,7 @@ void System::scan_walls(std::size_t particle_begin, std::size_t particle_end, Bl
       const ContactForce c = evaluate(wall_law_, nx, ny, nz, delta, now, full);
       const Vec3 torque = contact_torque(arm, nx, ny, nz, c);
       append(i, c.fx, c.fy, c.fz, torque.x, torque.y, torque.z, delta, c.dissipation, 0.0);  // a plate does no work
-      if (!was_touching) out.onsets.push_back({i, k, cx, d.y0, cz});
+      if (!was_touching) out.onsets.push_back({i, k, cx, cy, cz});
     }
   }
   out.wall_start[nwalls] = w.size;

@@ -1,8 +1,12 @@
 #pragma once
-// A zero-thickness plate in the plane y = y0 with a rectangular opening: the divider of the
-// two-compartment cell and its window. Particles touch the plate's faces and the rim of the
-// opening (edges and corners) through one routine: the closest point of the solid plate to
-// the sphere centre. Pure geometry, static, no config.
+// A plate about the plane y = y0 with a rectangular opening: the divider of the two-compartment
+// cell and its window. Of zero thickness by default (the brief); with a half-thickness h the
+// plate fills |y - y0| <= h and the window is a tunnel through it. Particles touch the plate's
+// faces, the rim of the opening (edges and corners) and, in a thick plate, the tunnel's walls
+// through one routine: the closest point of the solid plate to the sphere centre. The solid is
+// a product, (plate minus the open opening) in (x, z) times [y0 - h, y0 + h] in y, so its
+// closest point is the closest point in (x, z) with y clamped to the slab. Pure geometry,
+// static, no config.
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -19,7 +23,8 @@ struct Rect2 {  // in the plate's (x, z) coordinates
 
 struct DividerPlate {
   std::string name = "divider";
-  double y0 = 0.0;   // plane of the plate
+  double y0 = 0.0;   // mid-plane of the plate: the compartments' boundary
+  double half_thickness = 0.0;
   Rect2 plate{};     // extent of the plate in (x, z)
   Rect2 opening{};   // the window, cut out of the plate
 
@@ -52,10 +57,14 @@ struct DividerPlate {
     return best < INFINITY;
   }
 
-  // Whether a centre is within `margin` of the plate's plane and of its extent (a candidate
+  // The y of the plate's closest solid point to a centre at y: on a face, or the centre's own
+  // y inside the slab (in the tunnel). y0 itself for a zero-thickness plate.
+  double closest_y(double py) const { return std::clamp(py, y0 - half_thickness, y0 + half_thickness); }
+
+  // Whether a centre is within `margin` of the plate's slab and of its extent (a candidate
   // for contact, by the list upkeep's reach).
   bool within(double x, double y, double z, double margin) const {
-    return std::abs(y - y0) < margin && x >= plate.x_lo - margin && x <= plate.x_hi + margin &&
+    return std::abs(y - y0) < margin + half_thickness && x >= plate.x_lo - margin && x <= plate.x_hi + margin &&
            z >= plate.z_lo - margin && z <= plate.z_hi + margin;
   }
 
@@ -70,15 +79,35 @@ struct DividerPlate {
            z <= opening.z_hi + tolerance;
   }
 
-  // Whether the solid plate lies between two centres a and b: they are strictly on opposite
-  // sides of the plane and the segment between them crosses it on the solid part (rim
-  // included), so no contact between them can exist.
+  // Whether the solid plate lies between two centres a and b, so that no contact between
+  // them can exist. Zero thickness: they are strictly on opposite sides of the plane and the
+  // segment between them crosses it on the solid part (rim included). A thick plate: the part
+  // of the segment inside the slab meets the solid; the opening is convex, so that part stays
+  // in the open opening exactly when both its ends do.
   bool separates(double ax, double ay, double az, double bx, double by, double bz) const {
     const double da = ay - y0, db = by - y0;
-    if (!(da * db < 0.0)) return false;
-    const double s = da / (da - db);  // where the segment meets the plane, from a
-    const double x = ax + s * (bx - ax), z = az + s * (bz - az);
-    return plate.contains(x, z) && !opening.contains_strictly(x, z);
+    if (half_thickness == 0.0) {
+      if (!(da * db < 0.0)) return false;
+      const double s = da / (da - db);  // where the segment meets the plane, from a
+      const double x = ax + s * (bx - ax), z = az + s * (bz - az);
+      return plate.contains(x, z) && !opening.contains_strictly(x, z);
+    }
+    const double h = half_thickness;
+    // The segment's parameter range inside the slab, [s_in, s_out] within [0, 1].
+    double s_in = 0.0, s_out = 1.0;
+    if (da == db) {
+      if (std::abs(da) > h) return false;
+    } else {
+      const double s_lo = (-h - da) / (db - da), s_hi = (h - da) / (db - da);
+      s_in = std::max(0.0, std::min(s_lo, s_hi));
+      s_out = std::min(1.0, std::max(s_lo, s_hi));
+      if (s_in > s_out) return false;
+    }
+    const auto solid_at = [&](double s) {
+      const double x = ax + s * (bx - ax), z = az + s * (bz - az);
+      return plate.contains(x, z) && !opening.contains_strictly(x, z);
+    };
+    return solid_at(s_in) || solid_at(s_out);
   }
 
 };

@@ -33,8 +33,18 @@ std::string_view without_header(std::string_view text) {
 }
 }  // namespace
 
+// The text as written, or else the file read back and resolved by this build: a key added
+// since the file was written then takes its default, which by the rule for new keys (a default
+// that keeps the earlier behaviour bitwise, docs/config.md) is what the older build ran. Every
+// key the older build knew is written out in the file, so a changed default or value differs.
 bool same_config(const std::string& file_text, const Config& resolved) {
-  return without_header(file_text) == without_header(config_to_string(resolved));
+  const std::string want = config_to_string(resolved);
+  if (without_header(file_text) == without_header(want)) return true;
+  try {
+    return without_header(config_to_string(resolve_config(load_config_string(file_text)))) == without_header(want);
+  } catch (const std::exception&) {
+    return false;  // a file this build cannot read (a key since removed or renamed): another run
+  }
 }
 
 namespace {
@@ -204,6 +214,7 @@ nlohmann::json run_to_directory(const Config& config, const std::filesystem::pat
     geometry["window_width"] = resolved.window.width;
     geometry["window_bottom"] = resolved.window.bottom;
     geometry["window_height"] = *resolved.window.height;
+    geometry["divider_thickness"] = resolved.cell.divider_thickness;
   }
   summary["geometry"] = geometry;
   summary["drive"] = {{"amplitude", resolved.drive.amplitude},

@@ -1,7 +1,7 @@
 // The two-compartment cell of paper section 3.2.1 (the SJ-10 cell): compartments
-// [0, L] x [0, W] x [0, H] (1) and [0, L] x [W, 2W] x [0, H] (2), a zero-thickness divider at
-// y = W with a window centred x_l from the left pistons, and four pistons, each closing one
-// end of one compartment.
+// [0, L] x [0, W] x [0, H] (1) and [0, L] x [W + D, 2W + D] x [0, H] (2), between them a
+// divider of thickness D (cell.divider_thickness; zero by default, the brief) with a window
+// centred x_l from the left pistons, and four pistons, each closing one end of one compartment.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -26,7 +26,7 @@ Box compartment_region(const Config& c, int k) {
   const double R = c.particles.radius, W = c.cell.width;
   const PistonConfig& left = k == 0 ? c.pistons.left_1 : c.pistons.left_2;
   const PistonConfig& right = k == 0 ? c.pistons.right_1 : c.pistons.right_2;
-  const double y0 = k * W;
+  const double y0 = k * (W + c.cell.divider_thickness);
   return {{*left.amplitude + R, y0 + R, R}, {c.cell.length - *right.amplitude - R, y0 + W - R, c.cell.height - R}};
 }
 
@@ -112,14 +112,15 @@ void resolve_double_cell(Config& c) {
 
 Scenario build_double_cell(const Config& c, const std::filesystem::path& out_dir) {
   const double R = c.particles.radius, L = c.cell.length, W = c.cell.width, H = c.cell.height;
+  const double D = c.cell.divider_thickness, mid = W + 0.5 * D;  // the compartments meet at y = mid
 
   SystemSetup setup = base_setup(c);
   const auto plane = PlaneWall::make;
   setup.walls.push_back(plane("side_y0", 1, +1, SinusoidalMotion{}));
-  setup.walls.push_back(plane("side_y2W", 1, -1, SinusoidalMotion{2.0 * W, 0, 0, 0}));
+  setup.walls.push_back(plane("side_y2W", 1, -1, SinusoidalMotion{2.0 * W + D, 0, 0, 0}));
   setup.walls.push_back(plane("bottom_z0", 2, +1, SinusoidalMotion{}));
   setup.walls.push_back(plane("top_zH", 2, -1, SinusoidalMotion{H, 0, 0, 0}));
-  // Pistons act on the particles whose centre is in their compartment (y below or above W).
+  // Pistons act on the particles whose centre is in their compartment (y below or above mid).
   struct PistonSpec {
     const char* name;
     const PistonConfig* cfg;
@@ -127,10 +128,10 @@ Scenario build_double_cell(const Config& c, const std::filesystem::path& out_dir
     double mean;
     double y_lo, y_hi;
   };
-  const PistonSpec pistons[] = {{"left_1", &c.pistons.left_1, +1, 0.0, -kInf, W},
-                                {"left_2", &c.pistons.left_2, +1, 0.0, W, kInf},
-                                {"right_1", &c.pistons.right_1, -1, L, -kInf, W},
-                                {"right_2", &c.pistons.right_2, -1, L, W, kInf}};
+  const PistonSpec pistons[] = {{"left_1", &c.pistons.left_1, +1, 0.0, -kInf, mid},
+                                {"left_2", &c.pistons.left_2, +1, 0.0, mid, kInf},
+                                {"right_1", &c.pistons.right_1, -1, L, -kInf, mid},
+                                {"right_2", &c.pistons.right_2, -1, L, mid, kInf}};
   double x_lo = 0.0, x_hi = L;
   for (const auto& p : pistons) {
     PlaneWall w = plane(std::string("piston_") + p.name, 0, p.side, motion_of(*p.cfg, p.mean));
@@ -141,12 +142,13 @@ Scenario build_double_cell(const Config& c, const std::filesystem::path& out_dir
     setup.walls.push_back(w);
   }
   DividerPlate divider;
-  divider.y0 = W;
+  divider.y0 = mid;
+  divider.half_thickness = 0.5 * D;
   divider.plate = {x_lo - R, x_hi + R, 0.0, H};
   const auto& win = c.window;
   divider.opening = {win.center - 0.5 * win.width, win.center + 0.5 * win.width, win.bottom, win.bottom + *win.height};
   setup.plates.push_back(divider);
-  setup.domain = {{x_lo - R, 0.0, 0.0}, {x_hi + R, 2.0 * W, H}};
+  setup.domain = {{x_lo - R, 0.0, 0.0}, {x_hi + R, 2.0 * W + D, H}};
 
   const auto n = static_cast<std::size_t>(c.particles.count);
   const auto state = initial_state(c, {compartment_region(c, 0), compartment_region(c, 1)}, {n / 2, n - n / 2});

@@ -28,6 +28,8 @@ void check_single_cell(const Config& c) {
     throw ConfigError("cell.width", fmt::format("{:g} m leaves no room for a particle of radius {:g} m", c.cell.width, R));
   if (c.cell.height <= 2.0 * R)
     throw ConfigError("cell.height", fmt::format("{:g} m leaves no room for a particle of radius {:g} m", c.cell.height, R));
+  if (c.cell.divider_thickness != 0.0)
+    throw ConfigError("cell.divider_thickness", "the single cell has no divider; remove the key, or use cell.kind = \"double\"");
   if (L - A <= 2.0 * R)
     throw ConfigError("drive.amplitude", fmt::format("{:g} m: the piston stroke reaches within 2R of the cool end "
                                                      "(cell.length = {:g} m)", A, L));
