@@ -870,19 +870,26 @@ def plot_eps1(run_dir, summary, ts, config):
     ax.plot(t, [abs(e) for e in eps1], color="#4477aa", alpha=0.3, lw=1, label="$|\\varepsilon_1|$")
     ax.plot(t, eps1, color="#223355", lw=1.2, label="$\\varepsilon_1 = (N_1 - N/2)/N$")
     verdict = ""
+    level = 0.0  # the line drawn: eps, or for an undecided run the raw mean |eps_1|
     if seg:
-        eps = seg.get("eps", 0.0)
-        verdict = "segregated" if seg.get("segregated") else "no segregation"
+        eps = seg.get("eps")
+        verdict = seg.get("verdict") or ("segregated" if seg.get("segregated") else "no segregation")
         if seg.get("still_changing"):
             verdict += " (still changing at the end: eps is a lower bound)"
+        if eps is not None:
+            level, what = eps, f"$\\varepsilon$ = {eps:.3g}, mean $|\\varepsilon_1|$ over the eps interval"
+        elif seg.get("eps_raw") is not None:
+            level = seg["eps_raw"]
+            what = f"mean $|\\varepsilon_1|$ = {level:.3g} over the eps interval (no eps: {verdict})"
+        else:
+            what = None
         for sign in (1.0, -1.0):
-            ax.axhline(sign * eps, color="#cc3311", ls="--", lw=1,
-                       label=f"$\\varepsilon$ = {eps:.3g}, mean $|\\varepsilon_1|$ over the eps interval"
-                       if sign > 0 else None)
+            if what:
+                ax.axhline(sign * level, color="#cc3311", ls="--", lw=1, label=what if sign > 0 else None)
         if seg.get("tau") is not None:
             ax.axvline(seg["tau"], color="#228833", ls=":", lw=1.5, label=f"$\\tau$ = {seg['tau']:.3g} s")
     # |eps_1| <= 1/2; zoom in on small imbalances so that the steady level is readable.
-    top = max([abs(e) for e in eps1] + [seg.get("eps", 0.0) if seg else 0.0])
+    top = max([abs(e) for e in eps1] + [level])
     lim = min(0.52, max(0.05, 1.25 * top))
     ax.set_ylim(-lim, lim)
     if t[-1] > t[0]:
