@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """How soon a double cell segregates, as a distribution over seeds.
 
-    /usr/bin/python3 python/granseg_development.py SWEEP_DIR [--by T] [--csv OUT]
+    /usr/bin/python3 python/granseg_development.py SWEEP_DIR [--by T] [--csv OUT] [--plot PNG]
 
 Near the critical N the even state is metastable and the time to leave it is random, so one
 run's development time says little. This reads a sweep's results.csv (every finished run's
@@ -16,6 +16,8 @@ empty when not within the run) and prints, per point and level, a Markdown table
   - the median time: the middle of the sorted times when more than half reached the level
     (with every run censored at the same time, the Kaplan-Meier median is the sample median),
     else '>T' with T the earliest censoring time.
+With --plot, a figure of every run's centred 5 s mean of |eps_1| against t (from its
+timeseries.csv), the levels and the time T marked.
 """
 import argparse
 import csv
@@ -54,11 +56,58 @@ def summarize(times, ends, by):
     return out
 
 
+def centred_mean(t, values, window=5.0):
+    """Mean of values over [t - window/2, t + window/2] at each row, the window shrunk
+    symmetrically near the start and the curve stopped window/2 before the end (as granseg's
+    development times use it)."""
+    import numpy as np
+    t, v = np.asarray(t, float), np.asarray(values, float)
+    c = np.concatenate([[0.0], np.cumsum(v)])
+    half = np.minimum(0.5 * window, t - t[0])
+    lo = np.searchsorted(t, t - half, side="left")
+    hi = np.searchsorted(t, t + half, side="right")
+    keep = t <= t[-1] - 0.5 * window
+    return t[keep], ((c[hi] - c[lo]) / (hi - lo))[keep]
+
+
+def plot_runs(sweep_dir, rows, by, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(8, 4.8))
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    several = len({x["point"] for x in rows}) > 1
+    for k, r in enumerate(sorted(rows, key=lambda r: (r["point"], int(r["seed"])))):
+        ts = f"{sweep_dir}/runs/{r['point']}/s{r['seed']}/timeseries.csv"
+        try:
+            with open(ts) as f:
+                data = list(csv.DictReader(f))
+        except OSError:
+            continue
+        t, m = centred_mean([float(d["t"]) for d in data], [abs(float(d["eps_1"])) for d in data])
+        label = f"seed {r['seed']}" + (f" ({r['point']})" if several else "")
+        ax.plot(t, m, lw=1.2, color=colors[k % len(colors)], label=label)
+    for level in LEVELS:
+        ax.axhline(float(level), color="0.6", ls=":", lw=1)
+    ax.axvline(by, color="#cc3311", ls="--", lw=1.2, label=f"t = {by:g} s")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("$|\\varepsilon_1|$, centred 5 s mean")
+    ax.set_ylim(0, 0.5)
+    ax.set_xlim(left=0)
+    ax.legend(fontsize="small", ncol=2, loc="upper left")
+    ax.set_title(f"Development of the segregation over seeds ({len(rows)} runs; dotted: the levels 0.1, 0.2, 0.3)",
+                 fontsize="medium")
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    print(f"granseg_development: wrote {path}")
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("sweep_dir")
     p.add_argument("--by", type=float, default=176.0, help="time for the fraction developed (default 176 s)")
     p.add_argument("--csv", help="write the per-level summary here")
+    p.add_argument("--plot", help="write the figure of every run's |eps_1|(t) here (PNG)")
     a = p.parse_args(argv)
     try:
         with open(f"{a.sweep_dir}/results.csv") as f:
@@ -93,6 +142,8 @@ def main(argv=None):
                           "fraction_by_lo68": s.get("by_lo", ""), "fraction_by_hi68": s.get("by_hi", ""),
                           "median": s.get("median", ""), "median_lower_bound": s.get("median_bound", "")})
     print(f"\n(fractions with their 68 % Wilson interval; '>T': not reached within the run, censored)")
+    if a.plot:
+        plot_runs(a.sweep_dir, rows, a.by, a.plot)
     if a.csv:
         with open(a.csv, "w", newline="") as f:
             w = csv.DictWriter(f, fieldnames=list(table[0]))

@@ -176,6 +176,7 @@ def plot_sweep(sweep_dir, model_dir=None):
     for r in rows:
         groups.setdefault(tuple(r[k] for k in others), []).append(r)
     fig, (ax_eps, ax_tau) = plt.subplots(1, 2, figsize=(11, 4.5))
+    plotted = set()
     for k, (label, rs) in enumerate(sorted(groups.items())):
         rs = sorted(rs, key=lambda r: number(r[x_key]))
         color = WINDOW_COLORS[k % len(WINDOW_COLORS)]
@@ -184,6 +185,7 @@ def plot_sweep(sweep_dir, model_dir=None):
             pts = [(number(r[x_key]), number(r[col + "_mean"]), number(r[col + "_stderr"]) or 0.0)
                    for r in rs if r[col + "_mean"] != ""]
             if pts:
+                plotted.add(col)
                 ax.errorbar([p[0] for p in pts], [p[1] for p in pts], yerr=[p[2] for p in pts], marker="o", ms=4,
                             capsize=2, color=color, label=name)
     if model_dir:
@@ -208,9 +210,13 @@ def plot_sweep(sweep_dir, model_dir=None):
     ax_eps.set_ylim(-0.01, 0.52)
     ax_tau.set_ylabel("$\\tau$ [s] (segregated runs)")
     ax_tau.set_ylim(bottom=0)
-    for ax in (ax_eps, ax_tau):
+    for ax, col in ((ax_eps, "eps"), (ax_tau, "tau")):
         ax.set_xlabel(x_key)
-        if others:
+        if col not in plotted:
+            # No point has the value: every run not resolved, not segregated or unfinished.
+            ax.text(0.5, 0.5, f"no point has a {col}\n(see results.csv: verdict per run)", transform=ax.transAxes,
+                    ha="center", va="center", color="0.4")
+        if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize="small")
     runs = sum(int(r["runs"]) for r in rows)
     configs = sorted(glob.glob(os.path.join(sweep_dir, "runs", "*", "s*", "config.toml")))
