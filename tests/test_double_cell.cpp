@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 
 #include "measure/compartment_counter.hpp"
 #include "measure/containment_guard.hpp"
@@ -45,6 +46,17 @@ Config still_cell(const std::string& name, const std::vector<Body>& bodies, doub
   c.measure.containment_check_steps = 1;
   return c;
 }
+// Steps the scenario to its end with its observers, calling check(system) after each step.
+void step_checking(Scenario& sc, const std::function<void(const System&)>& check) {
+  auto obs = sc.observer_list();
+  for (auto* o : obs) o->start(*sc.system);
+  for (std::uint64_t k = 0; k < sc.total_steps; ++k) {
+    sc.system->step();
+    for (auto* o : obs) o->after_step(*sc.system);
+    check(*sc.system);
+    if (::testing::Test::HasFatalFailure()) return;
+  }
+}
 }  // namespace
 
 TEST(DoubleCell, ParticleThroughTheMiddleOfTheWindowTouchesNothing) {
@@ -52,13 +64,7 @@ TEST(DoubleCell, ParticleThroughTheMiddleOfTheWindowTouchesNothing) {
   Config c = still_cell("through", {{{xl, W - 3 * kR, H / 2}, {0, 0.1, 0}, {}}}, 0.8, 0.3);
   c.run.duration = 0.06;  // 6 mm of travel: from 1.5 mm before the divider to 4.5 mm past it
   Scenario sc = build_scenario(c);
-  auto obs = sc.observer_list();
-  for (auto* o : obs) o->start(*sc.system);
-  for (std::uint64_t k = 0; k < sc.total_steps; ++k) {
-    sc.system->step();
-    for (auto* o : obs) o->after_step(*sc.system);
-    ASSERT_EQ(sc.system->ledger().contacts, 0u) << "contact at t = " << sc.system->time();
-  }
+  step_checking(sc, [](const System& s) { ASSERT_EQ(s.ledger().contacts, 0u) << "contact at t = " << s.time(); });
   auto* cc = find_observer<CompartmentCounter>(sc);
   EXPECT_EQ(cc->crossings_12(), 1u);
   EXPECT_EQ(cc->crossings_21(), 0u);
@@ -132,9 +138,13 @@ TEST(DoubleCell, NearAWindowCornerTheCloserEdgeGivesTheNormal) {
   rim_bounce(c, {x_edge + 0.6 * kR, W - 2 * kR, z_edge + 0.3 * kR}, {1, 0, 0}, {x_edge + 0.6 * kR, W, z_edge}, 0.8);
 }
 
-TEST(DoubleCell, PopulationsAndCrossingsAddUpExactly) {
+namespace {
+// N_1 + N_2 = N and N_1(t) - N_1(0) = crossings 2->1 minus 1->2 at every row, and the final N_1
+// counted again from the positions (the compartments meet at y = W + D/2).
+void populations_and_crossings_add_up(double divider_thickness) {
   Config c;
   c.cell.kind = "double";
+  c.cell.divider_thickness = divider_thickness;
   c.particles.count = 400;
   c.drive.frequency = 25.0;  // lively traffic through the window
   c.run.duration = 0.6;
@@ -156,10 +166,13 @@ TEST(DoubleCell, PopulationsAndCrossingsAddUpExactly) {
   }
   // Independent count of the final population from the positions.
   std::int64_t n1 = 0;
-  for (double y : sc.system->positions().y) n1 += y < c.cell.width ? 1 : 0;
+  for (double y : sc.system->positions().y) n1 += y < c.cell.width + 0.5 * divider_thickness ? 1 : 0;
   EXPECT_EQ(cc->n1(), n1);
   EXPECT_GT(cc->crossings_12() + cc->crossings_21(), 10u) << "the test needs traffic through the window";
 }
+}  // namespace
+
+TEST(DoubleCell, PopulationsAndCrossingsAddUpExactly) { populations_and_crossings_add_up(0.0); }
 
 TEST(DoubleCell, ALeftPistonDrivenAloneNeverTouchesTheOtherCompartment) {
   const double W = 0.025, H = 0.025;
@@ -314,15 +327,12 @@ TEST(ThickDivider, ParticleThroughTheTunnelTouchesNothingAndCrossesAtTheMidPlane
   Config c = thick(still_cell("tunnel", {{{xl, W - 3 * kR, H / 2}, {0, 0.1, 0}, {}}}, 0.8, 0.3));
   c.run.duration = 0.065;
   Scenario sc = build_scenario(c);
-  auto obs = sc.observer_list();
-  for (auto* o : obs) o->start(*sc.system);
-  for (std::uint64_t k = 0; k < sc.total_steps; ++k) {
-    sc.system->step();
-    for (auto* o : obs) o->after_step(*sc.system);
-    ASSERT_EQ(sc.system->ledger().contacts, 0u) << "contact at t = " << sc.system->time();
-    const bool past_mid = sc.system->snapshot().y[0] >= W + 0.5 * kD;
-    ASSERT_EQ(find_observer<CompartmentCounter>(sc)->n1(), past_mid ? 0 : 1) << "y = " << sc.system->snapshot().y[0];
-  }
+  const CompartmentCounter* counter = find_observer<CompartmentCounter>(sc);
+  step_checking(sc, [&](const System& s) {
+    ASSERT_EQ(s.ledger().contacts, 0u) << "contact at t = " << s.time();
+    const double y = s.snapshot().y[0];
+    ASSERT_EQ(counter->n1(), y >= W + 0.5 * kD ? 0 : 1) << "y = " << y;
+  });
   EXPECT_GT(sc.system->snapshot().y[0], W + kD + kR);
   EXPECT_EQ(find_observer<CompartmentCounter>(sc)->crossings_12(), 1u);
   EXPECT_EQ(sc.system->snapshot().vy[0], 0.1);
@@ -410,31 +420,7 @@ TEST(ThickDivider, RandomStartKeepsClearOfTheSlabAndTheCellIsWiderByD) {
   EXPECT_EQ(far_side.motion.mean, 2 * W + kD);
 }
 
-TEST(ThickDivider, PopulationsAndCrossingsAddUpExactly) {
-  Config c;
-  c.cell.kind = "double";
-  c.cell.divider_thickness = kD;
-  c.particles.count = 400;
-  c.drive.frequency = 25.0;
-  c.run.duration = 0.6;
-  c.run.output_interval = 0.005;
-  c.run.progress_interval = 0;
-  Scenario sc = build_scenario(c);
-  run_scenario(sc);
-  const auto& ts = *sc.timeseries;
-  const auto iN1 = ts.column("N_1"), iN2 = ts.column("N_2"), ic12 = ts.column("crossings_12"),
-             ic21 = ts.column("crossings_21");
-  const double n1_0 = ts.rows().front()[iN1];
-  for (const auto& row : ts.rows()) {
-    EXPECT_EQ(row[iN1] + row[iN2], 400.0);
-    EXPECT_EQ(row[iN1] - n1_0, row[ic21] - row[ic12]);
-  }
-  std::int64_t n1 = 0;
-  for (double y : sc.system->positions().y) n1 += y < c.cell.width + 0.5 * kD ? 1 : 0;
-  auto* cc = find_observer<CompartmentCounter>(sc);
-  EXPECT_EQ(cc->n1(), n1);
-  EXPECT_GT(cc->crossings_12() + cc->crossings_21(), 10u) << "the test needs traffic through the tunnel";
-}
+TEST(ThickDivider, PopulationsAndCrossingsAddUpExactly) { populations_and_crossings_add_up(kD); }
 
 TEST(ThickDivider, OnlyTheDoubleCellTakesAThickness) {
   Config c;
