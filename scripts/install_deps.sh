@@ -5,7 +5,7 @@ packages=(
   build-essential cmake
   libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev
   libboost-dev libgtest-dev libbenchmark-dev
-  python3 python3-matplotlib python3-numpy python3-pytest
+  python3 python3-matplotlib python3-numpy python3-scipy python3-pytest
   pybind11-dev python3-dev
   clang libclang-rt-14-dev
   openmpi-bin libopenmpi-dev
