@@ -29,7 +29,7 @@ if [ ! -x "$bin" ]; then
   echo "background_studies: binary of $(git rev-parse --short HEAD) copied to $bin"
 fi
 
-calibration=(sj10_development wall tangential_damping cell_length drive_amplitude tau_definition window_20hz divider_thickness)
+calibration=(sj10_development wall tangential_damping sj10_wall cell_length drive_amplitude tau_definition window_20hz divider_thickness)
 # the zero-g studies first (the gravity ones need the bed regime's cost)
 zero_g=(fig9 fig10_ fig11 fig8 sensitivity)
 gravity=(fig10b fig12)
