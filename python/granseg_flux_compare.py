@@ -2,6 +2,7 @@
 """Whether two flux tables F(N) differ, count by count, with a stated rule.
 
     /usr/bin/python3 python/granseg_flux_compare.py BASE.csv OTHER.csv [OTHER2.csv ...] [--window x20mm]
+        [--scale S1 S2 ...]
 
 Each table is a flux.csv of `granseg flux` or of a calibration sweep (flux/gNNN/flux.csv:
 N, window, rate, rate_stderr). For every OTHER table against BASE, on the counts both have
@@ -14,6 +15,8 @@ for the window:
   - the mean ratio F_other / F_base over the common counts, with its standard error from the
     per-count errors (propagated, the counts independent), to say how large a difference is;
   - the count with the largest |z|.
+With --scale, each OTHER table's rates and errors are multiplied by its factor first: e.g. the
+zero-g scaling test compares F(N) at f with the base's at f0 scaled by f0 / f.
 Prints one Markdown row per OTHER table.
 """
 import argparse
@@ -24,12 +27,12 @@ import sys
 from scipy.stats import chi2
 
 
-def read_table(path, window):
+def read_table(path, window, scale=1.0):
     rows = {}
     with open(path) as f:
         for r in csv.DictReader(f):
             if r["window"] == window and r["rate"] != "":
-                rows[int(float(r["N"]))] = (float(r["rate"]), float(r["rate_stderr"] or 0.0))
+                rows[int(float(r["N"]))] = (scale * float(r["rate"]), scale * float(r["rate_stderr"] or 0.0))
     return rows
 
 
@@ -62,7 +65,12 @@ def main(argv=None):
     ap.add_argument("base")
     ap.add_argument("others", nargs="+")
     ap.add_argument("--window", default="x20mm")
+    ap.add_argument("--scale", type=float, nargs="+", help="a factor on each OTHER table's rates, in order")
     a = ap.parse_args(argv)
+    scales = a.scale or [1.0] * len(a.others)
+    if len(scales) != len(a.others):
+        print(f"granseg_flux_compare: {len(scales)} --scale factors for {len(a.others)} tables", file=sys.stderr)
+        return 2
     try:
         base = read_table(a.base, a.window)
     except (OSError, KeyError, ValueError) as e:
@@ -71,8 +79,10 @@ def main(argv=None):
     print(f"base {a.base}, window {a.window}\n")
     print("| table | counts | mean F / F_base | chi^2 / dof | p | counts beyond 2 sigma | largest z (N) | verdict |")
     print("|---|---|---|---|---|---|---|---|")
-    for path in a.others:
-        c = compare(base, read_table(path, a.window))
+    for path, scale in zip(a.others, scales):
+        c = compare(base, read_table(path, a.window, scale))
+        if scale != 1.0:
+            path = f"{path} x {scale:g}"
         if c is None:
             print(f"| {path} | 0 | - | - | - | - | - | no common counts |")
             continue

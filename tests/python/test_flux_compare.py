@@ -46,3 +46,14 @@ def test_only_common_counts_are_compared():
     c = fc.compare(table([(100, 10.0, 1.0), (200, 20.0, 1.0)]), table([(200, 20.0, 1.0), (300, 5.0, 1.0)]))
     assert c["counts"] == 1 and c["chi2"] == 0.0
     assert fc.compare(table([(100, 1.0, 1.0)]), table([(300, 1.0, 1.0)])) is None
+
+
+def test_a_scaled_table_matches_the_base_it_was_scaled_from(tmp_path, capsys):
+    # F at twice the drive frequency, twice the rates: scaled by 1/2 it is the base again.
+    base, fast = tmp_path / "base.csv", tmp_path / "fast.csv"
+    base.write_text("N,window,rate,rate_stderr\n100,x20mm,10,1\n200,x20mm,20,1\n")
+    fast.write_text("N,window,rate,rate_stderr\n100,x20mm,20,2\n200,x20mm,40,2\n")
+    assert fc.main([str(base), str(fast), "--scale", "0.5"]) == 0
+    row = capsys.readouterr().out.strip().splitlines()[-1]
+    assert "x 0.5 | 2 | 1.000 ± " in row and "0.0 / 2" in row and row.endswith("not distinguishable |")
+    assert fc.main([str(base), str(fast), "--scale", "0.5", "2"]) == 2
