@@ -243,9 +243,15 @@ def plot_flux_groups(sweep_dir):
     window = next((r["window"] for r in critical.values() if r.get("window")), None)
     fig, (ax_f, ax_c) = plt.subplots(1, 2, figsize=(12, 4.8), gridspec_kw={"width_ratios": [3, 2]})
     labels, ncs, errs = [], [], []
+    def short(value):
+        try:
+            return f"{float(value):.4g}"
+        except ValueError:
+            return value
+
     for k, g in enumerate(groups):
-        label = ", ".join(f"{key.split('.')[-2] + '.' if key.count('.') > 1 else ''}{key.split('.')[-1]} = {g[key]}"
-                          for key in keys)
+        label = ", ".join(f"{key.split('.')[-2] + '.' if key.count('.') > 1 else ''}{key.split('.')[-1]} = "
+                          f"{short(g[key])}" for key in keys)
         table = os.path.join(sweep_dir, "flux", g["group"], "flux.csv")
         if not os.path.exists(table):
             continue
@@ -264,8 +270,9 @@ def plot_flux_groups(sweep_dir):
     ax_f.set_xlabel("N (particles in the single cell)")
     ax_f.set_ylabel(f"F(N): collisions per second, window {window or '?'}")
     ax_f.set_xlim(left=0)
-    ax_f.set_ylim(bottom=0)
-    ax_f.legend(fontsize="x-small")
+    top = ax_f.get_ylim()[1]
+    ax_f.set_ylim(0, 1.3 * top)  # room for the legend above the curves
+    ax_f.legend(fontsize="x-small", loc="upper left")
     ys = list(range(len(labels)))
     for y, nc, e in zip(ys, ncs, errs):
         if nc is None:
@@ -275,7 +282,7 @@ def plot_flux_groups(sweep_dir):
             ax_c.errorbar([nc], [y], xerr=[e], marker="s", ms=5, capsize=3, color="k")
     ax_c.set_yticks(ys)
     ax_c.set_yticklabels(labels, fontsize="x-small")
-    ax_c.invert_yaxis()
+    ax_c.set_ylim(len(labels) - 0.5, -0.5)  # first group on top, none on the frame
     ax_c.set_xlabel("critical total $N_c$ = 2 x argmax F (bootstrap spread)")
     configs = sorted(glob.glob(os.path.join(sweep_dir, "runs", "*", "s*", "config.toml")))
     caption = config_caption(read_toml(configs[0]) if configs else None, n=False, seeds=[])

@@ -307,6 +307,16 @@ TEST(FluxFunction, AMaximumWhereTheDataStopIsNotSupportedByTheTable) {
   const FluxFunction h(flat, FluxSmoothing::pchip);
   ASSERT_TRUE(h.first_maximum().has_value());
   EXPECT_FALSE(supported_first_maximum(h, flat).has_value());
+  // A bump on a plateau: the count after the peak lies below it by 1.5 of its standard errors
+  // (28.5 +- 1 after 30), less than the two the rule asks, and F rises again after it.
+  const std::vector<FluxPoint> bump{{100, 10, 1}, {200, 20, 1}, {300, 30, 1}, {400, 28.5, 1}, {500, 31, 1}};
+  const FluxFunction b(bump, FluxSmoothing::pchip);
+  ASSERT_TRUE(b.first_maximum().has_value());
+  EXPECT_NEAR(b.first_maximum()->n, 300.0, 1e-3);
+  EXPECT_FALSE(supported_first_maximum(b, bump).has_value());
+  // The same with the count after it 2.5 errors down: supported.
+  const std::vector<FluxPoint> drop{{100, 10, 1}, {200, 20, 1}, {300, 30, 1}, {400, 27.5, 1}, {500, 31, 1}};
+  EXPECT_TRUE(supported_first_maximum(FluxFunction(drop, FluxSmoothing::pchip), drop).has_value());
   // Rising to the last count: no maximum at all.
   const std::vector<FluxPoint> rising{{100, 1, 0}, {200, 2, 0}, {300, 3, 0}};
   EXPECT_FALSE(supported_first_maximum(FluxFunction(rising, FluxSmoothing::pchip), rising).has_value());

@@ -227,7 +227,7 @@ bool table_shows_peak(const std::vector<FluxPoint>& points, const FluxFunction::
   const auto below_peak_on = [&](bool before) {
     return std::any_of(points.begin(), points.end(), [&](const FluxPoint& p) {
       const auto n = static_cast<double>(p.n);
-      return (before ? n < peak.n : n > peak.n) && p.rate + p.rate_stderr < peak.rate;
+      return (before ? n < peak.n : n > peak.n) && p.rate + kPeakSignificance * p.rate_stderr < peak.rate;
     });
   };
   return below_peak_on(true) && below_peak_on(false);

@@ -91,9 +91,10 @@ class FluxFunction {
 };
 
 // Whether the table shows `peak` (a maximum of the interpolant built from it): a count below it
-// and a count above it whose rate plus its error lies below the peak. Otherwise the maximum is
-// where the data stop (a partial table that starts at high N peaks at its first count), or lies
-// within the noise of the table's end.
+// and a count above it whose rate lies below the peak by more than kPeakSignificance of its
+// standard errors. Otherwise the maximum is where the data stop (a partial table that starts at
+// high N peaks at its first count), or a bump within the noise of a flat or rising table.
+inline constexpr double kPeakSignificance = 2.0;
 bool table_shows_peak(const std::vector<FluxPoint>& points, const FluxFunction::Peak& peak);
 // f's first maximum when the table f was built from shows it, else empty.
 std::optional<FluxFunction::Peak> supported_first_maximum(const FluxFunction& f, const std::vector<FluxPoint>& points);
