@@ -14,8 +14,12 @@ What is kept of each finished run (a directory with summary.json and config.toml
 config.toml and summary.json as they are; timeseries.csv gzipped and cut to the columns the
 tables, the segregation analysis and the reports read (KEPT_COLUMNS: the energy columns go,
 so `granseg plot RUN` of a restored run skips energy.png); profile.csv gzipped. Checkpoints,
-snapshots and final states are not kept. `save` rewrites only what changed; `restore` leaves
-alone every run that OUT already holds finished, and replaces the files of an unfinished one.
+snapshots and final states are not kept. `save` rewrites only what changed (a run whose files
+vanish while it is read, being run again, is skipped with a message). `restore` leaves alone
+every run that OUT already holds finished, and a run OUT has begun under another config (a
+study file changed since the archive was saved: its checkpoint is the newer work); it puts the
+archived run in place of an unfinished run of the same config (whose run outputs it removes
+first) and of a missing one.
 """
 import argparse
 import csv
@@ -24,10 +28,14 @@ import io
 import os
 import shutil
 import sys
+import tempfile
 
 KEPT_COLUMNS = ["t", "N_1", "N_2", "eps_1", "flux_12", "flux_21", "crossings_12", "crossings_21"]
 PLAIN_FILES = ["config.toml", "summary.json"]
 GZIPPED_FILES = ["timeseries.csv", "profile.csv"]
+# What a run writes into its directory (src/run/run.cpp, kRunOutputs): cleared before a restore.
+RUN_OUTPUTS = ["summary.json", "config.toml", "timeseries.csv", "profile.csv", "final_state.csv",
+               "failed_state.csv", "checkpoint.bin", "snapshots"]
 
 
 def finished_runs(root):
@@ -60,11 +68,17 @@ def write_if_changed(path, data):
         with open(path, "rb") as f:
             if f.read() == data:
                 return False
-    os.makedirs(os.path.dirname(path), exist_ok=True)
-    tmp = path + ".tmp"
-    with open(tmp, "wb") as f:
-        f.write(data)
-    os.replace(tmp, path)
+    directory = os.path.dirname(path)
+    os.makedirs(directory, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=directory, prefix=".granseg_archive.")  # unique: two savers never share one
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
     return True
 
 
@@ -78,18 +92,26 @@ def save(out, archive):
     written = 0
     for rel in runs:
         src, dst = os.path.join(out, rel), os.path.join(archive, rel)
+        try:
+            # Read everything first, write after: a run cleared in between is skipped whole.
+            plain = {}
+            for name in PLAIN_FILES:
+                with open(os.path.join(src, name), "rb") as f:
+                    plain[name] = f.read()
+            gz = {}
+            for name in GZIPPED_FILES:
+                path = os.path.join(src, name)
+                if os.path.exists(path):
+                    with open(path) as f:
+                        text = f.read()
+                    gz[name] = thinned_timeseries(text) if name == "timeseries.csv" else text
+        except OSError as e:
+            print(f"granseg_archive: {rel} skipped ({e}): being run again?", file=sys.stderr)
+            continue
         changed = False
-        for name in PLAIN_FILES:
-            with open(os.path.join(src, name), "rb") as f:
-                changed |= write_if_changed(os.path.join(dst, name), f.read())
-        for name in GZIPPED_FILES:
-            path = os.path.join(src, name)
-            if not os.path.exists(path):
-                continue
-            with open(path) as f:
-                text = f.read()
-            if name == "timeseries.csv":
-                text = thinned_timeseries(text)
+        for name, data in plain.items():
+            changed |= write_if_changed(os.path.join(dst, name), data)
+        for name, text in gz.items():
             changed |= write_if_changed(os.path.join(dst, name + ".gz"), gzip_bytes(text))
         written += changed
     print(f"granseg_archive: {len(runs)} finished runs in {out}, {written} new or changed in {archive}")
@@ -102,11 +124,19 @@ def restore(archive, out):
     for rel in runs:
         src, dst = os.path.join(archive, rel), os.path.join(out, rel)
         if os.path.exists(os.path.join(dst, "summary.json")):
-            continue  # finished here already: this machine's files are at least as complete
+            continue  # finished here already
+        here_config = os.path.join(dst, "config.toml")
+        if os.path.exists(here_config):
+            with open(here_config, "rb") as f, open(os.path.join(src, "config.toml"), "rb") as g:
+                if f.read() != g.read():
+                    continue  # begun here under another config: its checkpoint is the newer work
         os.makedirs(dst, exist_ok=True)
-        for name in ["checkpoint.bin"]:  # an unfinished run's state, now superseded
-            if os.path.exists(os.path.join(dst, name)):
-                os.remove(os.path.join(dst, name))
+        for name in RUN_OUTPUTS:  # an unfinished run of the same config, superseded
+            path = os.path.join(dst, name)
+            if os.path.isdir(path):
+                shutil.rmtree(path)
+            elif os.path.exists(path):
+                os.remove(path)
         for name in GZIPPED_FILES:
             path = os.path.join(src, name + ".gz")
             if os.path.exists(path):

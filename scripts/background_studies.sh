@@ -3,8 +3,13 @@
 # resumable across sessions and across machines. Not part of the test suite.
 #
 #   setsid nohup bash scripts/background_studies.sh > ~/granseg-bg.log 2>&1 &   # start or go on
-#   kill -INT -- -"$(cat ~/granseg-bg.pid)"                                      # stop (checkpoints)
+#   kill -TERM -- -"$(cat ~/granseg-bg.pid)"                                     # stop (checkpoints)
+# (TERM, not INT: a shell started in the background ignores SIGINT and cannot trap it; granseg
+# takes either, writes its checkpoints and exits, and the script saves the archive and stops.)
 #   python3 python/granseg_archive.py save ~/calibration/wall archive/calibration/wall  # by hand
+#
+# GRANSEG_BG_QUICK=1 runs every study with --quick and GRANSEG_ARCHIVE=DIR archives into DIR
+# instead of archive/ (both for trying the script out).
 #
 # Layout: runs in $GRANSEG_BG_ROOT (default $HOME): calibration/<study>/ (one sweep each) and
 # repro_full/out/ (`granseg reproduce --full`); logs in bg-logs/. Their finished runs are
@@ -15,19 +20,24 @@
 #
 # The binary is copied once to $GRANSEG_BG_ROOT/granseg-bin/granseg and kept: an interrupted
 # run's checkpoint refuses a different build, so replacing the binary restarts those runs from
-# t = 0 (finished runs are reused whatever build made them). Delete it to run a newer build.
+# t = 0 (finished runs are reused whatever build made them). Delete it to run a newer build
+# (the script says when it is older than the work tree's; a study it cannot read, say with a
+# key added since, fails and is logged, and the chain goes on with the next one).
 set -uo pipefail
 cd "$(dirname "$0")/.."
 root=${GRANSEG_BG_ROOT:-$HOME}
+store=${GRANSEG_ARCHIVE:-archive}
+quick=()
+[ "${GRANSEG_BG_QUICK:-0}" = 1 ] && quick=(--quick)
 bin=$root/granseg-bin/granseg
 logs=$root/bg-logs
 mkdir -p "$logs" "$root/calibration" "$root/repro_full/out"
 echo $$ > "$root/granseg-bg.pid"
 if [ ! -x "$bin" ]; then
-  [ -x build/granseg ] || bash scripts/build.sh
+  bash scripts/build.sh > "$logs/build.txt" 2>&1 || { echo "background_studies: build failed ($logs/build.txt)"; exit 1; }
   mkdir -p "$(dirname "$bin")" && cp build/granseg "$bin"
-  echo "background_studies: binary of $(git rev-parse --short HEAD) copied to $bin"
 fi
+echo "background_studies: $("$bin" --version | head -1) (work tree: git $(git rev-parse --short HEAD))"
 
 calibration=(sj10_development wall tangential_damping sj10_wall cell_length drive_amplitude tau_definition window_20hz divider_thickness)
 # the zero-g studies first (the gravity ones need the bed regime's cost)
@@ -35,33 +45,47 @@ zero_g=(fig9 fig10_ fig11 fig8 sensitivity)
 gravity=(fig10b fig12)
 
 archive() { /usr/bin/python3 python/granseg_archive.py "$@"; }
+lock=$root/granseg-bg.lock
+# One saver at a time (the periodic one, the one after a study, the one at exit).
+save() { flock "$lock" /usr/bin/python3 python/granseg_archive.py save "$@"; }
 save_all() {
   for s in "${calibration[@]}"; do
-    [ -d "$root/calibration/$s" ] && archive save "$root/calibration/$s" "archive/calibration/$s"
+    [ -d "$root/calibration/$s" ] && save "$root/calibration/$s" "$store/calibration/$s"
   done
-  archive save "$root/repro_full/out" archive/repro_full/out
+  save "$root/repro_full/out" "$store/repro_full/out"
 }
-for d in archive/calibration/*/; do
+for d in "$store"/calibration/*/; do
   [ -d "$d" ] && archive restore "$d" "$root/calibration/$(basename "$d")"
 done
-[ -d archive/repro_full/out ] && archive restore archive/repro_full/out "$root/repro_full/out"
+[ -d "$store/repro_full/out" ] && archive restore "$store/repro_full/out" "$root/repro_full/out"
 
-(while sleep 600; do save_all > /dev/null; done) &
+(while sleep 600; do save_all > /dev/null 2>&1; done) &
 saver=$!
 stopped=0
+failed=0
 trap 'stopped=1' INT TERM
-trap 'kill $saver 2>/dev/null; save_all' EXIT
+trap 'kill $saver 2>/dev/null; wait $saver 2>/dev/null; save_all; rm -f "$root/granseg-bg.pid"' EXIT
 
+# A study's exit status: 0 finished, 130 or 143 stopped by the signal, anything else failed.
+check() {
+  local rc=$1 what=$2
+  [ "$rc" = 0 ] && return
+  if [ $stopped = 1 ]; then exit 130; fi
+  failed=$((failed + 1))
+  echo "background_studies: $what failed (exit $rc; see its log); going on"
+}
 for s in "${calibration[@]}"; do
   [ $stopped = 1 ] && exit 130
-  nice -n 19 "$bin" sweep "studies/calibration/$s.toml" --out "$root/calibration/$s" --jobs 2 > "$logs/$s.txt" 2>&1
-  archive save "$root/calibration/$s" "archive/calibration/$s"
+  nice -n 19 "$bin" sweep "studies/calibration/$s.toml" --out "$root/calibration/$s" --jobs 2 "${quick[@]}" > "$logs/$s.txt" 2>&1
+  check $? "calibration $s"
+  save "$root/calibration/$s" "$store/calibration/$s"
 done
 for only in "${zero_g[*]}" "${gravity[*]}"; do
   [ $stopped = 1 ] && exit 130
   # shellcheck disable=SC2086  # the study prefixes are separate arguments of --only
-  nice -n 19 "$bin" reproduce --full --only $only --no-report --jobs 2 --out "$root/repro_full/out" \
+  nice -n 19 "$bin" reproduce --full --only $only --no-report --jobs 2 "${quick[@]}" --out "$root/repro_full/out" \
     >> "$logs/reproduce.txt" 2>&1
-  archive save "$root/repro_full/out" archive/repro_full/out
+  check $? "reproduce --only $only"
+  save "$root/repro_full/out" "$store/repro_full/out"
 done
-echo "background_studies: all studies finished"
+if [ $failed = 0 ]; then echo "background_studies: all studies finished"; else echo "background_studies: done, $failed failed"; fi

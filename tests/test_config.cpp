@@ -184,5 +184,14 @@ TEST(Config, ARunsConfigWithoutAKeyAddedSinceIsTheSameRunAtThatKeysDefault) {
   wider.replace(wider.find(width_line), width_line.size(), "width = 0.026\n");
   EXPECT_FALSE(same_config(wider, resolved));
   EXPECT_FALSE(same_config(older + "\n[retired]\nkey = 1\n", resolved));  // unknown to this build
+  // A derived value recorded otherwise than this build derives it (a changed formula): another
+  // run, although reading the file back would derive the same value again.
+  std::string other_dt = older;
+  const auto derived_run = other_dt.find("[derived.run]");
+  ASSERT_NE(derived_run, std::string::npos) << other_dt;
+  const auto dt_at = other_dt.find("dt = ", derived_run);
+  ASSERT_NE(dt_at, std::string::npos);
+  other_dt.replace(dt_at, other_dt.find('\n', dt_at) - dt_at, "dt = 1.0e-06");
+  EXPECT_FALSE(same_config(other_dt, resolved));
   EXPECT_FALSE(same_config("not toml [", resolved));
 }

@@ -432,3 +432,34 @@ TEST(ThickDivider, OnlyTheDoubleCellTakesAThickness) {
     EXPECT_EQ(e.key(), "cell.divider_thickness");
   }
 }
+
+TEST(ThickDivider, AStartInsideTheSlabIsRefusedAndAJumpIntoItStopsTheRun) {
+  const double W = 0.025, H = 0.025;
+  // A centre inside the 2 mm plate, off the window: refused when the state is read.
+  Config c = thick(still_cell("in_slab", {{{0.050, W + 0.5 * kD, H / 2}, {}, {}}}, 0.8, 0.0));
+  try {
+    build_scenario(c);
+    FAIL() << "a centre inside the plate was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), "particles.initial_state");
+    EXPECT_NE(e.message().find("inside the divider"), std::string::npos) << e.message();
+  }
+  // In the window's tunnel it is free space.
+  EXPECT_NO_THROW(build_scenario(thick(still_cell("in_tunnel", {{{0.020, W + 0.5 * kD, H / 2}, {}, {}}}, 0.8, 0.0))));
+  // Driven into the face so fast (a barely stiff wall) that its centre enters the slab: the
+  // containment guard stops the run, although the centre never crosses the mid-plane.
+  Config fast = thick(still_cell("into_slab", {{{0.050, W - 1.15 * kR, H / 2}, {}, {}}}, 0.8, 0.0));
+  fast.run.dt_fraction = 0.1;
+  fast.contact.wall.stiffness = 1.0;
+  fast.run.max_overlap_fraction = 0.999;
+  fast.run.duration = 1e-3;
+  const double v = 0.3 * kR / (0.1 * pair_tc(material(0.8)));  // 0.3 R per step: into the slab at step 5
+  fast.particles.initial_state = state_file("into_slab", {{{0.050, W - 1.15 * kR, H / 2}, {0, v, 0}, {}}});
+  Scenario sc = build_scenario(fast);
+  try {
+    run_scenario(sc);
+    FAIL() << "the particle entered the plate unnoticed";
+  } catch (const ContainmentError& e) {
+    EXPECT_NE(std::string(e.what()).find("inside the solid of plate 'divider'"), std::string::npos) << e.what();
+  }
+}

@@ -302,6 +302,11 @@ void run_design(const DesignOptions& o) {
     }
   }
   const std::filesystem::path out = o.out_dir;
+  if (base.cell.divider_thickness > 0.0)
+    fmt::print(stderr,
+               "granseg: design: warning: cell.divider_thickness = {:g} m: the flux model's F(N) comes from virtual "
+               "windows of no thickness in the single cell, so its predictions ignore the tunnel; the DEM "
+               "confirmations run with it\n", base.cell.divider_thickness);
   std::vector<EnsembleRun> scan_runs;
   std::vector<VirtualWindowConfig> windows;
   for (const double x : spec.window_centers) windows.push_back({window_name(x), x, base.window.width});
@@ -310,6 +315,7 @@ void run_design(const DesignOptions& o) {
       for (const auto seed : spec.flux_seeds) {
         Config c = run_config(base, n, s.drive, s.gravity, spec.flux_duration, seed);
         c.cell.kind = "single";
+        c.cell.divider_thickness = 0.0;  // the single cell has no divider
         c.virtual_windows = windows;
         c.run.snapshot_interval = 0.0;
         try {

@@ -29,8 +29,8 @@ struct DividerPlate {
   Rect2 opening{};   // the window, cut out of the plate
 
   // Closest point of the solid plate (plate minus the open interior of the opening) to p,
-  // in the plate's (x, z) coordinates; the point itself is (cx, y0, cz). False when the
-  // opening leaves no solid plate at all.
+  // in the plate's (x, z) coordinates; the point itself is (cx, closest_y(py), cz). False
+  // when the opening leaves no solid plate at all.
   bool closest_point(double px, double pz, double& cx, double& cz) const {
     cx = std::clamp(px, plate.x_lo, plate.x_hi);
     cz = std::clamp(pz, plate.z_lo, plate.z_hi);
@@ -60,6 +60,14 @@ struct DividerPlate {
   // The y of the plate's closest solid point to a centre at y: on a face, or the centre's own
   // y inside the slab (in the tunnel). y0 itself for a zero-thickness plate.
   double closest_y(double py) const { return std::clamp(py, y0 - half_thickness, y0 + half_thickness); }
+
+  // Whether a centre lies inside a thick plate's solid (in the slab, off the open window),
+  // where no contact force reaches it; never for a zero-thickness plate, whose solid a centre
+  // can only cross (ContainmentGuard sees the crossing).
+  bool inside_solid(double x, double y, double z) const {
+    return half_thickness > 0.0 && std::abs(y - y0) < half_thickness && plate.contains(x, z) &&
+           !opening.contains_strictly(x, z);
+  }
 
   // Whether a centre is within `margin` of the plate's slab and of its extent (a candidate
   // for contact, by the list upkeep's reach).

@@ -79,6 +79,11 @@ bool ContainmentGuard::all_contained(const System& s) {
     for (std::size_t i = 0; i < n; ++i) outside += w.covers(u[i], v[i]) & !(w.distance(a[i]) > 0.0) ? 1.0 : 0.0;
     if (outside != 0.0) return false;
   }
+  for (const DividerPlate& d : s.plates()) {
+    if (d.half_thickness == 0.0) continue;
+    for (std::size_t i = 0; i < n; ++i)
+      if (d.inside_solid(p.x[i], p.y[i], p.z[i])) return false;
+  }
   return true;
 }
 
@@ -110,6 +115,15 @@ void ContainmentGuard::check_now(const System& s) {
             p.id[i], wall.name, t, s.step_count(), p.x[i], p.y[i], p.z[i], -d));
     }
   }
+  for (const DividerPlate& d : s.plates())
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (d.inside_solid(p.x[i], p.y[i], p.z[i]))
+        throw ContainmentError(fmt::format(
+            "particle {} is inside the solid of plate '{}' at t = {:.6g} s (step {}): centre ({:.6g}, {:.6g}, "
+            "{:.6g}) m, the plate filling y in [{:g}, {:g}] m off its opening; the plate contact was too soft for "
+            "the impact (raise contact.wall.stiffness) or dt is too large",
+            p.id[i], d.name, t, s.step_count(), p.x[i], p.y[i], p.z[i], d.y0 - d.half_thickness,
+            d.y0 + d.half_thickness));
 }
 
 void ContainmentGuard::checkpoint(StateArchive& a) {

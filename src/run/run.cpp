@@ -37,11 +37,19 @@ std::string_view without_header(std::string_view text) {
 // since the file was written then takes its default, which by the rule for new keys (a default
 // that keeps the earlier behaviour bitwise, docs/config.md) is what the older build ran. Every
 // key the older build knew is written out in the file, so a changed default or value differs.
+// Reading a file derives its [derived] values again, with this build's formulas; so the
+// values the file records must also be the ones this build derives (a changed formula for dt
+// or gamma_t is another run).
 bool same_config(const std::string& file_text, const Config& resolved) {
   const std::string want = config_to_string(resolved);
   if (without_header(file_text) == without_header(want)) return true;
   try {
-    return without_header(config_to_string(resolve_config(load_config_string(file_text)))) == without_header(want);
+    if (without_header(config_to_string(resolve_config(load_config_string(file_text)))) != without_header(want))
+      return false;
+    const toml::table had = toml::parse(file_text), has = toml::parse(want);
+    const toml::table* a = had["derived"].as_table();
+    const toml::table* b = has["derived"].as_table();
+    return (a == nullptr && b == nullptr) || (a && b && *a == *b);
   } catch (const std::exception&) {
     return false;  // a file this build cannot read (a key since removed or renamed): another run
   }

@@ -51,10 +51,17 @@ std::vector<ParticleState> initial_state(const Config& c, const std::vector<Box>
   return state;
 }
 
-void check_inside(const std::vector<ParticleState>& state, const std::vector<PlaneWall>& walls) {
-  for (std::size_t i = 0; i < state.size(); ++i)
+void check_inside(const std::vector<ParticleState>& state, const std::vector<PlaneWall>& walls,
+                  const std::vector<DividerPlate>& plates) {
+  for (std::size_t i = 0; i < state.size(); ++i) {
+    const Vec3& r = state[i].position;
+    for (const DividerPlate& d : plates)
+      if (d.inside_solid(r.x, r.y, r.z))
+        throw ConfigError("particles.initial_state",
+                          fmt::format("particle {} at ({:g}, {:g}, {:g}) m is inside the divider '{}' (y in [{:g}, "
+                                      "{:g}] m off its window)", i, r.x, r.y, r.z, d.name, d.y0 - d.half_thickness,
+                                      d.y0 + d.half_thickness));
     for (const PlaneWall& w : walls) {
-      const Vec3& r = state[i].position;
       const int t0 = w.tangent_axis(0), t1 = w.tangent_axis(1);
       const PlaneWallAt at_start = w.at(0.0);
       if (!at_start.covers(r[t0], r[t1])) continue;
@@ -63,10 +70,11 @@ void check_inside(const std::vector<ParticleState>& state, const std::vector<Pla
                           fmt::format("particle {} at ({:g}, {:g}, {:g}) m is outside the cell (beyond wall '{}')", i,
                                       r.x, r.y, r.z, w.name));
     }
+  }
 }
 
 Scenario make_scenario(const Config& c, SystemSetup setup, const std::vector<ParticleState>& state) {
-  check_inside(state, setup.walls);
+  check_inside(state, setup.walls, setup.plates);
   for (const auto& s : state) setup.particles.add(s.position, s.velocity, s.angular_velocity);
   Scenario sc;
   sc.config = c;

@@ -24,8 +24,10 @@ std::vector<ParticleState> initial_state(const Config& c, const std::vector<Box>
 // adds its own observers and calls add_standard_observers.
 Scenario make_scenario(const Config& c, SystemSetup setup, const std::vector<ParticleState>& state);
 
-// Refuse a particle centre on the far side of any wall plane (within its extent).
-void check_inside(const std::vector<ParticleState>& state, const std::vector<PlaneWall>& walls);
+// Refuse a particle centre on the far side of any wall plane (within its extent) or inside a
+// thick divider's solid.
+void check_inside(const std::vector<ParticleState>& state, const std::vector<PlaneWall>& walls,
+                  const std::vector<DividerPlate>& plates);
 
 // Energy budget (first), then after the cell's own observers: density profile, containment
 // guard, snapshots, time series (with the cell's extra columns, which must be observers

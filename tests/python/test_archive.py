@@ -89,3 +89,46 @@ def test_restore_leaves_a_finished_run_alone_and_replaces_an_unfinished_one(tmp_
 
 def test_a_missing_source_is_refused(tmp_path):
     assert ga.main(["save", str(tmp_path / "nothing"), str(tmp_path / "archive")]) == 2
+
+
+def test_restore_keeps_a_run_begun_under_another_config(tmp_path):
+    archive, out = tmp_path / "archive", tmp_path / "out"
+    d = archive / "runs" / "p000" / "s1"
+    d.mkdir(parents=True)
+    (d / "config.toml").write_text("old study\n")
+    (d / "summary.json").write_text("{}\n")
+    here = out / "runs" / "p000" / "s1"
+    here.mkdir(parents=True)
+    (here / "config.toml").write_text("changed study\n")
+    (here / "checkpoint.bin").write_bytes(b"newer work")
+    ga.main(["restore", str(archive), str(out)])
+    assert (here / "checkpoint.bin").read_bytes() == b"newer work"
+    assert not (here / "summary.json").exists()
+
+
+def test_restore_clears_the_outputs_of_an_unfinished_run_of_the_same_config(tmp_path):
+    archive, out = tmp_path / "archive", tmp_path / "out"
+    d = archive / "runs" / "p000" / "s1"
+    d.mkdir(parents=True)
+    (d / "config.toml").write_text("same\n")
+    (d / "summary.json").write_text("{}\n")
+    here = out / "runs" / "p000" / "s1"
+    (here / "snapshots").mkdir(parents=True)
+    (here / "config.toml").write_text("same\n")
+    (here / "final_state.csv").write_text("another run's\n")
+    (here / "timeseries.csv").write_text("t\n0\n")
+    ga.main(["restore", str(archive), str(out)])
+    assert sorted(os.listdir(here)) == ["config.toml", "summary.json"]
+
+
+def test_save_leaves_no_temporary_files(tmp_path):
+    run = tmp_path / "out" / "runs" / "p000" / "s1"
+    run.mkdir(parents=True)
+    (run / "config.toml").write_text("c\n")
+    (run / "summary.json").write_text("{}\n")
+    (run / "timeseries.csv").write_text("t,N_1,energy\n0,5,1\n")
+    ga.main(["save", str(tmp_path / "out"), str(tmp_path / "archive")])
+    names = sorted(os.listdir(tmp_path / "archive" / "runs" / "p000" / "s1"))
+    assert names == ["config.toml", "summary.json", "timeseries.csv.gz"]
+    with gzip.open(tmp_path / "archive" / "runs" / "p000" / "s1" / "timeseries.csv.gz", "rt") as f:
+        assert f.read() == "t,N_1\n0,5\n"
