@@ -91,14 +91,20 @@ def test_a_missing_source_is_refused(tmp_path):
     assert ga.main(["save", str(tmp_path / "nothing"), str(tmp_path / "archive")]) == 2
 
 
-def test_restore_keeps_a_run_begun_under_another_config(tmp_path):
+def archived_and_here(tmp_path, config):
+    """An archive holding one finished run of `config`, and the run's directory in OUT."""
     archive, out = tmp_path / "archive", tmp_path / "out"
     d = archive / "runs" / "p000" / "s1"
     d.mkdir(parents=True)
-    (d / "config.toml").write_text("old study\n")
+    (d / "config.toml").write_text(config)
     (d / "summary.json").write_text("{}\n")
     here = out / "runs" / "p000" / "s1"
     here.mkdir(parents=True)
+    return archive, out, here
+
+
+def test_restore_keeps_a_run_begun_under_another_config(tmp_path):
+    archive, out, here = archived_and_here(tmp_path, "old study\n")
     (here / "config.toml").write_text("changed study\n")
     (here / "checkpoint.bin").write_bytes(b"newer work")
     ga.main(["restore", str(archive), str(out)])
@@ -107,13 +113,8 @@ def test_restore_keeps_a_run_begun_under_another_config(tmp_path):
 
 
 def test_restore_clears_the_outputs_of_an_unfinished_run_of_the_same_config(tmp_path):
-    archive, out = tmp_path / "archive", tmp_path / "out"
-    d = archive / "runs" / "p000" / "s1"
-    d.mkdir(parents=True)
-    (d / "config.toml").write_text("same\n")
-    (d / "summary.json").write_text("{}\n")
-    here = out / "runs" / "p000" / "s1"
-    (here / "snapshots").mkdir(parents=True)
+    archive, out, here = archived_and_here(tmp_path, "same\n")
+    (here / "snapshots").mkdir()
     (here / "config.toml").write_text("same\n")
     (here / "final_state.csv").write_text("another run's\n")
     (here / "timeseries.csv").write_text("t\n0\n")
