@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cctype>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -194,4 +195,22 @@ TEST(Config, ARunsConfigWithoutAKeyAddedSinceIsTheSameRunAtThatKeysDefault) {
   other_dt.replace(dt_at, other_dt.find('\n', dt_at) - dt_at, "dt = 1.0e-06");
   EXPECT_FALSE(same_config(other_dt, resolved));
   EXPECT_FALSE(same_config("not toml [", resolved));
+}
+
+// Every shipped scenario reads and resolves (a user's first step with any of them), and the
+// calibrated SJ-10 preset is the SJ-10 case with only the wall restitution changed.
+TEST(Config, EveryShippedScenarioResolvesAndTheCalibratedPresetDiffersOnlyInTheWall) {
+  const std::filesystem::path dir = std::filesystem::path(GRANSEG_TEST_SOURCE_DIR) / "scenarios";
+  std::size_t n = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().extension() != ".toml") continue;
+    ++n;
+    EXPECT_NO_THROW(resolve_config(load_config(entry.path()))) << entry.path();
+  }
+  EXPECT_GE(n, 3u);
+  Config preset = load_config(dir / "sj10_calibrated.toml");
+  const Config sj10 = load_config(dir / "sj10.toml");
+  EXPECT_EQ(preset.contact.wall.restitution, 0.95);
+  preset.contact.wall.restitution = sj10.contact.wall.restitution;
+  EXPECT_EQ(config_to_string(preset), config_to_string(sj10));
 }
