@@ -57,6 +57,9 @@ struct DividerPlate {
     return best < INFINITY;
   }
 
+  // Whether (x, z) is on the solid part of the plate (rim included), whatever the y.
+  bool solid_at(double x, double z) const { return plate.contains(x, z) && !opening.contains_strictly(x, z); }
+
   // The y of the plate's closest solid point to a centre at y: on a face, or the centre's own
   // y inside the slab (in the tunnel). y0 itself for a zero-thickness plate.
   double closest_y(double py) const { return std::clamp(py, y0 - half_thickness, y0 + half_thickness); }
@@ -65,8 +68,7 @@ struct DividerPlate {
   // where no contact force reaches it; never for a zero-thickness plate, whose solid a centre
   // can only cross (ContainmentGuard sees the crossing).
   bool inside_solid(double x, double y, double z) const {
-    return half_thickness > 0.0 && std::abs(y - y0) < half_thickness && plate.contains(x, z) &&
-           !opening.contains_strictly(x, z);
+    return half_thickness > 0.0 && std::abs(y - y0) < half_thickness && solid_at(x, z);
   }
 
   // Whether a centre is within `margin` of the plate's slab and of its extent (a candidate
@@ -97,8 +99,7 @@ struct DividerPlate {
     if (half_thickness == 0.0) {
       if (!(da * db < 0.0)) return false;
       const double s = da / (da - db);  // where the segment meets the plane, from a
-      const double x = ax + s * (bx - ax), z = az + s * (bz - az);
-      return plate.contains(x, z) && !opening.contains_strictly(x, z);
+      return solid_at(ax + s * (bx - ax), az + s * (bz - az));
     }
     const double h = half_thickness;
     // The segment's parameter range inside the slab, [s_in, s_out] within [0, 1].
@@ -111,11 +112,8 @@ struct DividerPlate {
       s_out = std::min(1.0, std::max(s_lo, s_hi));
       if (s_in > s_out) return false;
     }
-    const auto solid_at = [&](double s) {
-      const double x = ax + s * (bx - ax), z = az + s * (bz - az);
-      return plate.contains(x, z) && !opening.contains_strictly(x, z);
-    };
-    return solid_at(s_in) || solid_at(s_out);
+    return solid_at(ax + s_in * (bx - ax), az + s_in * (bz - az)) ||
+           solid_at(ax + s_out * (bx - ax), az + s_out * (bz - az));
   }
 
 };
