@@ -9,3 +9,7 @@ if(benchmark_FOUND)
 else()
   message(STATUS "Google Benchmark not found: granseg_microbench is not built")
 endif()
+
+# The segregation test's calls on series whose answer is known (docs/statistics.md).
+add_executable(granseg_segregation_calls segregation_calls.cpp)
+target_link_libraries(granseg_segregation_calls PRIVATE granseg_lib)
