@@ -39,7 +39,7 @@ if [ ! -x "$bin" ]; then
 fi
 echo "background_studies: $("$bin" --version | head -1) (work tree: git $(git rev-parse --short HEAD))"
 
-calibration=(sj10_development wall tangential_damping sj10_wall cell_length drive_amplitude tau_definition window_20hz divider_thickness)
+calibration=(sj10_development wall tangential_damping sj10_wall cell_length drive_amplitude tau_definition window_20hz divider_thickness tau_wall)
 # the zero-g studies first (the gravity ones need the bed regime's cost)
 zero_g=(fig9 fig10_ fig11 fig8 sensitivity)
 gravity=(fig10b fig12)
