@@ -2,6 +2,7 @@
 """The reproduction report of a `granseg reproduce` directory.
 
     /usr/bin/python3 python/granseg_report.py DIR     (granseg reproduce calls it)
+    /usr/bin/python3 python/granseg_report.py DIR --calibrated CAL
 
 Reads DIR/reproduce.json and each study's tables (results.csv, points.csv, flux.csv, the flux
 model's bifurcation.csv) and run directories (summary.json, profile.csv, timeseries.csv), which
@@ -18,6 +19,10 @@ every one uses the measurement's uncertainty and says *not resolved* rather than
 the evidence cannot tell (runs too short, still changing, censored, a single seed where the
 scatter over seeds is the error).
 A study that is missing (not run, --only) gives "not run" rows and no figure.
+--calibrated CAL: CAL is another reproduction directory, typically `granseg reproduce --only ...
+--set KEY=VALUE` with a calibrated preset's values; each result it ran gets a second row,
+"calibrated (KEY=VALUE)", under the default's, judged by the same rules (CAL's figures are
+written into CAL/figures/, not linked).
 """
 import csv
 import json
@@ -342,6 +347,7 @@ class Report:
             self.manifest = json.load(f)
         self.quick = self.manifest["mode"] == "quick"
         self.rows, self.figures, self.notes = [], [], []
+        self.calibrated = None  # another Report, whose rows go beside these (--calibrated)
 
     def result(self, figure, claim, measured, verdict, reason="", rule=""):
         self.rows.append((figure, claim, measured, rule, verdict, reason))
@@ -892,6 +898,15 @@ class Report:
             w = self.manifest["wall_time_s"]
             out += [f"Wall time of the runs: {int(w // 60)} min {w % 60:.0f} s on {self.manifest.get('workers', '?')} "
                     f"workers ({self.manifest.get('runs_reused', 0)} runs reused from an earlier invocation).", ""]
+        if self.manifest.get("set"):
+            out += ["Overrides for every run (`--set`): " + ", ".join(f"`{o}`" for o in self.manifest["set"]) + ".", ""]
+        cal = self.calibrated
+        if cal is not None:
+            label = calibrated_label(cal)
+            out += [f"Rows marked *calibrated* come from a second reproduction with {label} "
+                    f"(build {cal.manifest['build']}; studies: "
+                    + ", ".join(s["name"] for s in cal.manifest["studies"])
+                    + "), judged by the same rules; the results it did not run have no such row.", ""]
         if self.quick:
             out += ["**Quick mode**: short runs and one seed, to check the whole chain on 2 cores. Most of the",
                     "paper's results concern waiting times of 50-300 s and need `--full`; those rows say *not",
@@ -905,6 +920,9 @@ class Report:
                 "|---|---|---|---|---|---|"]
         for fig_, claim, measured, rule, verdict, reason in self.rows:
             out.append(f"| {fig_} | {claim} | {measured} | {rule} | **{verdict}** | {reason} |")
+            for c_fig, c_claim, c_measured, c_rule, c_verdict, c_reason in calibrated_rows(cal, fig_, claim):
+                out.append(f"| {c_fig} *calibrated* | ({calibrated_label(cal)}) | {c_measured} | {c_rule} | "
+                           f"**{c_verdict}** | {c_reason} |")
         out.append("")
         for n in self.notes:
             out += [f"- {n}"]
@@ -913,6 +931,32 @@ class Report:
             out += [f"## {title}", "", f"![{title}]({path})", ""]
         with open(os.path.join(self.root, "report.md"), "w") as f:
             f.write("\n".join(out))
+
+
+def calibrated_label(cal):
+    """The overrides of a calibrated reproduction, as the report names them."""
+    sets = cal.manifest.get("set") or []
+    return ", ".join(f"`{o}`" for o in sets) if sets else "the same settings (no `--set`)"
+
+
+def calibrated_rows(cal, figure, claim):
+    """The calibrated reproduction's rows for one result of the paper (none where it did not run)."""
+    if cal is None:
+        return []
+    return [r for r in cal.rows if r[0] == figure and r[1] == claim and r[4] != NOT_RUN]
+
+
+def build(root):
+    """Every result of the paper from one reproduction directory."""
+    r = Report(root)
+    r.fig4()
+    model_dir = r.fig6()
+    r.fig8()
+    r.fig9(model_dir)
+    r.fig10()
+    r.fig11_12()
+    r.sensitivity()
+    return r
 
 
 def conditions(st):
@@ -961,20 +1005,29 @@ def window_center(name):
 
 
 def main(argv):
-    if len(argv) != 2:
+    args = argv[1:]
+    calibrated = None
+    if "--calibrated" in args:
+        k = args.index("--calibrated")
+        if k + 1 >= len(args):
+            print("granseg report: --calibrated needs a reproduction directory", file=sys.stderr)
+            return 2
+        calibrated = args[k + 1]
+        del args[k:k + 2]
+    if len(args) != 1:
         print(__doc__, file=sys.stderr)
         return 2
-    r = Report(argv[1])
-    r.fig4()
-    model_dir = r.fig6()
-    r.fig8()
-    r.fig9(model_dir)
-    r.fig10()
-    r.fig11_12()
-    r.sensitivity()
+    for d in [args[0]] + ([calibrated] if calibrated else []):
+        if not os.path.exists(os.path.join(d, "reproduce.json")):
+            print(f"granseg report: {d} holds no reproduce.json (not a granseg reproduce directory)", file=sys.stderr)
+            return 2
+    r = build(args[0])
+    if calibrated:
+        r.calibrated = build(calibrated)
     r.write()
-    print(f"granseg report: wrote {os.path.join(argv[1], 'report.md')} ({len(r.rows)} results, {len(r.figures)} figures)",
-          file=sys.stderr)
+    extra = "" if not calibrated else f", {sum(1 for x in r.calibrated.rows if x[4] != NOT_RUN)} calibrated"
+    print(f"granseg report: wrote {os.path.join(args[0], 'report.md')} ({len(r.rows)} results{extra}, "
+          f"{len(r.figures)} figures)", file=sys.stderr)
     return 0
 
 

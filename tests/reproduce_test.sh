@@ -29,4 +29,22 @@ sleep 1
 "$granseg" reproduce --quick --studies "$src/tests/data/tiny_studies" --out "$work" --jobs 2 > "$work.log" 2>&1 ||
   { cat "$work.log"; fail "second reproduce failed"; }
 [ "$(stat -c %Y "$work/fig6_tiny_flux/runs/p000/s1/summary.json")" = "$stamp" ] || fail "a finished run was rerun"
+# --set: every run of the chosen studies gets the override after its study's [set]; a key a
+# study sweeps is refused, naming it; the report puts the second directory's rows beside the first's.
+cal="$work.calibrated"
+rm -rf "$cal"
+if "$granseg" reproduce --quick --studies "$src/tests/data/tiny_studies" --only fig9 --set particles.count=150 \
+     --out "$cal" > "$work.log" 2>&1; then fail "--set of a swept key was accepted"; fi
+grep -q "particles.count is swept by study fig9_tiny_double" "$work.log" || { cat "$work.log"; fail "the refusal does not name the key and study"; }
+"$granseg" reproduce --quick --studies "$src/tests/data/tiny_studies" --only fig9 --set contact.wall.restitution=0.95 \
+  --out "$cal" --jobs 2 > "$work.log" 2>&1 || { cat "$work.log"; fail "reproduce --set failed"; }
+grep -q '"contact.wall.restitution=0.95"' "$cal/reproduce.json" || fail "reproduce.json does not record --set"
+grep -A3 '^ *\[contact.wall\]' "$cal/fig9_tiny_double/runs/p000/s1/config.toml" | grep -q "restitution = 0.9499" ||
+  fail "the override did not reach the runs"
+grep -A3 '^ *\[contact.wall\]' "$work/fig9_tiny_double/runs/p000/s1/config.toml" | grep -q "restitution = 0.8000" ||
+  fail "the default runs should keep the brief's wall restitution"
+/usr/bin/python3 "$src/python/granseg_report.py" "$work" --calibrated "$cal" > "$work.log" 2>&1 ||
+  { cat "$work.log"; fail "report --calibrated failed"; }
+grep -q "| Fig. 9 \*calibrated\* | (\`contact.wall.restitution=0.95\`) |" "$work/report.md" || fail "no calibrated Fig. 9 row"
+if grep -q "Fig. 6a \*calibrated\*" "$work/report.md"; then fail "a calibrated row for a study the calibration did not run"; fi
 echo "reproduce_test: passed"

@@ -32,6 +32,9 @@ struct ReproduceOptions {
   bool quick = false, full = false, no_report = false, plan = false;
   std::string out_dir, studies_dir, cost_model;
   std::vector<std::string> only;
+  // --set: overrides for every run of every study, after each study's own [set] (e.g. the
+  // calibrated preset's contact.wall.restitution = 0.95 beside the default reproduction).
+  std::vector<std::string> overrides;
   int jobs = 0;
 };
 
@@ -67,6 +70,16 @@ std::vector<Study> find_studies(const ReproduceOptions& o, SweepMode mode, const
       studies.push_back({name, f, out / name, read_sweep(f, mode)});
     } catch (const ConfigError& e) {
       throw ConfigError(e.key(), fmt::format("{} (study {})", e.message(), f.string()));
+    }
+    SweepSpec& spec = studies.back().spec;
+    for (const std::string& o_set : o.overrides) {
+      const std::string key = o_set.substr(0, o_set.find('='));
+      if (o_set.find('=') == std::string::npos || key.empty())
+        throw ConfigError("--set", fmt::format("'{}' is not key=value", o_set));
+      if (key == "run.seed" || std::find(spec.keys.begin(), spec.keys.end(), key) != spec.keys.end())
+        throw ConfigError("--set", fmt::format("{} is swept by study {} (its runs differ in it): --set cannot fix it",
+                                               key, name));
+      spec.fixed.push_back(o_set);
     }
   }
   if (studies.empty()) {
@@ -114,7 +127,8 @@ void run_reproduce(const ReproduceOptions& o) {
   // Every run of every study, checked before the first starts.
   std::vector<EnsembleRun> pool;
   double particle_steps = 0.0;
-  nlohmann::json manifest = {{"mode", mode_name}, {"build", build_version()}, {"studies", nlohmann::json::array()}};
+  nlohmann::json manifest = {{"mode", mode_name}, {"build", build_version()}, {"set", o.overrides},
+                             {"studies", nlohmann::json::array()}};
   for (const auto& s : studies) {
     auto runs = sweep_runs(s.spec, s.dir);
     for (auto& r : runs) {
@@ -202,6 +216,9 @@ void add_reproduce_command(CLI::App& app) {
   cmd->add_option("--jobs,-j", o->jobs, kJobsHelp)->check(jobs_range());
   cmd->add_option("--studies", o->studies_dir, "directory of study files (default: the source tree's studies/)");
   cmd->add_option("--only", o->only, "only the studies whose names start with these (e.g. fig9,fig10)")->delimiter(',');
+  cmd->add_option("--set", o->overrides,
+                  "override a config key for every run of every study, after the study's own [set]: --set "
+                  "section.key=value (repeatable; a key a study sweeps is refused)");
   cmd->add_flag("--no-report", o->no_report, "run and tabulate, but do not call the report script");
   cmd->add_flag("--plan,--dry-run", o->plan,
                 "run nothing: print the runs of each study, their predicted cost (core-hours) and the wall time on "
@@ -212,7 +229,9 @@ void add_reproduce_command(CLI::App& app) {
   cmd->footer(
       "Example: granseg reproduce --quick --out out/reproduce_quick   (about 20 minutes on 2 cores)\n"
       "The same command again reuses the finished runs, so an interrupted reproduction goes on.\n"
-      "granseg reproduce --full --plan --out DIR --jobs 2   prints what the full reproduction would cost.");
+      "granseg reproduce --full --plan --out DIR --jobs 2   prints what the full reproduction would cost.\n"
+      "granseg reproduce --full --only fig8,fig10_ --set contact.wall.restitution=0.95 --out CAL   the calibrated\n"
+      "preset's studies; python3 python/granseg_report.py DIR --calibrated CAL puts their rows beside DIR's.");
   cmd->callback([o]() {
     if (o->quick == o->full) {
       throw missing_arguments(o->quick ? "reproduce takes --quick or --full, not both"
