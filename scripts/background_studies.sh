@@ -11,9 +11,11 @@
 # GRANSEG_BG_QUICK=1 runs every study with --quick and GRANSEG_ARCHIVE=DIR archives into DIR
 # instead of archive/ (both for trying the script out).
 #
-# Layout: runs in $GRANSEG_BG_ROOT (default $HOME): calibration/<study>/ (one sweep each) and
-# repro_full/out/ (`granseg reproduce --full`); logs in bg-logs/. Their finished runs are
-# mirrored in the work tree's archive/ (archive/calibration/<study>, archive/repro_full/out):
+# Layout: runs in $GRANSEG_BG_ROOT (default $HOME): calibration/<study>/ (one sweep each),
+# repro_full/out/ (`granseg reproduce --full`) and repro_calibrated/out/ (fig8 and fig10 again
+# with the calibrated preset's wall, `--set contact.wall.restitution=0.95`: the report's
+# calibrated rows); logs in bg-logs/. Their finished runs are mirrored in the work tree's
+# archive/ (archive/calibration/<study>, archive/repro_full/out, archive/repro_calibrated/out):
 # at the start the archive is restored into the run directories (a new machine goes on from
 # the runs committed last time), after each study and every 10 minutes the finished runs are
 # saved into it; committing archive/ is left to the engineer (git add archive && git commit).
@@ -31,7 +33,7 @@ quick=()
 [ "${GRANSEG_BG_QUICK:-0}" = 1 ] && quick=(--quick)
 bin=$root/granseg-bin/granseg
 logs=$root/bg-logs
-mkdir -p "$logs" "$root/calibration" "$root/repro_full/out"
+mkdir -p "$logs" "$root/calibration" "$root/repro_full/out" "$root/repro_calibrated/out"
 echo $$ > "$root/granseg-bg.pid"
 if [ ! -x "$bin" ]; then
   bash scripts/build.sh > "$logs/build.txt" 2>&1 || { echo "background_studies: build failed ($logs/build.txt)"; exit 1; }
@@ -39,10 +41,14 @@ if [ ! -x "$bin" ]; then
 fi
 echo "background_studies: $("$bin" --version | head -1) (work tree: git $(git rev-parse --short HEAD))"
 
-calibration=(sj10_development wall tangential_damping sj10_wall cell_length drive_amplitude tau_definition window_20hz divider_thickness tau_wall)
-# the zero-g studies first (the gravity ones need the bed regime's cost)
-zero_g=(fig9 fig10_ fig11 fig8 sensitivity)
-gravity=(fig10b fig12)
+calibration=(sj10_development wall tangential_damping sj10_wall cell_length drive_amplitude tau_definition window_20hz divider_thickness)
+# The reproductions, in this order: output directory, the studies (--only), overrides (--set).
+# The zero-g studies first (the gravity ones cost the most per run), then the calibrated
+# preset's fig8 and fig10 (scenarios/sj10_calibrated.toml's one change), then gravity.
+calibrated_wall=contact.wall.restitution=0.95
+reproductions=("repro_full/out|fig9 fig10_ fig11 fig8 sensitivity|"
+               "repro_calibrated/out|fig8 fig10_|$calibrated_wall"
+               "repro_full/out|fig10b fig12|")
 
 archive() { /usr/bin/python3 python/granseg_archive.py "$@"; }
 lock=$root/granseg-bg.lock
@@ -52,12 +58,14 @@ save_all() {
   for s in "${calibration[@]}"; do
     [ -d "$root/calibration/$s" ] && save "$root/calibration/$s" "$store/calibration/$s"
   done
-  save "$root/repro_full/out" "$store/repro_full/out"
+  for d in repro_full/out repro_calibrated/out; do save "$root/$d" "$store/$d"; done
 }
 for d in "$store"/calibration/*/; do
   [ -d "$d" ] && archive restore "$d" "$root/calibration/$(basename "$d")"
 done
-[ -d "$store/repro_full/out" ] && archive restore "$store/repro_full/out" "$root/repro_full/out"
+for d in repro_full/out repro_calibrated/out; do
+  [ -d "$store/$d" ] && archive restore "$store/$d" "$root/$d"
+done
 
 (while sleep 600; do save_all > /dev/null 2>&1; done) &
 saver=$!
@@ -80,12 +88,15 @@ for s in "${calibration[@]}"; do
   check $? "calibration $s"
   save "$root/calibration/$s" "$store/calibration/$s"
 done
-for only in "${zero_g[*]}" "${gravity[*]}"; do
+for step in "${reproductions[@]}"; do
   [ $stopped = 1 ] && exit 130
+  IFS='|' read -r out only set <<< "$step"
+  sets=()
+  [ -n "$set" ] && sets=(--set "$set")
   # shellcheck disable=SC2086  # the study prefixes are separate arguments of --only
-  nice -n 19 "$bin" reproduce --full --only $only --no-report --jobs 2 "${quick[@]}" --out "$root/repro_full/out" \
+  nice -n 19 "$bin" reproduce --full --only $only "${sets[@]}" --no-report --jobs 2 "${quick[@]}" --out "$root/$out" \
     >> "$logs/reproduce.txt" 2>&1
-  check $? "reproduce --only $only"
-  save "$root/repro_full/out" "$store/repro_full/out"
+  check $? "reproduce --only $only ${sets[*]} --out $out"
+  save "$root/$out" "$store/$out"
 done
 if [ $failed = 0 ]; then echo "background_studies: all studies finished"; else echo "background_studies: done, $failed failed"; fi
