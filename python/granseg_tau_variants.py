@@ -86,15 +86,15 @@ def main(argv):
     print("| f [Hz] | Gamma | seeds (segregated) | eps | " + " | ".join(f"tau, {n} [s]" for n in names) + " |")
     print("|---" * (4 + len(names)) + "|")
 
-    def mean_se(values):
+    def mean_se(values, digits=1):
         values = [v for v in values if v is not None]
         if not values:
             return "-"
         m = sum(values) / len(values)
         if len(values) < 2:
-            return f"{m:.1f}"
+            return f"{m:.{digits}f}"
         se = math.sqrt(sum((v - m) ** 2 for v in values) / (len(values) - 1) / len(values))
-        return f"{m:.1f} +- {se:.1f}"
+        return f"{m:.{digits}f} +- {se:.{digits}f}"
 
     for point in sorted({r["point"] for r in rows}):
         rs = [r for r in rows if r["point"] == point]
@@ -105,7 +105,7 @@ def main(argv):
             censored = [r[n + " note"] for r in seg if r[n] is None and r[n + " note"]]
             cells.append(text + (f" ({len(censored)} censored: {', '.join(censored)})" if censored else ""))
         print(f"| {rs[0]['frequency']:g} | {rs[0]['Gamma']:.2f} | {len(rs)} ({len(seg)}) | "
-              f"{mean_se([r['eps'] for r in seg])} | " + " | ".join(cells) + " |")
+              f"{mean_se([r['eps'] for r in seg], 3)} | " + " | ".join(cells) + " |")
     return 0
 
 
