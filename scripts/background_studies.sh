@@ -43,11 +43,15 @@ echo "background_studies: $("$bin" --version | head -1) (work tree: git $(git re
 
 calibration=(sj10_development wall tangential_damping sj10_wall cell_length drive_amplitude tau_definition window_20hz divider_thickness)
 # The reproductions, in this order: output directory, the studies (--only), overrides (--set).
-# The zero-g studies first (the gravity ones cost the most per run), then the calibrated
-# preset's fig8 and fig10 (scenarios/sj10_calibrated.toml's one change), then gravity.
+# The zero-g studies first (the gravity ones cost the most per run): fig11, fig8 and fig10
+# before the rest, since the calibration compares with them (the window and divider studies
+# with fig11's x_l = 10 and 35 mm rows) and runs fig8 and fig10 again with the calibrated
+# preset's wall (scenarios/sj10_calibrated.toml's one change); then fig9 and the sensitivity;
+# then gravity.
 calibrated_wall=contact.wall.restitution=0.95
-reproductions=("repro_full/out|fig9 fig10_ fig11 fig8 sensitivity|"
+reproductions=("repro_full/out|fig11 fig8 fig10_|"
                "repro_calibrated/out|fig8 fig10_|$calibrated_wall"
+               "repro_full/out|fig9 sensitivity|"
                "repro_full/out|fig10b fig12|")
 
 archive() { /usr/bin/python3 python/granseg_archive.py "$@"; }
