@@ -71,7 +71,11 @@ class Run:
             if name not in self._contents:
                 raise FileNotFoundError(f"this run wrote no {name}")
             return self._contents[name]
-        with open(os.path.join(self.dir, name)) as f:
+        path = os.path.join(self.dir, name)
+        if not os.path.exists(path):
+            raise FileNotFoundError(f"{self.dir} has no {name} (a run restored from the archive keeps only "
+                                    "config.toml, summary.json, a thinned timeseries.csv and profile.csv)")
+        with open(path) as f:
             return f.read()
 
     @property
@@ -133,11 +137,25 @@ def run(cfg, out=None, progress=True):
         shutil.rmtree(scratch, ignore_errors=True)
 
 
+def _is_run_directory(d):
+    """A run's directory: its config.toml and a summary.json of a run (steps taken). A run
+    restored from the archive (python/granseg_archive.py) has no final_state.csv and a thinned
+    timeseries.csv, and is a run all the same."""
+    summary, config = os.path.join(d, "summary.json"), os.path.join(d, "config.toml")
+    if not (os.path.exists(summary) and os.path.exists(config)):
+        return False
+    with open(summary) as f:
+        try:
+            return "steps" in json.load(f)
+        except json.JSONDecodeError:
+            return False
+
+
 def load(directory):
     """Read a granseg output directory: a run (Run), or a flux scan, sweep or model directory
     (a dict of its tables and summary)."""
     d = os.fspath(directory)
-    if os.path.exists(os.path.join(d, "summary.json")) and os.path.exists(os.path.join(d, "final_state.csv")):
+    if _is_run_directory(d):
         return Run(d)
     out = {}
     for name in ("flux.csv", "results.csv", "points.csv", "timeseries.csv", "bifurcation.csv"):
