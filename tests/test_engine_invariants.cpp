@@ -46,11 +46,11 @@ std::vector<Regime> regimes() {
   r.push_back({"dilute_gas", base(300), 20000, 200});
   Config cluster = base(2500);  // a short cell at ~22 % packing, driven: many lasting contacts
   cluster.cell.length = 0.012;
-  cluster.virtual_windows = {{"middle", 0.006, 0.004}};
+  cluster.virtual_windows = {{"middle", 0.006, 0.004, 0.0, std::nullopt}};
   r.push_back({"cluster", cluster, 20000, 400});
   Config bed = base(600);  // falls onto the piston within 0.08 s and bounces there
   bed.cell.length = 0.030;
-  bed.virtual_windows = {{"middle", 0.015, 0.012}};
+  bed.virtual_windows = {{"middle", 0.015, 0.012, 0.0, std::nullopt}};
   bed.gravity.vector = {9.81, 0.0, 0.0};
   r.push_back({"gravity_bed", bed, 60000, 1000});
   Config dbl = base(400);

@@ -59,7 +59,7 @@ TEST(SingleCell, VirtualWindowRateOfABouncingParticle) {
   c.run.duration = 3.0;
   c.run.progress_interval = 0;
   c.measure.steady_start = 0.0;
-  c.virtual_windows = {{"hit", 0.010, 0.012}, {"miss", 0.040, 0.012}};
+  c.virtual_windows = {{"hit", 0.010, 0.012, 0.0, std::nullopt}, {"miss", 0.040, 0.012, 0.0, std::nullopt}};
   Scenario sc = build_scenario(c);
   run_scenario(sc);
   auto* win = find_observer<VirtualWindowCounter>(sc);
@@ -73,6 +73,39 @@ TEST(SingleCell, VirtualWindowRateOfABouncingParticle) {
   EXPECT_EQ(win->total_count(1), 0u);
   EXPECT_NEAR(win->rate(0).mean, 1.0 / period, 1.0 / c.run.duration);
   std::filesystem::remove_all(dir);
+}
+
+// A window's height (virtual_windows[].bottom, .height): the full-height window's collisions are
+// those of its lower and upper halves together (a contact point exactly on z = H/2, counted by
+// both, has probability zero), and in zero gravity, where nothing prefers a height, each half
+// takes half of them: the halves' difference, a binomial with p = 1/2 over the total n, lies
+// within 4 sqrt(n) of zero. A window reaching above the cell's top is refused, naming the key.
+TEST(SingleCell, AVirtualWindowsHeightCountsTheCollisionsInsideIt) {
+  Config c;
+  c.particles.count = 800;
+  c.run.duration = 1.0;
+  c.run.progress_interval = 0;
+  c.measure.steady_start = 0.0;
+  const double H = c.cell.height;
+  c.virtual_windows = {{"full", 0.020, 0.012, 0.0, std::nullopt},
+                       {"lower", 0.020, 0.012, 0.0, 0.5 * H},
+                       {"upper", 0.020, 0.012, 0.5 * H, std::nullopt}};
+  Scenario sc = build_scenario(c);
+  run_scenario(sc);
+  auto* win = find_observer<VirtualWindowCounter>(sc);
+  ASSERT_NE(win, nullptr);
+  const auto full = win->total_count(0), lower = win->total_count(1), upper = win->total_count(2);
+  EXPECT_GT(full, 50u);  // about 100 in this second
+  EXPECT_EQ(full, lower + upper);
+  EXPECT_LT(std::abs(static_cast<double>(lower) - static_cast<double>(upper)), 4.0 * std::sqrt(static_cast<double>(full)));
+
+  c.virtual_windows = {{"tall", 0.020, 0.012, 0.5 * H, 0.6 * H}};
+  try {
+    build_scenario(c);
+    ADD_FAILURE() << "a window above the top was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), "virtual_windows[0].height");
+  }
 }
 
 TEST(SingleCell, ProfileFractionsSumToOneAndFavourTheCoolEnd) {

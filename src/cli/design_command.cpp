@@ -309,7 +309,9 @@ void run_design(const DesignOptions& o) {
                "confirmations run with it\n", base.cell.divider_thickness);
   std::vector<EnsembleRun> scan_runs;
   std::vector<VirtualWindowConfig> windows;
-  for (const double x : spec.window_centers) windows.push_back({window_name(x), x, base.window.width});
+  // The double cell's window as a virtual window of the same extent (its height too, when not the full height).
+  for (const double x : spec.window_centers)
+    windows.push_back({window_name(x), x, base.window.width, base.window.bottom, base.window.height});
   for (const auto& s : scans) {
     for (const auto n : spec.flux_counts) {
       for (const auto seed : spec.flux_seeds) {

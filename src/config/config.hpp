@@ -39,7 +39,9 @@ struct ContactMaterialConfig {
 struct VirtualWindowConfig {
   std::string name;
   double center = 0.0;  // x of the window centre [m]
-  double width = 0.012; // extent in x [m]; the window spans the full cell height
+  double width = 0.012; // extent in x [m]
+  double bottom = 0.0;  // z of its lower edge [m]
+  std::optional<double> height;  // extent in z [m]; absent: up to the top (the full height by default)
 };
 
 // One piston of the double cell; absent values are resolved from drive.* (right pistons) or
@@ -112,7 +114,8 @@ struct Config {
     std::int64_t containment_check_steps = 100;
   } measure;
   std::vector<VirtualWindowConfig> virtual_windows = {
-      {"near_cool_end", 0.010, 0.012}, {"middle", 0.025, 0.012}, {"far", 0.040, 0.012}};
+      {"near_cool_end", 0.010, 0.012, 0.0, std::nullopt}, {"middle", 0.025, 0.012, 0.0, std::nullopt},
+      {"far", 0.040, 0.012, 0.0, std::nullopt}};
 
   // The keys resolve_config() computed rather than read (run.dt from run.dt_fraction, gamma_t
   // from gamma_n, ...). config.toml writes them under [derived], for the record only: reading

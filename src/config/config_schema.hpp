@@ -148,11 +148,14 @@ void visit_config(V& v, Config& c) {
           "steps between checks that every particle is inside the cell (1: every step)", Rule::range(1, 1e12));
 
   v.table_array("virtual_windows", c.virtual_windows,
-                "virtual windows on the side wall y = 0 (single cell), each spanning the full height",
+                "virtual windows on the side wall y = 0 (single cell), by default each spanning the full height",
                 [](auto& w, VirtualWindowConfig& win) {
                   w.value("name", win.name, "label used in outputs", Rule::any());
                   w.value("center", win.center, "x of the window centre [m]", Rule::non_negative());
                   w.value("width", win.width, "extent of the window in x [m]", Rule::positive());
+                  w.value("bottom", win.bottom, "z of the window's lower edge [m]", Rule::non_negative());
+                  w.value("height", win.height, "extent of the window in z [m]; absent: up to the top of the cell",
+                          Rule::positive());
                 });
 }
 

@@ -39,6 +39,11 @@ void check_single_cell(const Config& c) {
     if (lo < 0.0 || hi > L)
       throw ConfigError(fmt::format("virtual_windows[{}].center", k),
                         fmt::format("window '{}' spans x = [{:g}, {:g}] m, outside its wall [0, {:g}] m", w.name, lo, hi, L));
+    const double top = w.height ? w.bottom + *w.height : c.cell.height;
+    if (!(w.bottom < c.cell.height) || top > c.cell.height)
+      throw ConfigError(fmt::format("virtual_windows[{}].{}", k, w.height ? "height" : "bottom"),
+                        fmt::format("window '{}' spans z = [{:g}, {:g}] m, outside its wall [0, {:g}] m", w.name,
+                                    w.bottom, top, c.cell.height));
     if (w.name.empty()) throw ConfigError(fmt::format("virtual_windows[{}].name", k), "a window needs a name");
     for (std::size_t j = 0; j < k; ++j)
       if (c.virtual_windows[j].name == w.name)
@@ -75,7 +80,7 @@ Scenario build_single_cell(const Config& c, const std::filesystem::path& out_dir
 
   std::vector<WindowRect> rects;
   for (const auto& w : c.virtual_windows)
-    rects.push_back({w.name, {w.center - 0.5 * w.width, 0.0}, {w.center + 0.5 * w.width, H}});
+    rects.push_back({w.name, {w.center - 0.5 * w.width, w.bottom}, {w.center + 0.5 * w.width, w.height ? w.bottom + *w.height : H}});
   auto windows = std::make_unique<VirtualWindowCounter>("side_y0", std::move(rects), sc.steady);
   TimeSeriesColumns* window_columns = windows.get();
   sc.observers.push_back(std::move(windows));
