@@ -73,8 +73,9 @@ enum class SegregationVerdict { segregated, not_segregated, not_resolved };
 const char* to_string(SegregationVerdict v);
 
 // Which form of the test decided (segregation.cpp): the block test on a resolved correlation
-// time, the same with fewer blocks and a wide margin, a window constant within half a particle, the far-from-even bound, or a DEM count that
-// never moved over a long enough window (no exchange).
+// time, the same with fewer blocks and a wide margin, a window constant within half a
+// particle, the far-from-even bound, or a DEM count that never moved over a long enough window
+// (no exchange).
 enum class SegregationTest { blocks, few_blocks, constant, far_from_even, no_exchange };
 const char* to_string(SegregationTest t);
 
