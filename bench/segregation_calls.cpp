@@ -1,19 +1,23 @@
-// What the segregation test calls on series whose answer is known, as a function of the
-// correlation time and of how few blocks of 5 correlation times the steady window may hold
-// before the block test decides: min_blocks 10 for any verdict (rules version 4); 4 for any
-// verdict; and granseg's rule since version 5, 10 blocks for "not segregated" but 4 for
-// "segregated" when the mean exceeds the threshold by strong_margin (1, 2 or 3; granseg uses 3). The
-// measurement behind those choices in docs/statistics.md; never run by the tests.
+// What the segregation test calls on series whose answer is known, under its rule (at least
+// 10 blocks of 5 correlation times in the steady window before any verdict) and two variants
+// it was measured against and did not take: 4 blocks for every verdict, and "few blocks" (rules
+// version 5, withdrawn): 4-9 blocks deciding "segregated" when the mean exceeds three times the
+// threshold, "not resolved" otherwise. The measurement behind docs/statistics.md's "Why 10
+// blocks"; never run by the tests.
 //
-//   granseg_segregation_calls [TRIALS] [RUN_SECONDS]
+//   granseg_segregation_calls [TRIALS]
 //
-// Two kinds of series, sampled every 0.1 s over RUN_SECONDS (default 300, the SJ-10 runs):
-//   even:    AR(1) about 0, sd 0.03, correlation time tau_c (the even state; the answer is
-//            "not segregated"); no particle floor, so the block test alone decides;
-//   plateau: a step to 0.32 at 100 s plus the same noise at sd 0.01 (a segregated run's
-//            plateau; the answer is "segregated"), with N = 2400's floor.
-// For each tau_c and min_blocks: the fraction called segregated, not segregated and not
-// resolved. The nominal false-call rate of the even series is 0.27 % (3 sigma two-sided).
+// Every series is analysed under all three rules (the columns are paired). Three kinds:
+//   even:     300 s runs sampled every 0.1 s (the SJ-10 runs: a 75 s steady window), AR(1)
+//             about 0 with sd 0.03 and correlation time tau_c, no particle floor (the block
+//             test alone); the answer is "not segregated";
+//   plateau:  the same runs, a step to eps_1 = 0.32 at 100 s plus AR(1) noise of sd 0.01 at
+//             N = 2400 (the SJ-10 plateau with e_wall = 0.95); the answer is "segregated";
+//   critical: 600 s runs of a critical even state at N = 2400, sd 0.1 (ten binomial spreads) and
+//             correlation times of 100-3000 s, with the window crossings that
+//             fluctuation-dissipation ties to them, C = 2 sd^2 N^2 T / tau_c (the series of
+//             tests/test_segregation.cpp's critical test); the answer is "not segregated".
+// Prints, per rule, the percent called segregated / not segregated / not resolved.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -47,69 +51,75 @@ struct Gaussian {
   }
 };
 
-struct Counts {
-  int segregated = 0, not_segregated = 0, not_resolved = 0;
-};
+enum Verdict { kSegregated, kNotSegregated, kNotResolved };
 
-struct Rule {
-  const char* name;
-  std::size_t min_blocks, min_blocks_strong;
-  double strong_margin;
-};
-
-constexpr Rule kRules[] = {{"10 (v4)", 10, 10, 1.0}, {"4", 4, 4, 1.0}, {"10, strong 4 x1", 10, 4, 1.0},
-                           {"10, strong 4 x2", 10, 4, 2.0}, {"10, strong 4 x3", 10, 4, 3.0}};
-
-Counts classify(bool plateau, double tau_c, const Rule& rule, int trials, double run, Gaussian& g) {
-  const double dt = 0.1, sd = plateau ? 0.01 : 0.03;
-  const double phi = std::exp(-dt / tau_c), kick = sd * std::sqrt(1.0 - phi * phi);
-  const auto samples = static_cast<std::size_t>(std::llround(run / dt)) + 1;
-  std::vector<double> t(samples), e(samples);
-  SegregationSettings s = plateau ? segregation_settings_for(2400.0) : SegregationSettings{};
-  s.min_blocks = rule.min_blocks;
-  s.min_blocks_strong = rule.min_blocks_strong;
-  s.strong_margin = rule.strong_margin;
-  Counts c;
-  for (int k = 0; k < trials; ++k) {
-    double x = sd * g();
-    for (std::size_t i = 0; i < samples; ++i) {
-      t[i] = static_cast<double>(i) * dt;
-      e[i] = x + (plateau && t[i] >= 100.0 ? 0.32 : 0.0);
-      x = phi * x + kick * g();
-    }
-    const SegregationResult r = analyze_segregation(t, e, s);
-    c.segregated += r.verdict == SegregationVerdict::segregated;
-    c.not_segregated += r.verdict == SegregationVerdict::not_segregated;
-    c.not_resolved += r.verdict == SegregationVerdict::not_resolved;
-  }
-  return c;
+Verdict verdict_of(const SegregationResult& r) {
+  return r.verdict == SegregationVerdict::segregated       ? kSegregated
+         : r.verdict == SegregationVerdict::not_segregated ? kNotSegregated
+                                                           : kNotResolved;
 }
+
+// The three rules on one series: granseg's; 4 blocks for every verdict; few blocks (granseg's
+// verdict, except that a not-resolved window of 4-9 resolved blocks whose mean exceeds three
+// times the threshold is segregated).
+void classify(const std::vector<double>& t, const std::vector<double>& e, SegregationSettings s, int counts[3][3]) {
+  const SegregationResult ten = analyze_segregation(t, e, s);
+  s.min_blocks = 4;
+  const SegregationResult four = analyze_segregation(t, e, s);
+  ++counts[0][verdict_of(ten)];
+  ++counts[1][verdict_of(four)];
+  const bool few = ten.verdict == SegregationVerdict::not_resolved && four.test == SegregationTest::blocks &&
+                   four.reason.empty() && four.blocks >= 4 && four.blocks < 10 &&
+                   std::abs(four.eps1_mean) > 3.0 * four.threshold;
+  ++counts[2][few ? kSegregated : verdict_of(ten)];
+}
+
+struct Kind {
+  const char* name;
+  double run, sd, offset;  // run length [s], noise sd, plateau (0: even)
+  double particles;        // 0: no floor
+  bool crossings;          // the critical state's crossings (far-from-even bound)
+};
 
 }  // namespace
 
 int main(int argc, char** argv) {
   const int trials = argc > 1 ? std::atoi(argv[1]) : 2000;
-  const double run = argc > 2 ? std::atof(argv[2]) : 300.0;
-  if (trials < 1 || !(run > 120.0)) {
-    std::fprintf(stderr, "usage: granseg_segregation_calls [TRIALS >= 1] [RUN_SECONDS > 120]\n");
+  if (trials < 1) {
+    std::fprintf(stderr, "usage: granseg_segregation_calls [TRIALS >= 1]\n");
     return 2;
   }
-  std::printf("%d series of %.0f s per row (steady window %.0f s); %% segregated / not segregated / not resolved\n\n",
-              trials, run, 0.25 * run);
-  std::printf("| series | tau_c [s] |");
-  for (const Rule& rule : kRules) std::printf(" %s |", rule.name);
-  std::printf("\n|---|---|");
-  for (std::size_t k = 0; k < std::size(kRules); ++k) std::printf("---|");
-  std::printf("\n");
+  const Kind kinds[] = {{"even", 300.0, 0.03, 0.0, 0.0, false},
+                        {"plateau 0.32", 300.0, 0.01, 0.32, 2400.0, false},
+                        {"critical", 600.0, 0.1, 0.0, 2400.0, true}};
+  std::printf("%d series per row, each analysed under every rule; %% segregated / not segregated / not resolved\n\n",
+              trials);
+  std::printf("| series | tau_c [s] | 10 blocks (granseg) | 4 blocks for every verdict | few blocks at 3x (v5, withdrawn) |\n");
+  std::printf("|---|---|---|---|---|\n");
   Gaussian g(20261218);
-  for (const bool plateau : {false, true}) {
-    for (const double tau_c : {0.5, 1.0, 2.0, 3.0, 5.0, 8.0, 15.0, 30.0}) {
-      std::printf("| %s | %.1f |", plateau ? "plateau 0.32" : "even", tau_c);
-      for (const Rule& rule : kRules) {
-        const Counts c = classify(plateau, tau_c, rule, trials, run, g);
-        const double f = 100.0 / trials;
-        std::printf(" %.2f / %.1f / %.1f |", f * c.segregated, f * c.not_segregated, f * c.not_resolved);
+  const double dt = 0.1;
+  for (const Kind& k : kinds) {
+    const std::vector<double> taus = k.crossings ? std::vector<double>{100.0, 300.0, 1000.0, 3000.0}
+                                                 : std::vector<double>{0.5, 1.0, 2.0, 3.0, 5.0, 8.0, 15.0, 30.0};
+    for (const double tau_c : taus) {
+      int counts[3][3] = {};
+      const double phi = std::exp(-dt / tau_c), kick = k.sd * std::sqrt(1.0 - phi * phi);
+      const auto samples = static_cast<std::size_t>(std::llround(k.run / dt)) + 1;
+      std::vector<double> t(samples), e(samples);
+      SegregationSettings s = k.particles > 0.0 ? segregation_settings_for(k.particles) : SegregationSettings{};
+      if (k.crossings) s.crossings = 2.0 * k.sd * k.sd * k.particles * k.particles * k.run / tau_c;
+      for (int n = 0; n < trials; ++n) {
+        double x = k.sd * g();
+        for (std::size_t i = 0; i < samples; ++i) {
+          t[i] = static_cast<double>(i) * dt;
+          e[i] = x + (k.offset > 0.0 && t[i] >= 100.0 ? k.offset : 0.0);
+          x = phi * x + kick * g();
+        }
+        classify(t, e, s, counts);
       }
+      std::printf("| %s | %g |", k.name, tau_c);
+      for (auto& c : counts)
+        std::printf(" %.2f / %.1f / %.1f |", 100.0 * c[0] / trials, 100.0 * c[1] / trials, 100.0 * c[2] / trials);
       std::printf("\n");
       std::fflush(stdout);
     }

@@ -41,6 +41,7 @@ from granseg_plot import running_mean  # noqa: E402
 
 COLORS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#17becf"]
 AGREES, DIFFERS, UNRESOLVED, NOT_RUN, INFO = "agrees", "differs", "not resolved", "not run", "measured"
+SENSITIVITY_CLAIM = "eps and tau of the SJ-10 case against the contact stiffness and dt (not in the paper)"
 SLIDING = 5.0  # [s] sliding mean of |eps_1| used by the brief's tau definition (display only)
 
 
@@ -869,7 +870,7 @@ class Report:
     def sensitivity(self):
         st = self.study("sensitivity")
         if not st:
-            self.result("Sensitivity", "eps and tau of the SJ-10 case against k and dt", "–", NOT_RUN)
+            self.result("Sensitivity", SENSITIVITY_CLAIM, "–", NOT_RUN)
             return
         lines, blocked = [], []
         for p in st.points:
@@ -883,7 +884,7 @@ class Report:
                          + (f"tau {fmt(tau)} s" if tau else f"tau ≥ {fmt(bound)} s" if bound else "no tau"))
             if ev.unresolved_because():
                 blocked.append(ev.unresolved_because())
-        self.result("Sensitivity", "eps and tau of the SJ-10 case against the contact stiffness and dt (not in the paper)",
+        self.result("Sensitivity", SENSITIVITY_CLAIM,
                     "; ".join(lines), UNRESOLVED if blocked else INFO, blocked[0] if blocked else "",
                     "reported, no claim to test")
 
@@ -918,10 +919,19 @@ class Report:
                 "README.md), still changing, or whose tau is censored cannot make a row *agree*.", ""]
         out += ["| figure | the paper reports | granseg measured | rule (tolerance) | verdict | likely reason where it differs, or what it would take |",
                 "|---|---|---|---|---|---|"]
+        placed = set()
         for fig_, claim, measured, rule, verdict, reason in self.rows:
             out.append(f"| {fig_} | {claim} | {measured} | {rule} | **{verdict}** | {reason} |")
+            if (fig_, claim) in placed:
+                continue
+            placed.add((fig_, claim))
             for c_fig, c_claim, c_measured, c_rule, c_verdict, c_reason in calibrated_rows(cal, fig_, claim):
                 out.append(f"| {c_fig} *calibrated* | ({calibrated_label(cal)}) | {c_measured} | {c_rule} | "
+                           f"**{c_verdict}** | {c_reason} |")
+        # A calibrated result the default has no row for (its claim worded otherwise): at the end, not dropped.
+        for c_fig, c_claim, c_measured, c_rule, c_verdict, c_reason in (cal.rows if cal is not None else []):
+            if c_verdict != NOT_RUN and (c_fig, c_claim) not in placed:
+                out.append(f"| {c_fig} *calibrated* | {c_claim} ({calibrated_label(cal)}) | {c_measured} | {c_rule} | "
                            f"**{c_verdict}** | {c_reason} |")
         out.append("")
         for n in self.notes:

@@ -30,7 +30,8 @@ cd "$(dirname "$0")/.."
 root=${GRANSEG_BG_ROOT:-$HOME}
 store=${GRANSEG_ARCHIVE:-archive}
 quick=()
-[ "${GRANSEG_BG_QUICK:-0}" = 1 ] && quick=(--quick)
+mode=--full
+[ "${GRANSEG_BG_QUICK:-0}" = 1 ] && quick=(--quick) && mode=--quick
 bin=$root/granseg-bin/granseg
 logs=$root/bg-logs
 mkdir -p "$logs" "$root/calibration" "$root/repro_full/out" "$root/repro_calibrated/out"
@@ -98,7 +99,7 @@ for step in "${reproductions[@]}"; do
   sets=()
   [ -n "$set" ] && sets=(--set "$set")
   # shellcheck disable=SC2086  # the study prefixes are separate arguments of --only
-  nice -n 19 "$bin" reproduce --full --only $only "${sets[@]}" --no-report --jobs 2 "${quick[@]}" --out "$root/$out" \
+  nice -n 19 "$bin" reproduce "$mode" --only $only "${sets[@]}" --no-report --jobs 2 --out "$root/$out" \
     >> "$logs/reproduce.txt" 2>&1
   check $? "reproduce --only $only ${sets[*]} --out $out"
   save "$root/$out" "$store/$out"

@@ -29,15 +29,24 @@ sleep 1
 "$granseg" reproduce --quick --studies "$src/tests/data/tiny_studies" --out "$work" --jobs 2 > "$work.log" 2>&1 ||
   { cat "$work.log"; fail "second reproduce failed"; }
 [ "$(stat -c %Y "$work/fig6_tiny_flux/runs/p000/s1/summary.json")" = "$stamp" ] || fail "a finished run was rerun"
-# --set: every run of the chosen studies gets the override after its study's [set]; a key a
-# study sweeps is refused, naming it; the report puts the second directory's rows beside the first's.
+# An invocation with --only keeps the other studies of the directory in its manifest (the
+# report covers them all); one with other overrides (--set) is refused there.
+"$granseg" reproduce --quick --studies "$src/tests/data/tiny_studies" --only fig6 --out "$work" --no-report > "$work.log" 2>&1 ||
+  { cat "$work.log"; fail "reproduce --only fig6 failed"; }
+grep -q '"fig9_tiny_double"' "$work/reproduce.json" || fail "--only dropped the other study from reproduce.json"
+if "$granseg" reproduce --quick --studies "$src/tests/data/tiny_studies" --only fig9 --set contact.wall.restitution=0.95 \
+     --out "$work" > "$work.log" 2>&1; then fail "--set into a reproduction made without it was accepted"; fi
+grep -q "give another --out" "$work.log" || { cat "$work.log"; fail "the refusal does not say what to do"; }
+# --set: every run of the chosen studies gets the override, after (over) its study's own [set]; a
+# key a study sweeps is refused, naming it; the report puts the second directory's rows beside the first's.
 cal="$work.calibrated"
 rm -rf "$cal"
 if "$granseg" reproduce --quick --studies "$src/tests/data/tiny_studies" --only fig9 --set particles.count=150 \
      --out "$cal" > "$work.log" 2>&1; then fail "--set of a swept key was accepted"; fi
 grep -q "particles.count is swept by study fig9_tiny_double" "$work.log" || { cat "$work.log"; fail "the refusal does not name the key and study"; }
 "$granseg" reproduce --quick --studies "$src/tests/data/tiny_studies" --only fig9 --set contact.wall.restitution=0.95 \
-  --out "$cal" --jobs 2 > "$work.log" 2>&1 || { cat "$work.log"; fail "reproduce --set failed"; }
+  --set run.duration=0.2 --out "$cal" --jobs 2 > "$work.log" 2>&1 || { cat "$work.log"; fail "reproduce --set failed"; }
+grep -q "^duration = 0.2" "$cal/fig9_tiny_double/runs/p000/s1/config.toml" || fail "--set did not win over the study's [set]"
 grep -q '"contact.wall.restitution=0.95"' "$cal/reproduce.json" || fail "reproduce.json does not record --set"
 grep -A3 '^ *\[contact.wall\]' "$cal/fig9_tiny_double/runs/p000/s1/config.toml" | grep -q "restitution = 0.9499" ||
   fail "the override did not reach the runs"
@@ -45,6 +54,6 @@ grep -A3 '^ *\[contact.wall\]' "$work/fig9_tiny_double/runs/p000/s1/config.toml"
   fail "the default runs should keep the brief's wall restitution"
 /usr/bin/python3 "$src/python/granseg_report.py" "$work" --calibrated "$cal" > "$work.log" 2>&1 ||
   { cat "$work.log"; fail "report --calibrated failed"; }
-grep -q "| Fig. 9 \*calibrated\* | (\`contact.wall.restitution=0.95\`) |" "$work/report.md" || fail "no calibrated Fig. 9 row"
+grep -q "| Fig. 9 \*calibrated\* | (\`contact.wall.restitution=0.95\`, \`run.duration=0.2\`) |" "$work/report.md" || fail "no calibrated Fig. 9 row"
 if grep -q "Fig. 6a \*calibrated\*" "$work/report.md"; then fail "a calibrated row for a study the calibration did not run"; fi
 echo "reproduce_test: passed"

@@ -281,65 +281,18 @@ TEST(Segregation, StepToSmallPlateauIsDetectedOnceTheWindowHoldsEnoughCorrelatio
   EXPECT_GE(short_not_resolved, 35);  // about 90 % in a scan of 200 such series
 }
 
-// Few blocks (4-9 of 5 correlation times) can show a strong offset but never its absence. A
-// 300 s run's 75 s window with a 3 s correlation time holds about 5 blocks. A step to
-// eps_1 = 0.32 at 100 s (the SJ-10 plateau with e_wall = 0.95) plus AR(1) noise of sd 0.01: the
-// mean, 0.32, exceeds three times the threshold (t-quantile at 3-8 degrees of freedom, 4.5-10,
-// times a standard error of about 0.005, and three times the floor 3/(2 sqrt 2400) = 0.031) in nearly every
-// series (97 % in bench/segregation_calls.cpp), which the 10-block rule called not resolved in
-// half. The even state with the same correlation time (AR(1) about 0, sd 0.03, no floor) is never
-// called not segregated with fewer than 10 blocks, and at most 5 % of 400 segregated (the
-// 10-block rule's own level on such windows is 1-2 %).
-TEST(Segregation, FewBlocksShowAStrongPlateauButNeverItsAbsence) {
-  Gaussian g(1218);
-  int plateau_segregated = 0, plateau_few = 0;
-  for (int k = 0; k < 200; ++k) {
-    Series s = ar1(300.0, 0.1, 0.01, 3.0, g);
-    for (std::size_t i = 0; i < s.t.size(); ++i) s.eps1[i] += s.t[i] >= 100.0 ? 0.32 : 0.0;
-    const auto r = analyze_segregation(s.t, s.eps1, segregation_settings_for(2400.0));
-    EXPECT_NE(r.verdict, SegregationVerdict::not_segregated) << "series " << k;
-    if (!r.segregated) continue;
-    ++plateau_segregated;
-    if (r.blocks < 10) {
-      EXPECT_NE(r.test, SegregationTest::blocks) << "series " << k << ": " << r.blocks << " blocks";
-    }
-    if (r.test != SegregationTest::few_blocks) continue;
-    ++plateau_few;
-    EXPECT_GE(r.blocks, 4u);
-    EXPECT_GT(std::abs(r.eps1_mean), r.threshold);
-    EXPECT_NEAR(*r.eps, 0.32, 3.0 * 0.01);
-  }
-  RecordProperty("plateau_segregated_of_200", plateau_segregated);
-  RecordProperty("plateau_few_blocks_of_200", plateau_few);
-  EXPECT_GE(plateau_segregated, 180);
-  EXPECT_GE(plateau_few, 60) << "most such windows hold fewer than 10 blocks";
-
-  int even_segregated = 0;
-  for (int k = 0; k < 400; ++k) {
-    const Series s = ar1(300.0, 0.1, 0.03, 3.0, g);
-    const auto r = analyze_segregation(s.t, s.eps1);
-    even_segregated += r.segregated ? 1 : 0;
-    if (r.verdict == SegregationVerdict::not_segregated) {
-      EXPECT_GE(r.blocks, 10u) << "series " << k;
-    }
-  }
-  RecordProperty("even_segregated_of_400", even_segregated);
-  EXPECT_LE(even_segregated, 20);
-}
-
 // A strongly segregated DEM run whose eps_1 sits near its plateau and drifts slowly (the SJ-10
 // design's confirmations, N = 2800: eps_1 ~ -0.39, about 12000 crossings over 600 s): eps_1
 // rises as -0.39 (1 + tanh((t - 150)/30))/2 plus AR(1) noise of sd 0.009 with a 300 s
-// correlation time, longer than the 150 s window. The block test cannot measure an error (a
-// window with 4-9 blocks of an underestimated correlation time may still pass three times the
-// threshold: few_blocks); 5 sqrt(12000) / 2800 = 0.196 is the far-from-even bound, which the window (|eps_1| >~ 0.36)
+// correlation time, longer than the 150 s window. The block test cannot measure an error;
+// 5 sqrt(12000) / 2800 = 0.196 is the far-from-even bound, which the window (|eps_1| >~ 0.36)
 // passes: segregated, eps within 4 noise sd of 0.39, tau where the tanh reaches 90 % (150 +
 // 30 atanh(0.8) = 183.0 s; the slow noise moves the plateau and so the level: +-25 s covers
 // a shift of the plateau by 0.036, four noise sd, at the tanh's slope there). Without the
 // crossings (a synthetic series) the same windows are not resolved.
 TEST(Segregation, SlowlyDriftingSegregatedCountIsSegregatedFarFromEven) {
   Gaussian g(2800);
-  int far = 0, few = 0;
+  int far = 0;
   for (int k = 0; k < 50; ++k) {
     Series s = ar1(600.0, 0.1, 0.009, 300.0, g);
     for (std::size_t i = 0; i < s.t.size(); ++i) s.eps1[i] += -0.39 * 0.5 * (1.0 + std::tanh((s.t[i] - 150.0) / 30.0));
@@ -355,23 +308,12 @@ TEST(Segregation, SlowlyDriftingSegregatedCountIsSegregatedFarFromEven) {
       const auto blind = analyze_segregation(s.t, s.eps1, segregation_settings_for(2800.0));
       EXPECT_EQ(blind.verdict, SegregationVerdict::not_resolved) << "series " << k;
     }
-    if (r.test == SegregationTest::few_blocks) {
-      ++few;
-      EXPECT_GE(r.blocks, 4u);
-      EXPECT_LT(r.blocks, 10u);
-      EXPECT_GT(std::abs(r.eps1_mean), r.threshold);
-    }
     EXPECT_NEAR(*r.eps, 0.39, 4.0 * 0.009);
     ASSERT_TRUE(r.tau.has_value());
     EXPECT_NEAR(*r.tau, 150.0 + 30.0 * std::atanh(0.8), 25.0);
   }
   RecordProperty("far_from_even_of_50", far);
-  RecordProperty("few_blocks_of_50", few);
-  // The block test proper (10 blocks) can decide few of them (its correlation time is
-  // underestimated there); with 4-9 blocks the wide offset passes three times the threshold in
-  // some (few_blocks), and the bound takes most of the rest.
-  EXPECT_GE(far + few, 45);
-  EXPECT_GE(far, 10) << "the windows whose correlation time does not settle need the bound";
+  EXPECT_GE(far, 40) << "most such windows are too short for the block test";
 }
 
 // A critical even state: mean 0, wide and slow fluctuations (sd 0.1 = ten binomial spreads at

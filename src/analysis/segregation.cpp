@@ -35,23 +35,14 @@
 //        such M within half the window = the correlation time is not resolved;
 //        correlation_time = g dt / 2 (the decay time of an exponential autocorrelation);
 //     3. blocks of block_correlation_times correlation times; the standard errors of m and of
-//        eps_raw are the spread of the block means / sqrt(blocks); fewer than min_blocks (10)
-//        blocks = not resolved (the run is too short to tell), except as below;
+//        eps_raw are the spread of the block means / sqrt(blocks); fewer than min_blocks blocks
+//        = not resolved (the run is too short to tell);
 //     4. segregated when |m| exceeds the threshold max(t x SE(m), sigmas x 1/(2 sqrt N), 0.5/N),
 //        with t the Student-t quantile (blocks - 1 degrees of freedom) of the two-sided normal
 //        probability beyond `sigmas` standard deviations (3: 0.27 %). The floor 1/(2 sqrt N) is
 //        the even state's own binomial fluctuation (N independent particles): an offset within
 //        3 of them is not called segregation however small its standard error, and half a
-//        particle (0.5/N) is below what a count can show;
-//     5. few blocks (at least min_blocks_strong = 4, fewer than 10): segregated when |m| exceeds
-//        strong_margin (3) x that threshold (test = "few_blocks"), else not resolved. Few blocks
-//        can show a strong offset but not the absence of one. Measured on AR(1) series of known
-//        answer (bench/segregation_calls.cpp, docs/statistics.md, 5000 series a row): the even
-//        state's false calls stay those of the 10-block rule (0.8-2.8 % over correlation times
-//        of 0.5-30 s in a 75 s window, against 0.7-2.7 %; a margin of 2 gave 3.8 % at 30 s, and
-//        4 blocks for every verdict 9 %, where the window is too short for the estimate of the
-//        correlation time), and a 0.32 plateau is found in 58-100 % of 300 s runs instead of
-//        5-99 %.
+//        particle (0.5/N) is below what a count can show.
 //   A window whose eps_1 varies by no more than half a particle (sd <= 0.5/N; exactly constant
 //   without N) has nothing to correlate: correlation time 0, standard errors the sd itself. It
 //   is segregated when |m| exceeds the threshold; below it, a deterministic series (the flux
@@ -105,7 +96,6 @@ namespace granseg {
 const char* to_string(SegregationTest t) {
   switch (t) {
     case SegregationTest::blocks: return "blocks";
-    case SegregationTest::few_blocks: return "few_blocks";
     case SegregationTest::constant: return "constant";
     case SegregationTest::far_from_even: return "far_from_even";
     case SegregationTest::no_exchange: return "no_exchange";
@@ -154,12 +144,11 @@ void validate(std::span<const double> t, std::span<const double> eps1, const Seg
     throw std::invalid_argument("analyze_segregation: tau_level must be in (0, 1], got " +
                                 std::to_string(s.tau_level));
   }
-  if (!(s.particles >= 0.0) || !(s.block_correlation_times > 0.0) || s.min_blocks < 2 || s.min_blocks_strong < 2 ||
-      !(s.strong_margin >= 1.0) || !(s.sokal_window > 0.0) ||
+  if (!(s.particles >= 0.0) || !(s.block_correlation_times > 0.0) || s.min_blocks < 2 || !(s.sokal_window > 0.0) ||
       !(s.sigmas > 0.0) || !(s.far_sigmas > 0.0) || !(s.no_exchange_window >= 0.0) ||
       (s.crossings && !(*s.crossings >= 0.0))) {
     throw std::invalid_argument("analyze_segregation: particles >= 0, block_correlation_times > 0, min_blocks >= 2, "
-                                "min_blocks_strong >= 2, strong_margin >= 1, sokal_window > 0, sigmas > 0, far_sigmas > 0, no_exchange_window >= 0 and crossings >= 0 are required");
+                                "sokal_window > 0, sigmas > 0, far_sigmas > 0, no_exchange_window >= 0 and crossings >= 0 are required");
   }
 }
 
@@ -308,10 +297,6 @@ void test_against_even_state(std::span<const double> t, std::span<const double> 
       r.reason = fmt::format("the autocorrelation of eps_1 does not settle within half the steady window ({:.3g} s): "
                              "the correlation time is at least comparable to the window; run longer",
                              t[t.size() - 1] - t[first]);
-    } else if (r.blocks < s.min_blocks && r.blocks >= s.min_blocks_strong &&
-               std::abs(r.eps1_mean) > s.strong_margin * r.threshold) {
-      r.test = SegregationTest::few_blocks;
-      r.threshold *= s.strong_margin;
     } else if (r.blocks < s.min_blocks) {
       r.reason = fmt::format("the steady window ({:.3g} s) holds {} blocks of {} correlation times ({:.3g} s), fewer "
                              "than {}; run about {:.0f} s or longer",
@@ -476,9 +461,8 @@ nlohmann::json segregation_json(const SegregationResult& r) {
   g["definition"] =
       "eps_raw = mean |eps_1| over the last quarter, with its block standard error; test: m = mean eps_1 there, "
       "its standard error from blocks of 5 integrated autocorrelation times (Sokal window); segregated when "
-      "|m| > max(t-quantile(blocks-1, 3 sigma two-sided) x SE(m), 3/(2 sqrt N), 0.5/N); with 4-9 blocks: "
-      "segregated (test few_blocks) only when |m| exceeds three times that threshold; when the "
-      "autocorrelation does not settle or fewer than 10 blocks fit (and few_blocks does not decide): segregated (test far_from_even, standard "
+      "|m| > max(t-quantile(blocks-1, 3 sigma two-sided) x SE(m), 3/(2 sqrt N), 0.5/N); when the "
+      "autocorrelation does not settle or fewer than 10 blocks fit: segregated (test far_from_even, standard "
       "errors = the window's sd, a lower bound) if every sample of the last quarter lies on one side farther than "
       "max(5 sqrt(C)/N, 3/(2 sqrt N)) from even and from the first sample, C the window's crossings over the "
       "run (more than random crossings can move a count), else not resolved; a DEM count that never moved over a last quarter of 5 s or more, within the "

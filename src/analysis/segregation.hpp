@@ -38,12 +38,7 @@ struct SegregationSettings {
   // of the test) and the count resolution 0.5/N; 0 = not a particle count (no floor).
   double particles = 0.0;
   double block_correlation_times = 5.0;  // block length, in correlation times
-  std::size_t min_blocks = 10;           // fewer blocks in the steady window: not resolved (but see below)
-  // Fewer blocks, but at least min_blocks_strong: a mean beyond strong_margin x the threshold is
-  // still segregated (test = few_blocks); anything less is not resolved. Few blocks can show a
-  // strong offset, never the absence of one (bench/segregation_calls.cpp, docs/statistics.md).
-  std::size_t min_blocks_strong = 4;
-  double strong_margin = 3.0;
+  std::size_t min_blocks = 10;           // fewer blocks in the steady window: not resolved
   double sokal_window = 5.0;             // autocorrelation sum cut at the first lag M >= this x (1 + 2 sum rho)
   double sigmas = 3.0;                   // significance: the two-sided normal tail beyond 3 sd (0.27 %)
   // A DEM count: the window's crossings over the whole run, both ways (CompartmentCounter);
@@ -73,16 +68,18 @@ enum class SegregationVerdict { segregated, not_segregated, not_resolved };
 const char* to_string(SegregationVerdict v);
 
 // Which form of the test decided (segregation.cpp): the block test on a resolved correlation
-// time, the same with fewer blocks and a wide margin, a window constant within half a
-// particle, the far-from-even bound, or a DEM count that never moved over a long enough window
-// (no exchange).
-enum class SegregationTest { blocks, few_blocks, constant, far_from_even, no_exchange };
+// time, a window constant within half a particle, the far-from-even bound, or a DEM count that
+// never moved over a long enough window (no exchange).
+enum class SegregationTest { blocks, constant, far_from_even, no_exchange };
 const char* to_string(SegregationTest t);
 
 // The version of these rules, written into each summary's segregation block: a finished run
 // analysed under other rules is analysed again from its time series when it is reused
 // (ensemble), so that every table follows one set of rules. Raise it with any change of rule.
-inline constexpr int kSegregationRulesVersion = 5;
+// 6 = the rules of 4 again: version 5's "few blocks" (4-9 blocks deciding "segregated" at three
+// times the threshold) was withdrawn the same day, since it called slowly wandering even states
+// near the critical N segregated (docs/statistics.md).
+inline constexpr int kSegregationRulesVersion = 6;
 
 struct SegregationResult {
   SegregationVerdict verdict = SegregationVerdict::not_resolved;

@@ -105,9 +105,11 @@ DriveTable read_given_table(const std::string& arg, const Config& base) {
       throw ConfigError("--flux", fmt::format("{} was measured with another gravity.vector than the design's base",
                                               file.string()));
     }
-    // Only windows as wide as the base's stand for it; others of the table are not this design's.
+    // Only windows as wide as the base's, and of the full height as its window is (the design
+    // refuses others), stand for it; others of the table are not this design's.
     for (const auto& w : c.virtual_windows)
-      if (same(w.width, base.window.width)) t.centers[w.name] = w.center;
+      if (same(w.width, base.window.width) && w.bottom == 0.0 && (!w.height || same(*w.height, c.cell.height)))
+        t.centers[w.name] = w.center;
     // F(N) of another cell or material is not this design's.
     const std::vector<std::tuple<const char*, double, double>> keys = {
         {"cell.length", c.cell.length, base.cell.length},
@@ -153,9 +155,11 @@ DriveTable read_given_table(const std::string& arg, const Config& base) {
     }
     t.drive = {*f, *a};
     for (const auto& name : t.table.windows) {
+      // Exactly "x<number>mm" (as granseg names a full-height window); "x10mm_h12" is another window.
       double mm = 0.0;
-      char tail[3] = {};
-      if (std::sscanf(name.c_str(), "x%lf%2s", &mm, tail) == 2 && std::string(tail) == "mm") t.centers[name] = mm * 1e-3;
+      int end = 0;
+      if (std::sscanf(name.c_str(), "x%lfmm%n", &mm, &end) == 1 && end == static_cast<int>(name.size()))
+        t.centers[name] = mm * 1e-3;
     }
   }
   return t;
@@ -309,9 +313,9 @@ void run_design(const DesignOptions& o) {
                "confirmations run with it\n", base.cell.divider_thickness);
   std::vector<EnsembleRun> scan_runs;
   std::vector<VirtualWindowConfig> windows;
-  // The double cell's window as a virtual window of the same extent (its height too, when not the full height).
-  for (const double x : spec.window_centers)
-    windows.push_back({window_name(x), x, base.window.width, base.window.bottom, base.window.height});
+  // The double cell's window as a virtual window of the same extent, the full height (the design
+  // refuses a window of less, above).
+  for (const double x : spec.window_centers) windows.push_back({window_name(x), x, base.window.width, 0.0, std::nullopt});
   for (const auto& s : scans) {
     for (const auto n : spec.flux_counts) {
       for (const auto seed : spec.flux_seeds) {

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <limits>
 #include <memory>
 #include <string>
@@ -76,7 +77,11 @@ std::vector<Study> find_studies(const ReproduceOptions& o, SweepMode mode, const
       const std::string key = o_set.substr(0, o_set.find('='));
       if (o_set.find('=') == std::string::npos || key.empty())
         throw ConfigError("--set", fmt::format("'{}' is not key=value", o_set));
-      if (key == "run.seed" || std::find(spec.keys.begin(), spec.keys.end(), key) != spec.keys.end())
+      // The key itself, or a table holding one (--set drive={...} replaces drive.frequency too).
+      const bool swept = std::any_of(spec.keys.begin(), spec.keys.end(), [&](const std::string& k) {
+        return k == key || k.rfind(key + ".", 0) == 0;
+      });
+      if (key == "run" || key == "run.seed" || swept)
         throw ConfigError("--set", fmt::format("{} is swept by study {} (its runs differ in it): --set cannot fix it",
                                                key, name));
       spec.fixed.push_back(o_set);
@@ -124,10 +129,33 @@ void run_reproduce(const ReproduceOptions& o) {
   const std::filesystem::path out = o.out_dir;
   std::vector<Study> studies = find_studies(o, mode, out);
 
+  // An earlier invocation into the same directory (another --only): its studies stay in the
+  // manifest, so the report covers them all, and its overrides must be these (a directory holds
+  // one reproduction: the calibrated one goes into its own).
+  nlohmann::json earlier;
+  if (std::ifstream in(out / "reproduce.json"); in) {
+    try {
+      in >> earlier;
+    } catch (const nlohmann::json::exception&) {
+      earlier = nullptr;
+    }
+  }
+  const nlohmann::json overrides = o.overrides;
+  if (earlier.is_object()) {
+    const nlohmann::json before = earlier.value("set", nlohmann::json::array());
+    if (before != overrides)
+      throw ConfigError("--set", fmt::format("{} holds a reproduction made with --set {}, not {}: give another --out",
+                                             out.string(), before.dump(), overrides.dump()));
+    if (earlier.value("mode", mode_name) != mode_name)
+      throw ConfigError(o.quick ? "--quick" : "--full",
+                        fmt::format("{} holds a --{} reproduction: give another --out", out.string(),
+                                    earlier.value("mode", std::string("?"))));
+  }
+
   // Every run of every study, checked before the first starts.
   std::vector<EnsembleRun> pool;
   double particle_steps = 0.0;
-  nlohmann::json manifest = {{"mode", mode_name}, {"build", build_version()}, {"set", o.overrides},
+  nlohmann::json manifest = {{"mode", mode_name}, {"build", build_version()}, {"set", overrides},
                              {"studies", nlohmann::json::array()}};
   for (const auto& s : studies) {
     auto runs = sweep_runs(s.spec, s.dir);
@@ -138,6 +166,15 @@ void run_reproduce(const ReproduceOptions& o) {
     manifest["studies"].push_back({{"name", s.name}, {"file", s.file.string()}, {"runs", runs.size()},
                                    {"points", s.spec.points.size()}, {"seeds", s.spec.seeds.size()}});
     pool.insert(pool.end(), runs.begin(), runs.end());
+  }
+  if (earlier.is_object() && earlier.contains("studies") && earlier["studies"].is_array()) {
+    for (const auto& e : earlier["studies"]) {
+      const std::string name = e.value("name", std::string());
+      const bool again = std::any_of(studies.begin(), studies.end(), [&](const Study& s) { return s.name == name; });
+      if (!name.empty() && !again && std::filesystem::is_directory(out / name)) manifest["studies"].push_back(e);
+    }
+    std::sort(manifest["studies"].begin(), manifest["studies"].end(),
+              [](const nlohmann::json& a, const nlohmann::json& b) { return a.value("name", "") < b.value("name", ""); });
   }
   std::filesystem::create_directories(out);
   write_file_atomic(out / "reproduce.json", manifest.dump(2) + "\n");

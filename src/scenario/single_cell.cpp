@@ -40,8 +40,8 @@ void check_single_cell(const Config& c) {
       throw ConfigError(fmt::format("virtual_windows[{}].center", k),
                         fmt::format("window '{}' spans x = [{:g}, {:g}] m, outside its wall [0, {:g}] m", w.name, lo, hi, L));
     const double top = w.height ? w.bottom + *w.height : c.cell.height;
-    if (!(w.bottom < c.cell.height) || top > c.cell.height)
-      throw ConfigError(fmt::format("virtual_windows[{}].{}", k, w.height ? "height" : "bottom"),
+    if (!(w.bottom < c.cell.height) || top > c.cell.height * (1.0 + 1e-12))  // the double cell's window tolerance
+      throw ConfigError(fmt::format("virtual_windows[{}].{}", k, w.height && w.bottom < c.cell.height ? "height" : "bottom"),
                         fmt::format("window '{}' spans z = [{:g}, {:g}] m, outside its wall [0, {:g}] m", w.name,
                                     w.bottom, top, c.cell.height));
     if (w.name.empty()) throw ConfigError(fmt::format("virtual_windows[{}].name", k), "a window needs a name");

@@ -19,14 +19,6 @@ _spec = importlib.util.spec_from_file_location("granseg_archive", os.path.join(R
 ga = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(ga)
 
-# The built Python module (build/python on PYTHONPATH, as scripts/test.sh sets it), if there.
-try:
-    import granseg as GRANSEG
-    if not hasattr(GRANSEG, "Run"):
-        GRANSEG = None
-except ImportError:
-    GRANSEG = None
-
 # Two seeds of a small double cell, long enough for a few window crossings.
 SWEEP = """base = "{base}"
 seeds = 2
@@ -69,19 +61,31 @@ def test_restored_runs_are_reused_and_give_the_same_table(tmp_path):
 
     shutil.rmtree(out)
     assert ga.main(["restore", archive, out]) == 0
-    # The Python module reads a restored run as a run: its summary and thinned series, and says
-    # what the archive does not keep.
-    if GRANSEG is not None:
-        restored = GRANSEG.load(os.path.join(out, saved[0]))
-        assert isinstance(restored, GRANSEG.Run)
-        assert restored.summary["N"] == 80 and restored.segregation is not None
-        assert len(restored.timeseries["N_1"]) > 1
-        with pytest.raises(FileNotFoundError, match="restored from the archive"):
-            restored.final_state
     again = sweep(str(toml), out)
     assert "2 reused" in again.stderr + again.stdout
     with open(os.path.join(out, "results.csv")) as f:
         assert f.read() == table
+
+
+@pytest.mark.skipif(not os.path.exists(CLI), reason="build/granseg not built")
+def test_a_restored_run_loads_as_a_run(tmp_path):
+    """The Python module (build/python on PYTHONPATH, as scripts/test.sh sets it) reads a run
+    restored from the archive as a Run: its summary and thinned series, and says what the
+    archive does not keep."""
+    granseg = pytest.importorskip("granseg")
+    toml = tmp_path / "tiny.toml"
+    toml.write_text(SWEEP.format(base=os.path.join(ROOT, "scenarios", "sj10.toml")))
+    out, archive = str(tmp_path / "out"), str(tmp_path / "archive")
+    sweep(str(toml), out)
+    ga.main(["save", out, archive])
+    shutil.rmtree(out)
+    ga.main(["restore", archive, out])
+    restored = granseg.load(os.path.join(out, "runs", "p000", "s1"))
+    assert isinstance(restored, granseg.Run)
+    assert restored.summary["N"] == 80 and restored.segregation is not None
+    assert len(restored.timeseries["N_1"]) > 1
+    with pytest.raises(FileNotFoundError, match="restored from the archive"):
+        restored.final_state
 
 
 def test_restore_leaves_a_finished_run_alone_and_replaces_an_unfinished_one(tmp_path):
