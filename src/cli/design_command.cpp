@@ -108,7 +108,7 @@ DriveTable read_given_table(const std::string& arg, const Config& base) {
     // Only windows as wide as the base's, and of the full height as its window is (the design
     // refuses others), stand for it; others of the table are not this design's.
     for (const auto& w : c.virtual_windows)
-      if (same(w.width, base.window.width) && w.bottom == 0.0 && (!w.height || same(*w.height, c.cell.height)))
+      if (same(w.width, base.window.width) && w.bottom == 0.0 && same(w.top(c.cell.height), c.cell.height))
         t.centers[w.name] = w.center;
     // F(N) of another cell or material is not this design's.
     const std::vector<std::tuple<const char*, double, double>> keys = {

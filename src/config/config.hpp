@@ -42,6 +42,9 @@ struct VirtualWindowConfig {
   double width = 0.012; // extent in x [m]
   double bottom = 0.0;  // z of its lower edge [m]
   std::optional<double> height;  // extent in z [m]; absent: up to the top (the full height by default)
+
+  // z of the upper edge in a cell of height cell_height.
+  double top(double cell_height) const { return height ? bottom + *height : cell_height; }
 };
 
 // One piston of the double cell; absent values are resolved from drive.* (right pistons) or

@@ -39,7 +39,7 @@ void check_single_cell(const Config& c) {
     if (lo < 0.0 || hi > L)
       throw ConfigError(fmt::format("virtual_windows[{}].center", k),
                         fmt::format("window '{}' spans x = [{:g}, {:g}] m, outside its wall [0, {:g}] m", w.name, lo, hi, L));
-    const double top = w.height ? w.bottom + *w.height : c.cell.height;
+    const double top = w.top(c.cell.height);
     if (!(w.bottom < c.cell.height) || top > c.cell.height * (1.0 + 1e-12))  // the double cell's window tolerance
       throw ConfigError(fmt::format("virtual_windows[{}].{}", k, w.height && w.bottom < c.cell.height ? "height" : "bottom"),
                         fmt::format("window '{}' spans z = [{:g}, {:g}] m, outside its wall [0, {:g}] m", w.name,
@@ -80,7 +80,7 @@ Scenario build_single_cell(const Config& c, const std::filesystem::path& out_dir
 
   std::vector<WindowRect> rects;
   for (const auto& w : c.virtual_windows)
-    rects.push_back({w.name, {w.center - 0.5 * w.width, w.bottom}, {w.center + 0.5 * w.width, w.height ? w.bottom + *w.height : H}});
+    rects.push_back({w.name, {w.center - 0.5 * w.width, w.bottom}, {w.center + 0.5 * w.width, w.top(H)}});
   auto windows = std::make_unique<VirtualWindowCounter>("side_y0", std::move(rects), sc.steady);
   TimeSeriesColumns* window_columns = windows.get();
   sc.observers.push_back(std::move(windows));
