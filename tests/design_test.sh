@@ -56,6 +56,30 @@ set -e
 [ "$rc" = 2 ] || { cat "$work/log6"; fail "an unmatched --flux table should exit 2, got $rc"; }
 grep -q "matches no candidate" "$work/log6" || fail "the message should say the table matches no candidate"
 [ ! -e "$work/unmatched" ] || fail "a refused design must not write its directory"
+# A window whose F(N) rises over the whole table (as in the cool-end cluster) is named, with what
+# it may mean, in the log, report.md and summary.json; a window whose F peaks is not.
+cat > "$work/shaped.csv" <<'CSV'
+N,window,rate,rate_stderr
+20,x15mm,10,0.2
+40,x15mm,16,0.2
+60,x15mm,12,0.2
+80,x15mm,8,0.2
+20,x30mm,5,0.2
+40,x30mm,10,0.2
+60,x30mm,15,0.2
+80,x30mm,20,0.2
+CSV
+"$granseg" design "$design" --out "$work/shaped" --flux "$work/shaped.csv,frequency=7,amplitude=0.002" --confirm 0 \
+  > "$work/log8" 2>&1 || { cat "$work/log8"; fail "design with a shaped table failed"; }
+grep -q "window x30mm: F(N) shows no maximum up to N = 80" "$work/log8" || { cat "$work/log8"; fail "no warning for the rising F"; }
+! grep -q "window x15mm: F(N) shows no maximum" "$work/log8" || fail "a warning for the peaked F"
+grep -q '^\*\*Windows where F(N) shows no maximum\*\*.* at x30mm (table up to N = 80): either the critical N' "$work/shaped/report.md" ||
+  fail "report.md should name the window without a maximum"
+/usr/bin/python3 - "$work/shaped/summary.json" <<'PY' || fail "summary.json's flux_without_maximum"
+import json, sys
+w = json.load(open(sys.argv[1]))["flux_without_maximum"]
+assert [(e["window"], e["flux_table_N_max"]) for e in w] == [("x30mm", 80)], w
+PY
 # Without a confirmation, no confirm.csv of an earlier call stays.
 "$granseg" design "$design" --out "$out" --confirm 0 > "$work/log7" 2>&1 || { cat "$work/log7"; fail "--confirm 0 failed"; }
 [ ! -e "$out/confirm.csv" ] || fail "a stale confirm.csv stayed"

@@ -26,6 +26,7 @@
 #include "design/design_report.hpp"
 #include "design/design_spec.hpp"
 #include "ensemble/ensemble.hpp"
+#include "flux/flux_function.hpp"
 #include "flux/flux_table.hpp"
 #include "io/atomic_file.hpp"
 #include "io/csv_text.hpp"
@@ -413,6 +414,22 @@ void run_design(const DesignOptions& o) {
     }
     if (inputs[i].empty()) throw std::runtime_error("no flux table for candidate " + c.id);
   }
+  // Where a window's F(N) has no maximum the model can only answer "no segregation": say so once
+  // per table, with what it may mean (the cool-end cluster covers the window).
+  std::vector<DesignResult::FluxWithoutMaximum> without_maximum;
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    if (inputs[i].empty()) continue;
+    const auto& c = candidates[i];
+    const DesignResult::FluxWithoutMaximum w{drive_label(c.drive, c.gravity), window_name(c.window_center), 0.0};
+    if (std::any_of(without_maximum.begin(), without_maximum.end(),
+                    [&](const auto& e) { return e.drive == w.drive && e.window == w.window; }))
+      continue;
+    const FluxFunction f(inputs[i], spec.smoothing);
+    if (supported_first_maximum(f, inputs[i])) continue;
+    without_maximum.push_back({w.drive, w.window, f.n_max()});
+    fmt::print(stderr, "granseg: design: warning: {}, window {}: {}\n", w.drive, w.window,
+               no_supported_maximum_meaning(f.n_max()));
+  }
   // Candidates are independent and each is deterministic (the same bootstrap seed for all): any
   // thread count gives the same predictions.
   std::vector<std::string> errors(candidates.size());
@@ -454,6 +471,7 @@ void run_design(const DesignOptions& o) {
   result.predictions = predictions;
   result.verdicts = verdicts;
   result.flux_sources = table_source;
+  result.flux_without_maximum = without_maximum;
   result.base_candidate = base_candidate;
   // The model's answer is known now: written before the DEM runs, which may take hours.
   result.confirmations_pending = confirm_runs.empty() ? 0 : best.size();

@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "core/build_info.hpp"
+#include "flux/flux_function.hpp"
 #include "flux/flux_uncertainty.hpp"
 #include "io/atomic_file.hpp"
 #include "io/csv_text.hpp"
@@ -219,6 +220,9 @@ nlohmann::json design_summary(const DesignResult& r) {
   const auto feasible = std::count_if(r.verdicts.begin(), r.verdicts.end(), [](const auto& v) { return v.feasible; });
   s["feasible"] = feasible;
   s["flux_tables"] = r.flux_sources;
+  s["flux_without_maximum"] = nlohmann::json::array();
+  for (const auto& w : r.flux_without_maximum)
+    s["flux_without_maximum"].push_back({{"drive", w.drive}, {"window", w.window}, {"flux_table_N_max", w.n_max}});
   if (const auto b = ranked(r, 1)) {
     s["answer"] = "best feasible design";
     s["best"] = candidate_json(r, *b);
@@ -332,6 +336,13 @@ std::string design_report_markdown(const DesignResult& r) {
           (r.verdicts[i].feasible ? fmt::format("ranks {} of {} feasible", r.verdicts[i].rank, feasible)
                                   : "is not feasible: " + r.verdicts[i].reason) +
           (r.predictions[i] ? "; " + values(i) : std::string()) + ".\n\n";
+  }
+  if (!r.flux_without_maximum.empty()) {
+    md += "**Windows where F(N) shows no maximum**, so that the model rules out segregation at every N there:";
+    for (const auto& w : r.flux_without_maximum)
+      md += fmt::format(" {} at {} (table up to N = {:g});", w.drive, w.window, w.n_max);
+    md.back() = ':';
+    md += fmt::format(" {}.\n\n", kNoSupportedMaximumReasons);
   }
   md += "## Confirmation with the DEM\n\n";
   if (r.confirmations_pending > 0) {

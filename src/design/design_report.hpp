@@ -35,6 +35,13 @@ struct DesignResult {
   std::vector<CandidateVerdict> verdicts;
   std::vector<DesignConfirmation> confirmations;
   std::map<std::string, std::string> flux_sources;  // drive label -> the flux.csv the model used
+  // The (drive, window) tables whose F(N) shows no maximum: the model predicts no segregation
+  // there at any candidate N, which may be the model's premise failing rather than the cell.
+  struct FluxWithoutMaximum {
+    std::string drive, window;
+    double n_max = 0.0;
+  };
+  std::vector<FluxWithoutMaximum> flux_without_maximum;
   // The base scenario's own choice (e.g. what was flown), when it is one of the candidates.
   std::optional<std::size_t> base_candidate;
   // Candidates chosen for confirmation whose DEM runs are not (all) finished yet: the outputs
