@@ -47,11 +47,14 @@ calibration=(sj10_development wall tangential_damping sj10_wall cell_length driv
 # The zero-g studies first (the gravity ones cost the most per run): fig11, fig8 and fig10
 # before the rest, since the calibration compares with them (the window and divider studies
 # with fig11's x_l = 10 and 35 mm rows) and runs fig8 and fig10 again with the calibrated
-# preset's wall (scenarios/sj10_calibrated.toml's one change); then fig9 and the sensitivity;
-# then gravity.
+# preset's wall (scenarios/sj10_calibrated.toml's one change); then the single-cell fig4 and
+# fig6 (0.6 core-hours; docs/reproduction/full/tables holds them from an earlier run, not their
+# run directories, and the report needs them in the same --out); then fig9 and the
+# sensitivity; then gravity.
 calibrated_wall=contact.wall.restitution=0.95
 reproductions=("repro_full/out|fig11 fig8 fig10_|"
                "repro_calibrated/out|fig8 fig10_|$calibrated_wall"
+               "repro_full/out|fig4 fig6|"
                "repro_full/out|fig9 sensitivity|"
                "repro_full/out|fig10b fig12|")
 
