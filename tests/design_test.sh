@@ -56,7 +56,7 @@ set -e
 [ "$rc" = 2 ] || { cat "$work/log6"; fail "an unmatched --flux table should exit 2, got $rc"; }
 grep -q "matches no candidate" "$work/log6" || fail "the message should say the table matches no candidate"
 [ ! -e "$work/unmatched" ] || fail "a refused design must not write its directory"
-# A window whose F(N) rises over the whole table (as in the cool-end cluster) is named, with what
+# A window whose F(N) rises over the whole table (no maximum of the smoothed F) (as in the cool-end cluster) is named, with what
 # it may mean, in the log, report.md and summary.json; a window whose F peaks is not.
 cat > "$work/shaped.csv" <<'CSV'
 N,window,rate,rate_stderr
@@ -71,9 +71,9 @@ N,window,rate,rate_stderr
 CSV
 "$granseg" design "$design" --out "$work/shaped" --flux "$work/shaped.csv,frequency=7,amplitude=0.002" --confirm 0 \
   > "$work/log8" 2>&1 || { cat "$work/log8"; fail "design with a shaped table failed"; }
-grep -q "window x30mm: F(N) shows no maximum up to N = 80" "$work/log8" || { cat "$work/log8"; fail "no warning for the rising F"; }
-! grep -q "window x15mm: F(N) shows no maximum" "$work/log8" || fail "a warning for the peaked F"
-grep -q '^\*\*Windows where F(N) shows no maximum\*\*.* at x30mm (table up to N = 80): either the critical N' "$work/shaped/report.md" ||
+grep -q "window x30mm: F(N) has no maximum up to N = 80" "$work/log8" || { cat "$work/log8"; fail "no warning for the rising F"; }
+! grep -q "window x15mm: F(N) has no maximum" "$work/log8" || fail "a warning for the peaked F"
+grep -q '^\*\*Windows where F(N) has no maximum\*\*.* at x30mm (table up to N = 80)\. Either the critical N' "$work/shaped/report.md" ||
   fail "report.md should name the window without a maximum"
 /usr/bin/python3 - "$work/shaped/summary.json" <<'PY' || fail "summary.json's flux_without_maximum"
 import json, sys

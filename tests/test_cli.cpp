@@ -122,7 +122,8 @@ TEST(Cli, ModelReportsCriticalNAndRejectsABadTableNamingTheLine) {
   EXPECT_NE(beyond.output.find("exceeds the flux table"), std::string::npos) << beyond.output;
   // A rising F (as a window inside the cool-end cluster gives): no N_c, and a warning that says
   // what it may mean; the peaked table above gets none.
-  for (const auto& w : summary["warnings"]) EXPECT_EQ(w.get<std::string>().find("shows no maximum"), std::string::npos);
+  ASSERT_TRUE(summary["warnings"].is_array());
+  for (const auto& w : summary["warnings"]) EXPECT_EQ(w.get<std::string>().find("has no maximum"), std::string::npos);
   {
     std::ofstream f(dir / "rising.csv");
     f << "N,window,rate,rate_stderr\n";
@@ -131,7 +132,7 @@ TEST(Cli, ModelReportsCriticalNAndRejectsABadTableNamingTheLine) {
   const Result rising = run("model --flux " + (dir / "rising.csv").string() + " --smooth pchip --total 900 --duration 1 --out " +
                             (dir / "out4").string());
   ASSERT_EQ(rising.exit_code, 0) << rising.output;
-  EXPECT_NE(rising.output.find("F(N) shows no maximum up to N = 950"), std::string::npos) << rising.output;
+  EXPECT_NE(rising.output.find("F(N) has no maximum up to N = 950"), std::string::npos) << rising.output;
   EXPECT_NE(rising.output.find("cool end"), std::string::npos) << rising.output;
   std::ifstream rs(dir / "out4" / "summary.json");
   EXPECT_TRUE(nlohmann::json::parse(rs)["critical_total_N"].is_null());

@@ -414,21 +414,26 @@ void run_design(const DesignOptions& o) {
     }
     if (inputs[i].empty()) throw std::runtime_error("no flux table for candidate " + c.id);
   }
-  // Where a window's F(N) has no maximum the model can only answer "no segregation": say so once
-  // per table, with what it may mean (the cool-end cluster covers the window).
+  // Where a window's smoothed F(N) has no maximum the model can only answer "no segregation" (as
+  // `granseg model` warns): say so once per (drive, window), with what it may mean.
   std::vector<DesignResult::FluxWithoutMaximum> without_maximum;
   for (std::size_t i = 0; i < candidates.size(); ++i) {
     if (inputs[i].empty()) continue;
     const auto& c = candidates[i];
-    const DesignResult::FluxWithoutMaximum w{drive_label(c.drive, c.gravity), window_name(c.window_center), 0.0};
+    const std::string drive = drive_label(c.drive, c.gravity), window = window_name(c.window_center);
     if (std::any_of(without_maximum.begin(), without_maximum.end(),
-                    [&](const auto& e) { return e.drive == w.drive && e.window == w.window; }))
+                    [&](const auto& e) { return e.drive == drive && e.window == window; }))
       continue;
-    const FluxFunction f(inputs[i], spec.smoothing);
-    if (supported_first_maximum(f, inputs[i])) continue;
-    without_maximum.push_back({w.drive, w.window, f.n_max()});
-    fmt::print(stderr, "granseg: design: warning: {}, window {}: {}\n", w.drive, w.window,
-               no_supported_maximum_meaning(f.n_max()));
+    double table_n_max = 0.0;
+    try {
+      const FluxFunction f(inputs[i], spec.smoothing);
+      if (f.first_maximum()) continue;
+      table_n_max = f.n_max();
+    } catch (const FluxTableError&) {
+      continue;  // the prediction below reports it, naming the candidate
+    }
+    without_maximum.push_back({drive, window, table_n_max});
+    fmt::print(stderr, "granseg: design: warning: {}, window {}: {}\n", drive, window, no_maximum_meaning(table_n_max));
   }
   // Candidates are independent and each is deterministic (the same bootstrap seed for all): any
   // thread count gives the same predictions.

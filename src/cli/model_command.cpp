@@ -235,7 +235,7 @@ void run_model(const ModelCommandOptions& o) {
       "over the whole table, or when the table does not show F rising to that maximum and falling after it (a "
       "count on each side whose rate plus its error lies below it)";
   if (first_max) summary["flux_first_maximum"] = {{"N", first_max->n}, {"rate", first_max->rate}};
-  if (!any_max) warnings.push_back(no_supported_maximum_meaning(f.n_max()));
+  if (!any_max) warnings.push_back(no_maximum_meaning(f.n_max()));
   if (any_max && !first_max) {
     summary["unsupported_first_maximum"] = {{"N", any_max->n}, {"rate", any_max->rate}};
     warnings.push_back(fmt::format("the smoothed F's first maximum (N = {:.4g}) is not shown by the table (no count "

@@ -338,11 +338,11 @@ std::string design_report_markdown(const DesignResult& r) {
           (r.predictions[i] ? "; " + values(i) : std::string()) + ".\n\n";
   }
   if (!r.flux_without_maximum.empty()) {
-    md += "**Windows where F(N) shows no maximum**, so that the model rules out segregation at every N there:";
+    md += "**Windows where F(N) has no maximum**, so that the model predicts no segregation at any N there:";
     for (const auto& w : r.flux_without_maximum)
-      md += fmt::format(" {} at {} (table up to N = {:g});", w.drive, w.window, w.n_max);
-    md.back() = ':';
-    md += fmt::format(" {}.\n\n", kNoSupportedMaximumReasons);
+      md += fmt::format(" {} at {} (table up to N = {:g}),", w.drive, w.window, w.n_max);
+    md.back() = '.';
+    md += fmt::format(" {}.\n\n", kNoMaximumReasons);
   }
   md += "## Confirmation with the DEM\n\n";
   if (r.confirmations_pending > 0) {

@@ -35,8 +35,9 @@ struct DesignResult {
   std::vector<CandidateVerdict> verdicts;
   std::vector<DesignConfirmation> confirmations;
   std::map<std::string, std::string> flux_sources;  // drive label -> the flux.csv the model used
-  // The (drive, window) tables whose F(N) shows no maximum: the model predicts no segregation
-  // there at any candidate N, which may be the model's premise failing rather than the cell.
+  // The (drive, window) tables whose smoothed F(N) has no maximum: the model predicts no
+  // segregation there at any candidate N, which may be the model's premise failing rather than
+  // the cell (flux/flux_function.hpp, kNoMaximumReasons).
   struct FluxWithoutMaximum {
     std::string drive, window;
     double n_max = 0.0;

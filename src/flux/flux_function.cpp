@@ -239,9 +239,9 @@ std::optional<FluxFunction::Peak> supported_first_maximum(const FluxFunction& f,
   return peak;
 }
 
-std::string no_supported_maximum_meaning(double n_max) {
-  return fmt::format("F(N) shows no maximum up to N = {:g}, so the flux model predicts no segregation there: {}", n_max,
-                     kNoSupportedMaximumReasons);
+std::string no_maximum_meaning(double n_max) {
+  return fmt::format("F(N) has no maximum up to N = {:g}, so the flux model predicts no segregation there. {}", n_max,
+                     kNoMaximumReasons);
 }
 
 }  // namespace granseg

@@ -98,15 +98,15 @@ inline constexpr double kPeakSignificance = 2.0;
 bool table_shows_peak(const std::vector<FluxPoint>& points, const FluxFunction::Peak& peak);
 // f's first maximum when the table f was built from shows it, else empty.
 std::optional<FluxFunction::Peak> supported_first_maximum(const FluxFunction& f, const std::vector<FluxPoint>& points);
-// What a table without a supported maximum means, in words for a user: the model predicts no
+// What a smoothed F without any maximum means, in words for a user: the model predicts no
 // segregation at any N up to the table's largest, either because N_c lies beyond the table or
 // because the window lies in the dense cluster at the cool end, where the count of wall
 // collisions grows with N and no longer stands for crossings (docs/model.md, "Where the premise
 // fails": the DEM segregates there while F has no maximum). One text for `model` and `design`.
-inline constexpr const char* kNoSupportedMaximumReasons =
-    "either the critical N lies beyond the table (measure larger N), or the window lies in the dense cluster at the "
+inline constexpr const char* kNoMaximumReasons =
+    "Either the critical N lies beyond the table (measure larger N), or the window lies in the dense cluster at the "
     "cool end, where wall collisions grow with N and do not stand for crossings, and the double cell may segregate "
-    "all the same (docs/model.md, \"Where the premise fails\"): confirm such a window with the DEM";
-std::string no_supported_maximum_meaning(double n_max);
+    "all the same (docs/model.md, \"Where the premise fails\"); confirm such a window with the DEM";
+std::string no_maximum_meaning(double n_max);
 
 }  // namespace granseg
