@@ -11,6 +11,7 @@
 #include "config/config.hpp"
 #include "run/run.hpp"
 #include "core/constants.hpp"
+#include "ensemble/ensemble.hpp"
 #include "scenario/scenario.hpp"
 #include "sweep/plan.hpp"
 #include "sweep/sweep.hpp"
@@ -50,7 +51,7 @@ TEST(Plan, CostsEachRunByItsRegimeAtItsLongestDurationAndCountsFinishedRunsAsDon
   fs::remove_all(dir);
   fs::create_directories(dir / "studies");
   write(dir / "studies" / "a_single.toml", "base = \"" + kSource + "/scenarios/single_cell.toml\"\nseeds = 2\n"
-                                           "[set]\n\"run.duration\" = 0.01\n\"run.progress_interval\" = 0\n"
+                                           "[set]\n\"run.duration\" = 0.01\n\"run.progress_interval\" = 5\n"
                                            "[grid]\n\"particles.count\" = [100, 300]\n");
   write(dir / "studies" / "b_double.toml", "base = \"" + kSource + "/scenarios/sj10.toml\"\nseeds = 1\n"
                                            "[set]\n\"run.until_steady\" = true\n\"run.min_duration\" = 50.0\n"
@@ -64,9 +65,14 @@ TEST(Plan, CostsEachRunByItsRegimeAtItsLongestDurationAndCountsFinishedRunsAsDon
     const SweepSpec spec = read_sweep(dir / "studies" / (std::string(name) + ".toml"));
     studies.push_back({name, sweep_runs(spec, dir / "out" / name)});
   }
-  // One run finished: N = 100, seed 1 of the first study.
+  // One run finished: N = 100, seed 1 of the first study, run as reproduce runs it (by the
+  // ensemble, which records run.progress_interval = 0 in its config.toml: the plan counted no
+  // such run as done before it compared the ensemble's config).
   ASSERT_EQ(studies[0].runs.size(), 4u);
-  run_to_directory(studies[0].runs[0].config, studies[0].runs[0].dir);
+  ASSERT_NE(studies[0].runs[0].config.run.progress_interval, 0.0);
+  EnsembleOptions quiet;
+  quiet.quiet = true;
+  ASSERT_TRUE(run_ensemble({studies[0].runs[0]}, quiet).at(0).error.empty());
 
   // The same materials everywhere, so one dt.
   const double dt = *resolve_config(studies[0].runs[0].config).run.dt;

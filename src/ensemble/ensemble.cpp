@@ -23,12 +23,18 @@
 
 namespace granseg {
 
+Config as_ensemble_run(Config config) {
+  config.run.progress_interval = 0.0;
+  return config;
+}
+
 nlohmann::json finished_summary(const EnsembleRun& run, bool refresh_rules) {
   const auto summary_file = run.dir / "summary.json";
   const auto config_file = run.dir / "config.toml";
   if (!std::filesystem::exists(summary_file) || !std::filesystem::exists(config_file)) return nullptr;
   const auto config_text = read_whole_file(config_file), summary_text = read_whole_file(summary_file);
-  if (!config_text || !summary_text || !same_config(*config_text, resolve_config(run.config))) return nullptr;
+  if (!config_text || !summary_text || !same_config(*config_text, resolve_config(as_ensemble_run(run.config))))
+    return nullptr;
   nlohmann::json summary;
   try {
     summary = nlohmann::json::parse(*summary_text);
@@ -126,7 +132,7 @@ std::vector<EnsembleOutcome> run_ensemble(const std::vector<EnsembleRun>& runs, 
         running.push_back(runs[i].label);
       }
       EnsembleRun run = runs[i];
-      run.config.run.progress_interval = 0.0;  // the ensemble reports progress instead
+      run.config = as_ensemble_run(run.config);
       EnsembleOutcome out;
       try {
         out.summary = finished_summary(run);

@@ -49,8 +49,12 @@ std::vector<std::size_t> longest_first(const std::vector<EnsembleRun>& runs);
 // run.until_steady: at its run.max_duration).
 double particle_steps_of(const Config& config);
 
-// The summary of a finished run in run.dir with the same resolved config (one the ensemble
-// would reuse), or null. With refresh_rules, a double-cell run analysed under other
+// A run's config as the ensemble executes it, and as its config.toml then records it: progress
+// lines come from the ensemble (run.progress_interval = 0), not from each run.
+Config as_ensemble_run(Config config);
+
+// The summary of a finished run in run.dir with the same resolved config as the ensemble would
+// run (as_ensemble_run; one the ensemble would reuse), or null. With refresh_rules, a double-cell run analysed under other
 // segregation rules is analysed again and its summary.json rewritten (refresh_segregation);
 // without (planning, which only counts), nothing is written.
 nlohmann::json finished_summary(const EnsembleRun& run, bool refresh_rules = true);
