@@ -42,7 +42,7 @@ if [ ! -x "$bin" ]; then
 fi
 echo "background_studies: $("$bin" --version | head -1) (work tree: git $(git rev-parse --short HEAD))"
 
-calibration=(sj10_development wall tangential_damping sj10_wall cell_length drive_amplitude tau_definition window_flux window_20hz divider_thickness)
+calibration=(sj10_development wall tangential_damping sj10_wall cell_length drive_amplitude tau_definition window_flux window_20hz divider_thickness wall_damping)
 # The reproductions, in this order: output directory, the studies (--only), overrides (--set).
 # The zero-g studies first (the gravity ones cost the most per run): fig11, fig8 and fig10
 # before the rest, since the calibration compares with them (the window and divider studies
