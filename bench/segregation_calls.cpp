@@ -1,13 +1,15 @@
 // What the segregation test calls on series whose answer is known, under its rule (at least
-// 10 blocks of 5 correlation times in the steady window before any verdict) and two variants
-// it was measured against and did not take: 4 blocks for every verdict, and "few blocks" (rules
+// 10 blocks of 5 correlation times in the steady window before any verdict) and three variants
+// it was measured against and did not take: 4 blocks for every verdict, "few blocks" (rules
 // version 5, withdrawn): 4-9 blocks deciding "segregated" when the mean exceeds three times the
-// threshold, "not resolved" otherwise. The measurement behind docs/statistics.md's "Why 10
-// blocks"; never run by the tests.
+// threshold, "not resolved" otherwise, and blocks of 10 correlation times (still at least 10):
+// whether the rule's excess of false calls over its nominal 0.27 % comes from blocks too short
+// for the correlation time the window lets one estimate. The measurement behind
+// docs/statistics.md's "Why 10 blocks"; never run by the tests.
 //
 //   granseg_segregation_calls [TRIALS]
 //
-// Every series is analysed under all three rules (the columns are paired). Three kinds:
+// Every series is analysed under all four rules (the columns are paired). Three kinds:
 //   even:     300 s runs sampled every 0.1 s (the SJ-10 runs: a 75 s steady window), AR(1)
 //             about 0 with sd 0.03 and correlation time tau_c, no particle floor (the block
 //             test alone); the answer is "not segregated";
@@ -59,10 +61,13 @@ Verdict verdict_of(const SegregationResult& r) {
                                                            : kNotResolved;
 }
 
-// The three rules on one series: granseg's; 4 blocks for every verdict; few blocks (granseg's
+// The four rules on one series: granseg's; 4 blocks for every verdict; few blocks (granseg's
 // verdict, except that a not-resolved window of 4-9 resolved blocks whose mean exceeds three
-// times the threshold is segregated).
-void classify(const std::vector<double>& t, const std::vector<double>& e, SegregationSettings s, int counts[3][3]) {
+// times the threshold is segregated); blocks of 10 correlation times.
+void classify(const std::vector<double>& t, const std::vector<double>& e, SegregationSettings s, int counts[4][3]) {
+  SegregationSettings longer = s;
+  longer.block_correlation_times = 2.0 * s.block_correlation_times;
+  ++counts[3][verdict_of(analyze_segregation(t, e, longer))];
   const SegregationResult ten = analyze_segregation(t, e, s);
   s.min_blocks = 4;
   const SegregationResult four = analyze_segregation(t, e, s);
@@ -94,15 +99,16 @@ int main(int argc, char** argv) {
                         {"critical", 600.0, 0.1, 0.0, 2400.0, true}};
   std::printf("%d series per row, each analysed under every rule; %% segregated / not segregated / not resolved\n\n",
               trials);
-  std::printf("| series | tau_c [s] | 10 blocks (granseg) | 4 blocks for every verdict | few blocks at 3x (v5, withdrawn) |\n");
-  std::printf("|---|---|---|---|---|\n");
+  std::printf("| series | tau_c [s] | 10 blocks (granseg) | 4 blocks for every verdict | few blocks at 3x (v5, withdrawn) | "
+              "10 blocks of 10 tau_c |\n");
+  std::printf("|---|---|---|---|---|---|\n");
   Gaussian g(20261218);
   const double dt = 0.1;
   for (const Kind& k : kinds) {
     const std::vector<double> taus = k.crossings ? std::vector<double>{100.0, 300.0, 1000.0, 3000.0}
                                                  : std::vector<double>{0.5, 1.0, 2.0, 3.0, 5.0, 8.0, 15.0, 30.0};
     for (const double tau_c : taus) {
-      int counts[3][3] = {};
+      int counts[4][3] = {};
       const double phi = std::exp(-dt / tau_c), kick = k.sd * std::sqrt(1.0 - phi * phi);
       const auto samples = static_cast<std::size_t>(std::llround(k.run / dt)) + 1;
       std::vector<double> t(samples), e(samples);
