@@ -56,8 +56,9 @@ set -e
 [ "$rc" = 2 ] || { cat "$work/log6"; fail "an unmatched --flux table should exit 2, got $rc"; }
 grep -q "matches no candidate" "$work/log6" || fail "the message should say the table matches no candidate"
 [ ! -e "$work/unmatched" ] || fail "a refused design must not write its directory"
-# A window whose F(N) rises over the whole table (no maximum of the smoothed F) (as in the cool-end cluster) is named, with what
-# it may mean, in the log, report.md and summary.json; a window whose F peaks is not.
+# A window whose F(N) rises over the whole table (the smoothed F has no maximum, as in the
+# cool-end cluster) is named, with what it may mean, in the log, report.md and summary.json; a
+# window whose F peaks is not.
 cat > "$work/shaped.csv" <<'CSV'
 N,window,rate,rate_stderr
 20,x15mm,10,0.2

@@ -9,7 +9,9 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <fmt/format.h>
@@ -417,13 +419,12 @@ void run_design(const DesignOptions& o) {
   // Where a window's smoothed F(N) has no maximum the model can only answer "no segregation" (as
   // `granseg model` warns): say so once per (drive, window), with what it may mean.
   std::vector<DesignResult::FluxWithoutMaximum> without_maximum;
+  std::set<std::pair<std::string, std::string>> checked;  // (drive, window): one table each
   for (std::size_t i = 0; i < candidates.size(); ++i) {
     if (inputs[i].empty()) continue;
     const auto& c = candidates[i];
     const std::string drive = drive_label(c.drive, c.gravity), window = window_name(c.window_center);
-    if (std::any_of(without_maximum.begin(), without_maximum.end(),
-                    [&](const auto& e) { return e.drive == drive && e.window == window; }))
-      continue;
+    if (!checked.insert({drive, window}).second) continue;
     double table_n_max = 0.0;
     try {
       const FluxFunction f(inputs[i], spec.smoothing);

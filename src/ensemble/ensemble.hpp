@@ -54,9 +54,10 @@ double particle_steps_of(const Config& config);
 Config as_ensemble_run(Config config);
 
 // The summary of a finished run in run.dir with the same resolved config as the ensemble would
-// run (as_ensemble_run; one the ensemble would reuse), or null. With refresh_rules, a double-cell run analysed under other
-// segregation rules is analysed again and its summary.json rewritten (refresh_segregation);
-// without (planning, which only counts), nothing is written.
+// run (as_ensemble_run: one the ensemble would reuse), or null. With refresh_rules, a
+// double-cell run analysed under other segregation rules is analysed again and its
+// summary.json rewritten (refresh_segregation); without (planning, which only counts), nothing
+// is written.
 nlohmann::json finished_summary(const EnsembleRun& run, bool refresh_rules = true);
 
 // Worker count the options give for `runs` runs on this machine.
