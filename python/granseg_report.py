@@ -322,6 +322,47 @@ def combine(verdicts):
     return UNRESOLVED
 
 
+DEVELOPMENT_LEVEL = 0.2  # the level of |eps_1| whose first time the sensitivity compares
+
+
+def seed_mean(values):
+    """(mean, standard error over seeds or None with fewer than 2, count) of the values that
+    exist (None: that run has none)."""
+    v = [x for x in values if x is not None]
+    if not v:
+        return None, None, 0
+    m = sum(v) / len(v)
+    se = math.sqrt(sum((x - m) ** 2 for x in v) / (len(v) - 1) / len(v)) if len(v) >= 2 else None
+    return m, se, len(v)
+
+
+def sensitivity_variant(summaries):
+    """One sensitivity variant from its runs' summary.json: eps_raw and the time |eps_1| first
+    reaches DEVELOPMENT_LEVEL (summary segregation.development), each as seed_mean."""
+    def reached(seg):
+        return next((d["time"] for d in seg.get("development", []) if d["level"] == DEVELOPMENT_LEVEL), None)
+    segs = [s["segregation"] for s in summaries]
+    return {"runs": len(segs),
+            "segregated": sum(1 for g in segs if g.get("verdict") == "segregated"),
+            "eps_raw": seed_mean([g.get("eps_raw") for g in segs]),
+            "t_dev": seed_mean([reached(g) for g in segs])}
+
+
+def sensitivity_shifts(base, variant):
+    """[(quantity, variant - base, combined s.e., shifted)] for eps_raw and the development
+    time; shifted is True beyond K_SIGNIFICANT combined standard errors, False within, None
+    when an error is missing."""
+    out = []
+    for name, key in (("eps_raw", "eps_raw"), ("time to the level", "t_dev")):
+        (a, ea, _), (b, eb, _) = base[key], variant[key]
+        if a is None or b is None:
+            out.append((name, None, None, None))
+            continue
+        e = math.hypot(ea, eb) if ea is not None and eb is not None else None
+        out.append((name, b - a, e, None if e is None else abs(b - a) > K_SIGNIFICANT * e))
+    return out
+
+
 def save(fig, root, name):
     os.makedirs(os.path.join(root, "figures"), exist_ok=True)
     path = os.path.join(root, "figures", name)
@@ -868,25 +909,46 @@ class Report:
 
     # -----------------------------------------------------------------------------------------
     def sensitivity(self):
+        """Each variant's plateau and development beside the default's (k = 1e4 N/m, dt = t_c / 10).
+        The comparison reads what every run has whatever its verdict: eps_raw (mean |eps_1| over
+        the last quarter: the plateau once it is reached) and the time |eps_1|'s centred 5 s mean
+        first reaches 0.2 (segregation development), each over the seeds; so a variant whose runs
+        are too short for the segregation test's verdict still shows whether it moved."""
         st = self.study("sensitivity")
         if not st:
             self.result("Sensitivity", SENSITIVITY_CLAIM, "–", NOT_RUN)
             return
-        lines, blocked = [], []
+        variants, labels = {}, {}
         for p in st.points:
-            if p["point"] not in st.runs:
+            runs = st.runs.get(p["point"], [])
+            if not runs:
                 continue
             v = p["values"]
-            e, err, ev = st.eps(p["point"])
-            tau, _, bound = st.tau(p["point"])
-            lines.append(f"k = {float(v['contact.particle.stiffness']):.0e} N/m, dt = t_c × {v['run.dt_fraction']}: "
-                         f"eps {eps_text(e, err, ev, st.stat(p['point'], 'eps_raw_mean'), st.stat(p['point'], 'eps_raw_stderr'))}, "
-                         + (f"tau {fmt(tau)} s" if tau else f"tau ≥ {fmt(bound)} s" if bound else "no tau"))
-            if ev.unresolved_because():
-                blocked.append(ev.unresolved_because())
-        self.result("Sensitivity", SENSITIVITY_CLAIM,
-                    "; ".join(lines), UNRESOLVED if blocked else INFO, blocked[0] if blocked else "",
-                    "reported, no claim to test")
+            key = (float(v["contact.particle.stiffness"]), float(v["run.dt_fraction"]))
+            labels[key] = f"k = {key[0]:.0e} N/m, dt = t_c × {key[1]:g}"
+            variants[key] = sensitivity_variant([r["summary"] for r in runs])
+        baseline = (1.0e4, 0.1)
+        if baseline not in variants:
+            self.result("Sensitivity", SENSITIVITY_CLAIM, "; ".join(labels.values()), NOT_RUN,
+                        "the default variant (k = 1e4 N/m, dt = t_c × 0.1) has no runs")
+            return
+        lines = []
+        for key, q in variants.items():
+            text = (f"{labels[key]}: eps_raw {fmt(q['eps_raw'][0], q['eps_raw'][1])}, "
+                    + (f"abs(eps_1) reaches {DEVELOPMENT_LEVEL:g} at {fmt(q['t_dev'][0], q['t_dev'][1])} s" if q["t_dev"][2]
+                       else f"abs(eps_1) never reaches {DEVELOPMENT_LEVEL:g}")
+                    + (f" ({q['t_dev'][2]} of {q['runs']} runs)" if 0 < q["t_dev"][2] < q["runs"] else "")
+                    + f"; {q['segregated']} of {q['runs']} segregated")
+            if key != baseline:
+                shifts = sensitivity_shifts(variants[baseline], q)
+                text += " — against the default: " + ", ".join(
+                    f"{name} {fmt(d, e)} ({'shifted' if sig else 'no shift' if sig is not None else 'no error'})"
+                    if d is not None else f"{name}: not in both" for name, d, e, sig in shifts)
+            lines.append(text)
+        self.result("Sensitivity", SENSITIVITY_CLAIM, "; ".join(lines), INFO, "",
+                    f"reported, no claim to test; a variant shifted when it differs from the default by more than "
+                    f"{K_SIGNIFICANT:g} combined s.e. over seeds (eps_raw and the time to abs(eps_1) = "
+                    f"{DEVELOPMENT_LEVEL:g}, which every run has whatever its verdict)")
 
     # -----------------------------------------------------------------------------------------
     def write(self):

@@ -135,3 +135,27 @@ def test_fig4_rows_from_a_synthetic_table(tmp_path, fraction, verdict):
     assert "first/last slab ratio" in first[3]  # the row states its rule
     r.write()
     assert os.path.exists(os.path.join(root, "report.md"))
+
+
+def _run(eps_raw, t_dev, verdict="not resolved"):
+    dev = [{"level": 0.1, "time": 1.0}] + ([{"level": 0.2, "time": t_dev}] if t_dev is not None else [])
+    return {"segregation": {"eps_raw": eps_raw, "verdict": verdict, "development": dev}}
+
+
+def test_sensitivity_shifts():
+    # Seed means and their standard errors by hand: [0.30, 0.31, 0.32] -> 0.31 +- 0.00577; a
+    # shift of 0.05 against 3 x 0.00816 = 0.0245 is one, of 0.01 is none.
+    base = gr.sensitivity_variant([_run(0.30, 100.0, "segregated"), _run(0.31, 110.0), _run(0.32, 120.0)])
+    assert base["runs"] == 3 and base["segregated"] == 1
+    assert base["eps_raw"][0] == pytest.approx(0.31) and base["eps_raw"][1] == pytest.approx(0.01 / 3 ** 0.5)
+    moved = gr.sensitivity_variant([_run(0.35, 200.0), _run(0.36, 210.0), _run(0.37, 220.0)])
+    same = gr.sensitivity_variant([_run(0.31, 105.0), _run(0.32, 115.0), _run(0.33, None)])
+    assert same["t_dev"][2] == 2  # a run that never reaches the level has no time, and is left out
+    shifts = {name: (d, e, sig) for name, d, e, sig in gr.sensitivity_shifts(base, moved)}
+    assert shifts["eps_raw"][0] == pytest.approx(0.05) and shifts["eps_raw"][2] is True
+    assert shifts["time to the level"][0] == pytest.approx(100.0) and shifts["time to the level"][2] is True
+    shifts = {name: (d, e, sig) for name, d, e, sig in gr.sensitivity_shifts(base, same)}
+    assert shifts["eps_raw"][2] is False
+    assert shifts["time to the level"][0] == pytest.approx(0.0) and shifts["time to the level"][2] is False
+    lone = gr.sensitivity_variant([_run(0.4, 90.0)])  # one seed: no scatter, no error, no call
+    assert gr.sensitivity_shifts(base, lone)[0][3] is None
