@@ -76,7 +76,9 @@ class Study:
     def __init__(self, root, name):
         self.name = name
         self.dir = os.path.join(root, name)
-        self.ok = os.path.exists(os.path.join(self.dir, "results.csv"))
+        results = os.path.join(self.dir, "results.csv")
+        # A study with no finished run (an interim report's tables list none) counts as not run.
+        self.ok = os.path.exists(results) and bool(read_rows(results))
         self.points, self.stats, self.runs = [], {}, {}
         if not self.ok:
             return
@@ -382,6 +384,37 @@ def linear_fit(x, y):
     return slope, my - slope * mx, 1.0 - ss_res / ss_tot if ss_tot > 0 else 1.0
 
 
+# The studies each figure's rows read (name prefixes, as Report.study looks them up): a row is
+# interim while one of them has runs missing from its tables.
+FIGURE_STUDIES = {"Fig. 4": ("fig4",), "Fig. 6a": ("fig6",), "Fig. 6b": ("fig6", "fig9"), "Fig. 7-8": ("fig8",),
+                  "Fig. 9": ("fig9",), "Fig. 10": ("fig10_",), "Fig. 10b": ("fig10b",), "Fig. 11": ("fig11",),
+                  "Fig. 12": ("fig11", "fig12"), "Sensitivity": ("sensitivity",)}
+
+
+def study_completeness(root, manifest):
+    """{study name: (runs in its results.csv, runs the study has)} for the manifest's studies."""
+    out = {}
+    for s in manifest["studies"]:
+        path = os.path.join(root, s["name"], "results.csv")
+        out[s["name"]] = (len(read_rows(path)) if os.path.exists(path) else 0, int(s.get("runs", 0)))
+    return out
+
+
+def interim_mark(figure, completeness):
+    """The verdict's note for a row whose studies miss runs ("" when none does): 'interim: k of n runs'."""
+    missing = [(name, done, total) for name, (done, total) in completeness.items()
+               if done < total and any(name.startswith(p) for p in FIGURE_STUDIES.get(figure, ()))]
+    if not missing:
+        return ""
+    return "interim: " + ", ".join(f"{name} {done} of {total} runs" for name, done, total in missing)
+
+
+def verdict_cell(verdict, figure, report):
+    """The report's verdict cell: bold, with the interim note of the report's tables."""
+    mark = interim_mark(figure, report.completeness) if verdict != NOT_RUN else ""
+    return f"**{verdict}** ({mark})" if mark else f"**{verdict}**"
+
+
 class Report:
     def __init__(self, root):
         self.root = root
@@ -390,6 +423,7 @@ class Report:
         self.quick = self.manifest["mode"] == "quick"
         self.rows, self.figures, self.notes = [], [], []
         self.calibrated = None  # another Report, whose rows go beside these (--calibrated)
+        self.completeness = study_completeness(root, self.manifest)
 
     def result(self, figure, claim, measured, verdict, reason="", rule=""):
         self.rows.append((figure, claim, measured, rule, verdict, reason))
@@ -970,6 +1004,14 @@ class Report:
                     f"(build {cal.manifest['build']}; studies: "
                     + ", ".join(s["name"] for s in cal.manifest["studies"])
                     + "), judged by the same rules; the results it did not run have no such row.", ""]
+        incomplete = {n: c for n, c in self.completeness.items() if c[0] < c[1]}
+        if self.manifest.get("interim") or incomplete:
+            done = sum(c[0] for c in self.completeness.values())
+            total = sum(c[1] for c in self.completeness.values())
+            out += [f"**Interim report**: {done} of {total} runs finished"
+                    + (" (`reproduce --interim`: nothing was run for it)" if self.manifest.get("interim") else "")
+                    + ". A row whose studies miss runs says so beside its verdict, which may change as they finish: "
+                    + ", ".join(f"{n} {c[0]} of {c[1]}" for n, c in sorted(incomplete.items())) + ".", ""]
         if self.quick:
             out += ["**Quick mode**: short runs and one seed, to check the whole chain on 2 cores. Most of the",
                     "paper's results concern waiting times of 50-300 s and need `--full`; those rows say *not",
@@ -983,18 +1025,18 @@ class Report:
                 "|---|---|---|---|---|---|"]
         placed = set()
         for fig_, claim, measured, rule, verdict, reason in self.rows:
-            out.append(f"| {fig_} | {claim} | {measured} | {rule} | **{verdict}** | {reason} |")
+            out.append(f"| {fig_} | {claim} | {measured} | {rule} | {verdict_cell(verdict, fig_, self)} | {reason} |")
             if (fig_, claim) in placed:
                 continue
             placed.add((fig_, claim))
             for c_fig, c_claim, c_measured, c_rule, c_verdict, c_reason in calibrated_rows(cal, fig_, claim):
                 out.append(f"| {c_fig} *calibrated* | ({calibrated_label(cal)}) | {c_measured} | {c_rule} | "
-                           f"**{c_verdict}** | {c_reason} |")
+                           f"{verdict_cell(c_verdict, c_fig, cal)} | {c_reason} |")
         # A calibrated result the default has no row for (its claim worded otherwise): at the end, not dropped.
         for c_fig, c_claim, c_measured, c_rule, c_verdict, c_reason in (cal.rows if cal is not None else []):
             if c_verdict != NOT_RUN and (c_fig, c_claim) not in placed:
                 out.append(f"| {c_fig} *calibrated* | {c_claim} ({calibrated_label(cal)}) | {c_measured} | {c_rule} | "
-                           f"**{c_verdict}** | {c_reason} |")
+                           f"{verdict_cell(c_verdict, c_fig, cal)} | {c_reason} |")
         out.append("")
         for n in self.notes:
             out += [f"- {n}"]

@@ -56,4 +56,22 @@ grep -A3 '^ *\[contact.wall\]' "$work/fig9_tiny_double/runs/p000/s1/config.toml"
   { cat "$work.log"; fail "report --calibrated failed"; }
 grep -q "| Fig. 9 \*calibrated\* | (\`contact.wall.restitution=0.95\`, \`run.duration=0.2\`) |" "$work/report.md" || fail "no calibrated Fig. 9 row"
 if grep -q "Fig. 6a \*calibrated\*" "$work/report.md"; then fail "a calibrated row for a study the calibration did not run"; fi
+# --interim runs nothing: with one fig9 run's summary.json gone (so not finished), its table
+# leaves that run out, the report says "interim" beside the verdicts of the rows that read the
+# study (Fig. 9 and 6b) and of no other, and the run stays unfinished; a plain invocation then
+# runs it and the report is whole again.
+rm "$work/fig9_tiny_double/runs/p001/s1/summary.json"
+"$granseg" reproduce --quick --studies "$src/tests/data/tiny_studies" --interim --out "$work" > "$work.log" 2>&1 ||
+  { cat "$work.log"; fail "reproduce --interim failed"; }
+grep -q "reproduce --interim: 6 of 7 runs finished" "$work.log" || { cat "$work.log"; fail "--interim does not count the runs"; }
+[ ! -e "$work/fig9_tiny_double/runs/p001/s1/summary.json" ] || fail "--interim ran a run"
+[ "$(($(wc -l < "$work/fig9_tiny_double/results.csv") - 1))" = 1 ] || fail "--interim's table should hold the 1 finished run"
+grep -q "^\*\*Interim report\*\*: 6 of 7 runs finished" "$work/report.md" || fail "the report does not say it is interim"
+grep -q "| Fig. 9 | .*(interim: fig9_tiny_double 1 of 2 runs)" "$work/report.md" || fail "the Fig. 9 row is not marked interim"
+grep -q "| Fig. 6b | .*(interim: fig9_tiny_double 1 of 2 runs)" "$work/report.md" || fail "the Fig. 6b row is not marked interim"
+if grep -q "| Fig. 6a | .*interim" "$work/report.md"; then fail "a row of a complete study is marked interim"; fi
+"$granseg" reproduce --quick --studies "$src/tests/data/tiny_studies" --out "$work" --jobs 2 > "$work.log" 2>&1 ||
+  { cat "$work.log"; fail "reproduce after --interim failed"; }
+[ -s "$work/fig9_tiny_double/runs/p001/s1/summary.json" ] || fail "the unfinished run was not run after --interim"
+if grep -qi "interim" "$work/report.md"; then fail "a whole reproduction's report still says interim"; fi
 echo "reproduce_test: passed"

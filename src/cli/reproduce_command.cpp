@@ -31,6 +31,9 @@ namespace {
 
 struct ReproduceOptions {
   bool quick = false, full = false, no_report = false, plan = false;
+  // --interim: run nothing; the tables and the report from the runs finished so far (a
+  // reproduction that is still running, here or on another machine whose runs were copied in).
+  bool interim = false;
   std::string out_dir, studies_dir, cost_model;
   std::vector<std::string> only;
   // --set: overrides for every run of every study, after each study's own [set] (e.g. the
@@ -157,6 +160,8 @@ void run_reproduce(const ReproduceOptions& o) {
   double particle_steps = 0.0;
   nlohmann::json manifest = {{"mode", mode_name}, {"build", build_version()}, {"set", overrides},
                              {"studies", nlohmann::json::array()}};
+  // The report marks each row whose studies have runs missing (it counts them in the tables).
+  if (o.interim) manifest["interim"] = true;
   for (const auto& s : studies) {
     auto runs = sweep_runs(s.spec, s.dir);
     for (auto& r : runs) {
@@ -178,36 +183,58 @@ void run_reproduce(const ReproduceOptions& o) {
   }
   std::filesystem::create_directories(out);
   write_file_atomic(out / "reproduce.json", manifest.dump(2) + "\n");
-  fmt::print(stderr, "granseg: reproduce --{}: {} studies, {} runs, at most {:.3g} particle-steps (adaptive runs at their "
-             "maximum)\n",
-             mode_name, studies.size(), pool.size(), particle_steps);
-
-  EnsembleOptions eo;
-  eo.workers = o.jobs;
-  const auto started = std::chrono::steady_clock::now();
-  const auto outcomes = run_ensemble(pool, eo);
-  // The runs' wall time (reused runs count zero), for the report.
-  manifest["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  manifest["workers"] = ensemble_workers(eo, pool.size());
-  std::size_t reused = 0;
-  for (const auto& r : outcomes) reused += r.reused ? 1 : 0;
-  manifest["runs_reused"] = reused;
-  write_file_atomic(out / "reproduce.json", manifest.dump(2) + "\n");
-  if (const int sig = stop_signal()) {
-    throw RunInterrupted(sig, "reproduce interrupted. Run the same command again to go on: finished runs are reused, "
-                              "interrupted ones resume from their checkpoints.");
+  if (!o.interim) {
+    fmt::print(stderr, "granseg: reproduce --{}: {} studies, {} runs, at most {:.3g} particle-steps (adaptive runs at "
+               "their maximum)\n",
+               mode_name, studies.size(), pool.size(), particle_steps);
   }
-  std::size_t failed = 0;
-  for (const auto& r : outcomes) failed += r.error.empty() ? 0 : 1;
 
-  // The tables of each study, read back from the finished runs.
+  std::size_t failed = 0;
+  if (!o.interim) {
+    EnsembleOptions eo;
+    eo.workers = o.jobs;
+    const auto started = std::chrono::steady_clock::now();
+    const auto outcomes = run_ensemble(pool, eo);
+    // The runs' wall time (reused runs count zero), for the report.
+    manifest["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    manifest["workers"] = ensemble_workers(eo, pool.size());
+    std::size_t reused = 0;
+    for (const auto& r : outcomes) reused += r.reused ? 1 : 0;
+    manifest["runs_reused"] = reused;
+    write_file_atomic(out / "reproduce.json", manifest.dump(2) + "\n");
+    if (const int sig = stop_signal()) {
+      throw RunInterrupted(sig, "reproduce interrupted. Run the same command again to go on: finished runs are reused, "
+                                "interrupted ones resume from their checkpoints.");
+    }
+    for (const auto& r : outcomes) failed += r.error.empty() ? 0 : 1;
+  }
+
+  // The tables of each study, read back from the finished runs (with --interim, those finished
+  // so far: a run not finished is left out of its table).
   EnsembleOptions gather;
   gather.reuse_only = true;
   gather.quiet = true;
-  for (const auto& s : studies) run_sweep(s.spec, s.file, s.dir, gather);
+  std::size_t finished = 0;
+  std::vector<const Study*> tabulated;
+  for (const auto& s : studies) {
+    if (o.interim) {
+      // Nothing finished yet: no tables, so that the report says "not run" (and no directory).
+      const auto runs = sweep_runs(s.spec, s.dir);
+      if (std::none_of(runs.begin(), runs.end(), [](const EnsembleRun& r) { return !finished_summary(r, false).is_null(); }))
+        continue;
+    }
+    const SweepResult r = run_sweep(s.spec, s.file, s.dir, gather);
+    finished += r.runs - r.failed;
+    tabulated.push_back(&s);
+  }
+  if (o.interim) {
+    fmt::print(stderr, "granseg: reproduce --interim: {} of {} runs finished in {}, nothing run\n", finished, pool.size(),
+               out.string());
+  }
 
   int step_failures = 0;
-  for (const auto& s : studies) {
+  for (const Study* study : tabulated) {
+    const Study& s = *study;
     if (s.spec.analysis.model_window.empty()) continue;
     if (!std::filesystem::exists(s.dir / "flux.csv")) {
       fmt::print(stderr, "granseg: {}: no flux.csv, so no flux model\n", s.name);
@@ -257,6 +284,9 @@ void add_reproduce_command(CLI::App& app) {
                   "override a config key for every run of every study, after the study's own [set]: --set "
                   "section.key=value (repeatable; a key a study sweeps is refused)");
   cmd->add_flag("--no-report", o->no_report, "run and tabulate, but do not call the report script");
+  cmd->add_flag("--interim", o->interim,
+                "run nothing: the tables and the report from the runs finished in --out so far, each row whose "
+                "studies miss runs marked as interim (while a reproduction runs into DIR, or on another machine)");
   cmd->add_flag("--plan,--dry-run", o->plan,
                 "run nothing: print the runs of each study, their predicted cost (core-hours) and the wall time on "
                 "--jobs cores");
@@ -267,6 +297,7 @@ void add_reproduce_command(CLI::App& app) {
       "Example: granseg reproduce --quick --out out/reproduce_quick   (about 20 minutes on 2 cores)\n"
       "The same command again reuses the finished runs, so an interrupted reproduction goes on.\n"
       "granseg reproduce --full --plan --out DIR --jobs 2   prints what the full reproduction would cost.\n"
+      "granseg reproduce --full --interim --out DIR   the report of what has finished so far, running nothing.\n"
       "granseg reproduce --full --only fig8,fig10_ --set contact.wall.restitution=0.95 --out CAL   the calibrated\n"
       "preset's studies; python3 python/granseg_report.py DIR --calibrated CAL puts their rows beside DIR's.");
   cmd->callback([o]() {

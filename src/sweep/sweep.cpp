@@ -354,7 +354,9 @@ SweepResult run_sweep(const SweepSpec& spec, const std::filesystem::path& sweep_
   write_file_atomic(dir / "points.json", points.dump(2) + "\n");
 
   EnsembleOptions gather = options;
-  gather.reuse_only = share.size > 1;  // the ranks have run everything; rank 0 only reads it back
+  // The ranks have run everything (rank 0 only reads it back), or the caller ran the runs and
+  // wants only the tables (reproduce, whose failed runs must not run again here).
+  gather.reuse_only = options.reuse_only || share.size > 1;
   const auto outcomes = run_ensemble(runs, gather);
 
   std::string header = "point";
