@@ -271,6 +271,23 @@ def rule_onset(quiet, segregated, lo, hi):
     return UNRESOLVED, rule
 
 
+def onset_bracket(points):
+    """(bottom, top) of the DEM's onset from (N, flag) pairs: the smallest segregated N and the
+    largest not segregated N below it (None where there is none)."""
+    seg = [n for n, f in points if f == "segregated"]
+    top = min(seg) if seg else None
+    quiet = [n for n, f in points if f == "not segregated" and (top is None or n < top)]
+    return (max(quiet) if quiet else None), top
+
+
+def in_transition(n, bracket):
+    """An N strictly inside the onset bracket (above its last quiet N, below its first
+    segregated one): where the DEM's runs may be too slow to decide (critical slowing near N_c)
+    without contradicting the bracket. With no segregated N there is no bracket."""
+    bottom, top = bracket
+    return top is not None and n < top and (bottom is None or n > bottom)
+
+
 def rule_zero_nonzero_zero(flags):
     """ "zero at low x, nonzero at intermediate, zero again at high": flags per x in order,
     each "segregated", "not segregated" or "not resolved". Any not resolved: not resolved;
@@ -650,20 +667,29 @@ class Report:
         self.figures.append(("Fig. 9 and 6b: eps versus N, DEM and flux model", save(fig, self.root, "fig9_eps_vs_N.png")))
 
         text = ", ".join(f"N = {n:.0f}: {eps_text(e, err, ev, raw, raw_err)}" for n, e, err, ev, raw, raw_err in rows)
-        blocked = [(n, ev.unresolved_because()) for n, e, err, ev, *_ in rows if ev.unresolved_because()]
+        # An N the DEM cannot decide inside the onset bracket is the transition itself; anywhere
+        # else it leaves the claim open.
+        bracket = onset_bracket([(n, ev.flag()) for n, e, err, ev, *_ in rows])
+        slow = [(n, ev.unresolved_because()) for n, e, err, ev, *_ in rows if ev.unresolved_because()]
+        blocked = [(n, why) for n, why in slow if not in_transition(n, bracket)]
+        transition = [n for n, _ in slow if in_transition(n, bracket)]
         v_onset, rule_on = rule_onset([n for n, e, err, ev, *_ in rows if ev.flag() == "not segregated"],
                                       [n for n, e, err, ev, *_ in rows if ev.flag() == "segregated"], 900, 1300)
         beyond = [(n, e, err) for n, e, err, ev, *_ in rows if ev.flag() == "segregated"]
         v_grow, rule_gr = rule_grows(beyond)
+        rule9 = (rule_on + " (about 1100: ± 200) and " + rule_gr + "; every N resolved but those inside the onset bracket "
+                 "(between its last quiet and first segregated N)")
+        left = (f"; not resolved inside the onset bracket, so left to it: N = {', '.join(f'{n:.0f}' for n in transition)}"
+                if transition else "")
         if blocked:
-            self.result(*claims[0], text, UNRESOLVED, "; ".join(f"N = {n:.0f}: {why}" for n, why in blocked),
-                        rule_on + " (about 1100: ± 200) and " + rule_gr + ", every N resolved")
+            self.result(*claims[0], text, UNRESOLVED, "; ".join(f"N = {n:.0f}: {why}" for n, why in blocked), rule9)
         else:
-            self.result(*claims[0], text, combine([v_onset, v_grow]),
-                        "" if combine([v_onset, v_grow]) == AGREES else
-                        ("onset away from the paper's ~1100" if v_onset == DIFFERS else
-                         "eps falls with N beyond the onset" if v_grow == DIFFERS else "onset or growth within the errors"),
-                        rule_on + " (about 1100: ± 200) and " + rule_gr)
+            v9 = combine([v_onset, v_grow])
+            self.result(*claims[0], text, v9,
+                        ("" if v9 == AGREES else
+                         ("onset away from the paper's ~1100" if v_onset == DIFFERS else
+                          "eps falls with N beyond the onset" if v_grow == DIFFERS else "onset or growth within the errors"))
+                        + left, rule9)
         if model_dir:
             with open(os.path.join(model_dir, "summary.json")) as f:
                 msum = json.load(f)
@@ -679,20 +705,28 @@ class Report:
                 diffs.append((n, m, m_err, e, err, ev))
             text = f"model N_c = {fmt(nc, nc_err)}; " + ", ".join(
                 f"N = {n:.0f}: model {fmt(m, me)}, DEM {fmt(e, err)}" for n, m, me, e, err, _ in diffs)
-            rule = "model - DEM eps " + rule_interval(0, 0, -0.05, 0.05)[1].split(" ", 1)[1] + " at every N (tolerance 0.05)"
-            blocked = [(n, ev.unresolved_because()) for n, m, me, e, err, ev in diffs if ev.unresolved_because()]
+            rule = ("model - DEM eps " + rule_interval(0, 0, -0.05, 0.05)[1].split(" ", 1)[1]
+                    + " at every N (tolerance 0.05) where the DEM is resolved; an N it cannot decide is left out only "
+                    "inside its onset bracket (Fig. 9), and 2 or more N are compared")
+            slow = [(n, ev.unresolved_because()) for n, m, me, e, err, ev in diffs if ev.unresolved_because()]
+            blocked = [(n, why) for n, why in slow if not in_transition(n, bracket)]
+            compared = [d for d in diffs if not d[5].unresolved_because()]
+            left = (f"; the DEM not resolved inside its onset bracket, so not compared: N = "
+                    + ", ".join(f"{n:.0f}" for n, _ in slow if in_transition(n, bracket))) if len(slow) > len(blocked) else ""
             if not diffs:
                 self.result(*claims[1], text, NOT_RUN, "the model's table does not reach these N", rule)
-            elif blocked:
-                self.result(*claims[1], text, UNRESOLVED, "; ".join(f"DEM N = {n:.0f}: {why}" for n, why in blocked), rule)
+            elif blocked or len(compared) < 2:
+                self.result(*claims[1], text, UNRESOLVED,
+                            "; ".join(f"DEM N = {n:.0f}: {why}" for n, why in blocked) or
+                            f"only {len(compared)} N resolved in the DEM", rule)
             else:
                 verdicts = [rule_interval(m - e, math.hypot(me or 0.0, err or 0.0) if err is not None else None,
-                                          -0.05, 0.05)[0] for n, m, me, e, err, _ in diffs]
+                                          -0.05, 0.05)[0] for n, m, me, e, err, _ in compared]
                 v = combine(verdicts)
                 self.result(*claims[1], text, v,
-                            "" if v == AGREES else ("the mean-field model misses the cluster's effect on the window flux near N_c"
-                                                    if v == DIFFERS else "the difference is within the errors of the tolerance"),
-                            rule)
+                            ("" if v == AGREES else ("the mean-field model misses the cluster's effect on the window flux near N_c"
+                                                     if v == DIFFERS else "the difference is within the errors of the tolerance"))
+                            + left, rule)
         else:
             self.result(*claims[1], "–", NOT_RUN, "no flux model (Fig. 6 study)")
 

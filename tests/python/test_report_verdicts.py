@@ -159,3 +159,19 @@ def test_sensitivity_shifts():
     assert shifts["time to the level"][0] == pytest.approx(0.0) and shifts["time to the level"][2] is False
     lone = gr.sensitivity_variant([_run(0.4, 90.0)])  # one seed: no scatter, no error, no call
     assert gr.sensitivity_shifts(base, lone)[0][3] is None
+
+
+def test_onset_transition():
+    # Quiet 800-1100, 1150 and 1200 undecided, segregated from 1250: the bracket is (1100, 1250)
+    # and only 1150 and 1200 lie strictly inside it.
+    flags = [(800, "not segregated"), (1000, "not segregated"), (1100, "not segregated"), (1150, U), (1200, U),
+             (1250, "segregated"), (1300, "segregated")]
+    b = gr.onset_bracket(flags)
+    assert b == (1100, 1250)
+    assert gr.in_transition(1150, b) and gr.in_transition(1200, b)
+    assert not gr.in_transition(1000, b) and not gr.in_transition(1100, b) and not gr.in_transition(1300, b)
+    # No quiet N: everything below the first segregated one is inside; no segregated N: no bracket.
+    assert gr.in_transition(900, gr.onset_bracket([(900, U), (1000, "segregated")]))
+    assert not gr.in_transition(900, gr.onset_bracket([(900, U), (1000, "not segregated")]))
+    # A quiet N above the first segregated one does not move the bracket's top.
+    assert gr.onset_bracket([(1000, "segregated"), (1100, "not segregated"), (900, "not segregated")]) == (900, 1000)
