@@ -283,9 +283,9 @@ def onset_bracket(points):
 def in_transition(n, bracket):
     """An N strictly inside the onset bracket (above its last quiet N, below its first
     segregated one): where the DEM's runs may be too slow to decide (critical slowing near N_c)
-    without contradicting the bracket. With no segregated N there is no bracket."""
+    without contradicting the bracket. Without a quiet and a segregated N there is no bracket."""
     bottom, top = bracket
-    return top is not None and n < top and (bottom is None or n > bottom)
+    return top is not None and bottom is not None and bottom < n < top
 
 
 def rule_zero_nonzero_zero(flags):
@@ -417,18 +417,20 @@ def study_completeness(root, manifest):
     return out
 
 
-def interim_mark(figure, completeness):
-    """The verdict's note for a row whose studies miss runs ("" when none does): 'interim: k of n runs'."""
+def interim_mark(figure, completeness, word="interim"):
+    """The verdict's note for a row whose studies miss runs ("" when none does): 'interim: <study>
+    k of n runs' (word: "interim" for `reproduce --interim`, else "runs missing": failed runs)."""
     missing = [(name, done, total) for name, (done, total) in completeness.items()
                if done < total and any(name.startswith(p) for p in FIGURE_STUDIES.get(figure, ()))]
     if not missing:
         return ""
-    return "interim: " + ", ".join(f"{name} {done} of {total} runs" for name, done, total in missing)
+    return f"{word}: " + ", ".join(f"{name} {done} of {total} runs" for name, done, total in missing)
 
 
 def verdict_cell(verdict, figure, report):
     """The report's verdict cell: bold, with the interim note of the report's tables."""
-    mark = interim_mark(figure, report.completeness) if verdict != NOT_RUN else ""
+    word = "interim" if report.manifest.get("interim") else "runs missing"
+    mark = interim_mark(figure, report.completeness, word) if verdict != NOT_RUN else ""
     return f"**{verdict}** ({mark})" if mark else f"**{verdict}**"
 
 
@@ -679,17 +681,16 @@ class Report:
         v_grow, rule_gr = rule_grows(beyond)
         rule9 = (rule_on + " (about 1100: ± 200) and " + rule_gr + "; every N resolved but those inside the onset bracket "
                  "(between its last quiet and first segregated N)")
-        left = (f"; not resolved inside the onset bracket, so left to it: N = {', '.join(f'{n:.0f}' for n in transition)}"
+        left = (f"not resolved inside the onset bracket, so left to it: N = {', '.join(f'{n:.0f}' for n in transition)}"
                 if transition else "")
         if blocked:
             self.result(*claims[0], text, UNRESOLVED, "; ".join(f"N = {n:.0f}: {why}" for n, why in blocked), rule9)
         else:
             v9 = combine([v_onset, v_grow])
-            self.result(*claims[0], text, v9,
-                        ("" if v9 == AGREES else
-                         ("onset away from the paper's ~1100" if v_onset == DIFFERS else
-                          "eps falls with N beyond the onset" if v_grow == DIFFERS else "onset or growth within the errors"))
-                        + left, rule9)
+            why = ("" if v9 == AGREES else
+                   "onset away from the paper's ~1100" if v_onset == DIFFERS else
+                   "eps falls with N beyond the onset" if v_grow == DIFFERS else "onset or growth within the errors")
+            self.result(*claims[0], text, v9, "; ".join(x for x in (why, left) if x), rule9)
         if model_dir:
             with open(os.path.join(model_dir, "summary.json")) as f:
                 msum = json.load(f)
@@ -711,22 +712,21 @@ class Report:
             slow = [(n, ev.unresolved_because()) for n, m, me, e, err, ev in diffs if ev.unresolved_because()]
             blocked = [(n, why) for n, why in slow if not in_transition(n, bracket)]
             compared = [d for d in diffs if not d[5].unresolved_because()]
-            left = (f"; the DEM not resolved inside its onset bracket, so not compared: N = "
+            left = (f"the DEM not resolved inside its onset bracket, so not compared: N = "
                     + ", ".join(f"{n:.0f}" for n, _ in slow if in_transition(n, bracket))) if len(slow) > len(blocked) else ""
             if not diffs:
                 self.result(*claims[1], text, NOT_RUN, "the model's table does not reach these N", rule)
             elif blocked or len(compared) < 2:
                 self.result(*claims[1], text, UNRESOLVED,
                             "; ".join(f"DEM N = {n:.0f}: {why}" for n, why in blocked) or
-                            f"only {len(compared)} N resolved in the DEM", rule)
+                            f"only {len(compared)} N both in the model's table and resolved in the DEM", rule)
             else:
                 verdicts = [rule_interval(m - e, math.hypot(me or 0.0, err or 0.0) if err is not None else None,
                                           -0.05, 0.05)[0] for n, m, me, e, err, _ in compared]
                 v = combine(verdicts)
-                self.result(*claims[1], text, v,
-                            ("" if v == AGREES else ("the mean-field model misses the cluster's effect on the window flux near N_c"
-                                                     if v == DIFFERS else "the difference is within the errors of the tolerance"))
-                            + left, rule)
+                why = ("" if v == AGREES else "the mean-field model misses the cluster's effect on the window flux near N_c"
+                       if v == DIFFERS else "the difference is within the errors of the tolerance")
+                self.result(*claims[1], text, v, "; ".join(x for x in (why, left) if x), rule)
         else:
             self.result(*claims[1], "–", NOT_RUN, "no flux model (Fig. 6 study)")
 
@@ -1042,10 +1042,14 @@ class Report:
         if self.manifest.get("interim") or incomplete:
             done = sum(c[0] for c in self.completeness.values())
             total = sum(c[1] for c in self.completeness.values())
-            out += [f"**Interim report**: {done} of {total} runs finished"
-                    + (" (`reproduce --interim`: nothing was run for it)" if self.manifest.get("interim") else "")
-                    + ". A row whose studies miss runs says so beside its verdict, which may change as they finish: "
-                    + ", ".join(f"{n} {c[0]} of {c[1]}" for n, c in sorted(incomplete.items())) + ".", ""]
+            missing = ", ".join(f"{n} {c[0]} of {c[1]}" for n, c in sorted(incomplete.items()))
+            if self.manifest.get("interim"):
+                out += [f"**Interim report** (`reproduce --interim`: nothing was run for it): {done} of {total} runs "
+                        "finished. A row whose studies miss runs says so beside its verdict, which may change as they "
+                        "finish" + (f": {missing}." if missing else "."), ""]
+            else:
+                out += [f"**Runs missing**: {done} of {total} runs are in the tables (the others failed: see the "
+                        f"reproduction's log); a row whose studies miss runs says so beside its verdict: {missing}.", ""]
         if self.quick:
             out += ["**Quick mode**: short runs and one seed, to check the whole chain on 2 cores. Most of the",
                     "paper's results concern waiting times of 50-300 s and need `--full`; those rows say *not",

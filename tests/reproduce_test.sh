@@ -66,10 +66,19 @@ rm "$work/fig9_tiny_double/runs/p001/s1/summary.json"
 grep -q "reproduce --interim: 6 of 7 runs finished" "$work.log" || { cat "$work.log"; fail "--interim does not count the runs"; }
 [ ! -e "$work/fig9_tiny_double/runs/p001/s1/summary.json" ] || fail "--interim ran a run"
 [ "$(($(wc -l < "$work/fig9_tiny_double/results.csv") - 1))" = 1 ] || fail "--interim's table should hold the 1 finished run"
-grep -q "^\*\*Interim report\*\*: 6 of 7 runs finished" "$work/report.md" || fail "the report does not say it is interim"
+grep -q "^\*\*Interim report\*\* (.reproduce --interim.: nothing was run for it): 6 of 7 runs finished" "$work/report.md" ||
+  fail "the report does not say it is interim"
 grep -q "| Fig. 9 | .*(interim: fig9_tiny_double 1 of 2 runs)" "$work/report.md" || fail "the Fig. 9 row is not marked interim"
 grep -q "| Fig. 6b | .*(interim: fig9_tiny_double 1 of 2 runs)" "$work/report.md" || fail "the Fig. 6b row is not marked interim"
+grep -q "| Fig. 6a | F(N) is non-monotonic | x" "$work/report.md" || fail "the interim report lost the Fig. 6a row"
 if grep -q "| Fig. 6a | .*interim" "$work/report.md"; then fail "a row of a complete study is marked interim"; fi
+# A study none of whose runs is finished keeps no table of earlier runs: its row says not run.
+mv "$work/fig9_tiny_double/runs/p000/s1/summary.json" "$work.p000.json"
+"$granseg" reproduce --quick --studies "$src/tests/data/tiny_studies" --interim --out "$work" > "$work.log" 2>&1 ||
+  { cat "$work.log"; fail "reproduce --interim with a study of no finished run failed"; }
+[ "$(wc -l < "$work/fig9_tiny_double/results.csv")" = 1 ] || fail "--interim kept the table of runs no longer finished"
+grep -q "| Fig. 9 | .* | – |  | \*\*not run\*\*" "$work/report.md" || fail "a study with no finished run must say not run"
+mv "$work.p000.json" "$work/fig9_tiny_double/runs/p000/s1/summary.json"
 "$granseg" reproduce --quick --studies "$src/tests/data/tiny_studies" --out "$work" --jobs 2 > "$work.log" 2>&1 ||
   { cat "$work.log"; fail "reproduce after --interim failed"; }
 [ -s "$work/fig9_tiny_double/runs/p001/s1/summary.json" ] || fail "the unfinished run was not run after --interim"

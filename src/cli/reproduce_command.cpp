@@ -33,6 +33,8 @@ struct ReproduceOptions {
   bool quick = false, full = false, no_report = false, plan = false;
   // --interim: run nothing; the tables and the report from the runs finished so far (a
   // reproduction that is still running, here or on another machine whose runs were copied in).
+  // It rewrites reproduce.json (without wall time) and the tables, and like any reuse
+  // analyses a finished run again only where the segregation rules changed since it ran.
   bool interim = false;
   std::string out_dir, studies_dir, cost_model;
   std::vector<std::string> only;
@@ -218,10 +220,18 @@ void run_reproduce(const ReproduceOptions& o) {
   std::vector<const Study*> tabulated;
   for (const auto& s : studies) {
     if (o.interim) {
-      // Nothing finished yet: no tables, so that the report says "not run" (and no directory).
+      // Nothing finished yet: no directory is made for it; one that exists gets empty tables
+      // (the report: not run), since tables left from its earlier runs are stale (a study
+      // whose durations changed has none of them finished under its config).
       const auto runs = sweep_runs(s.spec, s.dir);
-      if (std::none_of(runs.begin(), runs.end(), [](const EnsembleRun& r) { return !finished_summary(r, false).is_null(); }))
+      const bool none = std::none_of(runs.begin(), runs.end(),
+                                     [](const EnsembleRun& r) { return !finished_summary(r, false).is_null(); });
+      if (none && !std::filesystem::exists(s.dir)) continue;
+      if (none) {
+        run_sweep(s.spec, s.file, s.dir, gather);
+        std::filesystem::remove(s.dir / "flux.csv");
         continue;
+      }
     }
     const SweepResult r = run_sweep(s.spec, s.file, s.dir, gather);
     finished += r.runs - r.failed;

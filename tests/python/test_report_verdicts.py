@@ -170,8 +170,28 @@ def test_onset_transition():
     assert b == (1100, 1250)
     assert gr.in_transition(1150, b) and gr.in_transition(1200, b)
     assert not gr.in_transition(1000, b) and not gr.in_transition(1100, b) and not gr.in_transition(1300, b)
-    # No quiet N: everything below the first segregated one is inside; no segregated N: no bracket.
-    assert gr.in_transition(900, gr.onset_bracket([(900, U), (1000, "segregated")]))
+    # A bracket needs both ends: with no quiet N, or no segregated N, nothing is inside it.
+    assert not gr.in_transition(900, gr.onset_bracket([(900, U), (1000, "segregated")]))
     assert not gr.in_transition(900, gr.onset_bracket([(900, U), (1000, "not segregated")]))
     # A quiet N above the first segregated one does not move the bracket's top.
     assert gr.onset_bracket([(1000, "segregated"), (1100, "not segregated"), (900, "not segregated")]) == (900, 1000)
+
+
+def test_every_row_maps_to_its_studies():
+    # Each figure label the report emits (its claims and results) must name the studies it
+    # reads, or an interim row would carry no mark: read them from the report's source.
+    import re
+    with open(gr.__file__) as f:
+        source = f.read()
+    labels = set(re.findall(r'\("((?:Fig\. [0-9a-z-]+)|Sensitivity)", ', source))
+    assert {"Fig. 4", "Fig. 6a", "Fig. 6b", "Fig. 7-8", "Fig. 9", "Fig. 10", "Fig. 10b", "Fig. 11", "Fig. 12"} <= labels
+    assert labels <= set(gr.FIGURE_STUDIES), labels - set(gr.FIGURE_STUDIES)
+
+
+def test_interim_mark():
+    done = {"fig9_eps_vs_N": (28, 30), "fig6_flux_function": (51, 51), "fig10_eps": (15, 15), "fig10b_g": (3, 15)}
+    assert gr.interim_mark("Fig. 9", done) == "interim: fig9_eps_vs_N 28 of 30 runs"
+    assert gr.interim_mark("Fig. 6b", done, "runs missing") == "runs missing: fig9_eps_vs_N 28 of 30 runs"
+    assert gr.interim_mark("Fig. 6a", done) == ""
+    assert gr.interim_mark("Fig. 10", done) == ""  # fig10_ does not read fig10b
+    assert gr.interim_mark("Fig. 10b", done) == "interim: fig10b_g 3 of 15 runs"
