@@ -34,6 +34,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.ticker  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 # The centred running mean the tau definition uses (display only; tau itself comes from granseg).
@@ -382,6 +383,15 @@ def sensitivity_shifts(base, variant):
     return out
 
 
+def gamma_axis(ax, gammas):
+    """A logarithmic Γ axis ticked at the drives run, in plain numbers."""
+    ax.set_xscale("log")
+    ax.xaxis.set_major_locator(matplotlib.ticker.FixedLocator(gammas))
+    ax.xaxis.set_major_formatter(matplotlib.ticker.FuncFormatter(lambda v, _: f"{v:.2g}"))
+    ax.xaxis.set_minor_locator(matplotlib.ticker.NullLocator())
+    ax.set_xlabel("Γ")
+
+
 def save(fig, root, name):
     os.makedirs(os.path.join(root, "figures"), exist_ok=True)
     path = os.path.join(root, "figures", name)
@@ -612,13 +622,15 @@ class Report:
             runs = st.runs.get(p, [])
             if not runs:
                 continue
-            t, e = series(runs[0], "eps_1")
+            # The lowest seed finished (an interim report may lack seed 1).
+            run = min(runs, key=lambda r: int(r["row"]["seed"]))
+            t, e = series(run, "eps_1")
             if not t:
                 continue
             ax.plot(t, running_mean(t, [abs(v) for v in e], 1.0), lw=0.8, color=COLORS[c % len(COLORS)],
-                    label=label_of(p))
+                    label=f"{label_of(p)} (seed {run['row']['seed']})")
         ax.set_xlabel("t [s]")
-        ax.set_ylabel("$|\\varepsilon_1(t)|$ (1 s mean, seed 1)")
+        ax.set_ylabel("$|\\varepsilon_1(t)|$ (1 s mean, one seed)")
         ax.set_ylim(0, 0.52)
         ax.set_title(title, fontsize="medium")
         ax.legend(fontsize="x-small")
@@ -748,14 +760,15 @@ class Report:
         a.set_ylim(0, 0.52)
         a.set_title("(a) segregation $|\\varepsilon_1(t)|$ (Fig. 7)", fontsize="medium")
         a.legend(fontsize="small")
-        t, f12 = series(runs[0], "flux_12")
-        _, f21 = series(runs[0], "flux_21")
+        first = min(runs, key=lambda r: int(r["row"]["seed"]))
+        t, f12 = series(first, "flux_12")
+        _, f21 = series(first, "flux_21")
         if t:
             b.plot(t, running_mean(t, f12, 1.0), lw=0.8, color="#d62728", label="1 → 2")
             b.plot(t, running_mean(t, f21, 1.0), lw=0.8, color="#1f77b4", label="2 → 1")
         b.set_xlabel("t [s]")
         b.set_ylabel("flux through the window [1/s] (1 s mean)")
-        b.set_title("(b) window fluxes, seed 1 (Fig. 8)", fontsize="medium")
+        b.set_title(f"(b) window fluxes, seed {first['row']['seed']} (Fig. 8)", fontsize="medium")
         b.legend()
         fig.suptitle(f"SJ-10 case: N = {runs[0]['summary']['N']}, {conditions(st)}")
         fig.tight_layout()
@@ -811,18 +824,17 @@ class Report:
             if tg:
                 c.errorbar([x[0] for x in tg], [x[1] for x in tg], yerr=[x[2] for x in tg], marker="o", capsize=3,
                            color=color, label=label)
-        b.set_xscale("log")
-        b.set_xlabel("Γ")
+        gammas = sorted({round(gamma(s_, p), 2) for s_, pts in ((st, zero), (stg, grav)) for p in pts})
+        for ax in (b, c):
+            gamma_axis(ax, gammas)
         b.set_ylabel("steady $\\varepsilon$")
         b.set_ylim(-0.01, 0.52)
         b.legend()
         b.set_title("(b) $\\varepsilon$ vs Γ", fontsize="medium")
-        c.set_xscale("log")
         c.set_yscale("log")
-        c.set_xlabel("Γ")
         c.set_ylabel("1/τ [1/s]")
         c.legend()
-        c.set_title("(b) 1/τ vs Γ (segregated runs)", fontsize="medium")
+        c.set_title("(c) 1/τ vs Γ (segregated runs)", fontsize="medium")
         first = (st or stg).runs[next(iter((st or stg).runs))][0]["summary"]
         fig.suptitle(f"Double cell, N = {first['N']}, A = {1e3 * first['drive']['amplitude']:.3g} mm, f varied (Fig. 10)")
         fig.tight_layout()
