@@ -484,6 +484,43 @@ TEST(Segregation, ACountFrozenAtEvenOverFiveSecondsIsNoExchange) {
             SegregationVerdict::not_resolved);
 }
 
+// A DEM count that moves by a particle now and then (the window far above the bed with
+// gravity: about one crossing a minute). Rules 7: with fewer crossings over the whole run than
+// the floor's count, 3 binomial spreads x N = 1.5 sqrt(2400) = 73.5 particles, the count cannot
+// have left that band by transfers: over a last quarter of 5 s or more, not segregated (slow
+// exchange, eps 0). With 80 crossings the bound says nothing (not resolved, as before); over a
+// 4 s window neither (not resolved); the series without crossings neither.
+TEST(Segregation, ACountWithFewerCrossingsThanTheFloorsCountIsSlowExchange) {
+  const double n = 2400.0;
+  Series s;
+  s.t = uniform_times(120.0, 0.05);
+  s.eps1.assign(s.t.size(), -3.0 / n);
+  // Steps of one particle at 95, 101, 108 and 116 s: the count wanders by 1-2 within the window.
+  for (std::size_t i = 0; i < s.t.size(); ++i) {
+    const double t = s.t[i];
+    s.eps1[i] += (t >= 95.0 ? 1.0 : 0.0) / n + (t >= 101.0 ? 1.0 : 0.0) / n - (t >= 108.0 ? 1.0 : 0.0) / n +
+                 (t >= 116.0 ? 1.0 : 0.0) / n;
+  }
+  const auto with_crossings = [&](double c, const Series& series) {
+    SegregationSettings settings = segregation_settings_for(n);
+    settings.crossings = c;
+    return analyze_segregation(series.t, series.eps1, settings);
+  };
+  const auto slow = with_crossings(22.0, s);
+  EXPECT_EQ(slow.verdict, SegregationVerdict::not_segregated) << slow.reason;
+  EXPECT_EQ(slow.test, SegregationTest::slow_exchange);
+  ASSERT_TRUE(slow.eps.has_value());
+  EXPECT_EQ(*slow.eps, 0.0);
+  EXPECT_EQ(with_crossings(80.0, s).verdict, SegregationVerdict::not_resolved);
+  EXPECT_EQ(analyze_segregation(s.t, s.eps1, segregation_settings_for(n)).verdict, SegregationVerdict::not_resolved);
+  Series short_run;
+  for (std::size_t i = 0; i < s.t.size() && s.t[i] <= 16.0; ++i) {
+    short_run.t.push_back(s.t[i]);
+    short_run.eps1.push_back(s.eps1[i] + (s.t[i] >= 13.0 ? 1.0 / n : 0.0));  // a step in its 4 s window
+  }
+  EXPECT_EQ(with_crossings(5.0, short_run).verdict, SegregationVerdict::not_resolved);
+}
+
 TEST(Segregation, StepReachesNinetyPercentWhenTheCentredWindowHoldsNinetyPercentOfIt) {
   const Series s = step_uniform();
   const auto r = analyze_segregation(s.t, s.eps1);

@@ -54,6 +54,13 @@
 //   rate below about 3/D per second (95 %), which over a run much longer than D could still
 //   segregate; the study that relies on it says why none is expected (fig10b: Gamma < 1 with
 //   gravity). A shorter window that never moved (a run far too short) is not resolved.
+//   Slow exchange (a DEM count, rules 7): a window that the tests above leave not resolved is
+//   not segregated when it lasts no_exchange_window or more, every sample lies within the floor
+//   sigmas / (2 sqrt N) of even, and the run's crossings are fewer than that floor's count of
+//   particles (1.5 sqrt N: 73 at N = 2400): transfers alone could not have carried the count
+//   out of the band, so the run shows the even state and an exchange rate of C / T (test =
+//   "slow_exchange"). Like no exchange it is bounded by the run: a far longer one could still
+//   segregate (the window far above the bed with gravity: fig10b, fig12).
 //   Far from even (a DEM count whose crossings are known): when steps 2-3 cannot be done
 //   (the autocorrelation does not settle, or fewer than min_blocks blocks fit) the run is still
 //   segregated if every sample of the window lies on m's side farther than
@@ -99,6 +106,7 @@ const char* to_string(SegregationTest t) {
     case SegregationTest::constant: return "constant";
     case SegregationTest::far_from_even: return "far_from_even";
     case SegregationTest::no_exchange: return "no_exchange";
+    case SegregationTest::slow_exchange: return "slow_exchange";
   }
   return "?";
 }
@@ -225,6 +233,12 @@ void test_against_even_state(std::span<const double> t, std::span<const double> 
                              const SegregationSettings& s, SegregationResult& r) {
   const std::vector<double> x = uniform_resample(t, eps1, first);
   const std::size_t n = x.size();
+  // A window long enough to read a count that (nearly) does not move as the compartments'
+  // exchange: the nominal window, so that the last quarter of a 20 s run whose last step falls
+  // a fraction of a step before 20 s still counts as 5 s (half a sample interval of slack).
+  const double nominal = s.steady_fraction * (t[t.size() - 1] - t[0]);
+  const double sample = (t[t.size() - 1] - t[0]) / static_cast<double>(t.size() - 1);
+  const bool long_enough = nominal + 0.5 * sample >= s.no_exchange_window;
   const double dt = (t[t.size() - 1] - t[first]) / static_cast<double>(n - 1);
   std::vector<double> ax(n);
   for (std::size_t i = 0; i < n; ++i) ax[i] = std::abs(x[i]);
@@ -246,15 +260,11 @@ void test_against_even_state(std::span<const double> t, std::span<const double> 
     r.eps_raw_stderr = standard_deviation(ax);
     r.threshold = std::max({s.sigmas * r.eps1_mean_stderr, s.sigmas * r.even_floor, half_particle});
     // No exchange needs the count itself unchanged at every sample (not merely within half a
-    // particle), over the nominal window: the last quarter of a 20 s run whose last step falls
-    // a fraction of a step before 20 s still counts as 5 s (half a sample interval of slack).
+    // particle), over the nominal window.
     const double window = t[t.size() - 1] - t[first];
-    const double nominal = s.steady_fraction * (t[t.size() - 1] - t[0]);
-    const double sample = (t[t.size() - 1] - t[0]) / static_cast<double>(t.size() - 1);
     const bool unchanged =
         std::all_of(eps1.begin() + static_cast<std::ptrdiff_t>(first), eps1.end(), [&](double v) { return v == eps1[first]; });
-    if (!s.deterministic && !(std::abs(r.eps1_mean) > r.threshold) && unchanged &&
-        nominal + 0.5 * sample >= s.no_exchange_window) {
+    if (!s.deterministic && !(std::abs(r.eps1_mean) > r.threshold) && unchanged && long_enough) {
       r.test = SegregationTest::no_exchange;
     } else if (!s.deterministic && !(std::abs(r.eps1_mean) > r.threshold)) {
       r.reason = fmt::format("eps_1 does not change over the steady window ({:.3g} s) by more than half a particle: nothing "
@@ -319,6 +329,20 @@ void test_against_even_state(std::span<const double> t, std::span<const double> 
         r.eps_raw_stderr = standard_deviation(ax);
         r.threshold = r.far_threshold;
       }
+    }
+  }
+  // Slow exchange: a DEM count whose crossings over the whole run are fewer than the floor's
+  // count of particles (3 binomial spreads, 1.5 sqrt N) cannot have been carried out of that band
+  // from an even start; every sample of a long enough window inside it is the even state as far
+  // as this run can show (the window far above the bed with gravity, a few crossings a minute).
+  if (!r.reason.empty() && !s.deterministic && s.crossings && s.particles > 0.0 && long_enough) {
+    const double band = s.sigmas * r.even_floor;
+    const bool inside = std::all_of(eps1.begin() + static_cast<std::ptrdiff_t>(first), eps1.end(),
+                                    [&](double v) { return std::abs(v) <= band; });
+    if (*s.crossings < band * s.particles && inside) {
+      r.test = SegregationTest::slow_exchange;
+      r.reason.clear();
+      r.threshold = std::max(r.threshold, band);
     }
   }
   if (!r.reason.empty()) {
@@ -466,7 +490,9 @@ nlohmann::json segregation_json(const SegregationResult& r) {
       "errors = the window's sd, a lower bound) if every sample of the last quarter lies on one side farther than "
       "max(5 sqrt(C)/N, 3/(2 sqrt N)) from even and from the first sample, C the window's crossings over the "
       "run (more than random crossings can move a count), else not resolved; a DEM count that never moved over a last quarter of 5 s or more, within the "
-      "threshold of even: not segregated (test no_exchange), over a shorter one: not resolved; eps = eps_raw (segregated), 0 (not segregated), null (not resolved); tau = first time the centred 5 s mean of |eps_1| reaches 0.9 eps (segregated only; "
+      "threshold of even: not segregated (test no_exchange), over a shorter one: not resolved; a DEM count not "
+      "resolved otherwise whose crossings over the whole run are fewer than 1.5 sqrt(N), with a last quarter of 5 s or "
+      "more inside 3/(2 sqrt N) of even: not segregated (test slow_exchange); eps = eps_raw (segregated), 0 (not segregated), null (not resolved); tau = first time the centred 5 s mean of |eps_1| reaches 0.9 eps (segregated only; "
       "the window shrinks symmetrically near the start and is used up to 2.5 s before the end), censored (tau "
       "null, tau_lower_bound = the run's end - 2.5 s) when never reached; still_changing when a line fitted "
       "to |eps_1| over the last quarter rises or falls by more than 0.1 eps across it (eps a lower bound); "

@@ -68,9 +68,10 @@ enum class SegregationVerdict { segregated, not_segregated, not_resolved };
 const char* to_string(SegregationVerdict v);
 
 // Which form of the test decided (segregation.cpp): the block test on a resolved correlation
-// time, a window constant within half a particle, the far-from-even bound, or a DEM count that
-// never moved over a long enough window (no exchange).
-enum class SegregationTest { blocks, constant, far_from_even, no_exchange };
+// time, a window constant within half a particle, the far-from-even bound, a DEM count that
+// never moved over a long enough window (no exchange), or one whose run had too few crossings to
+// leave the even state's band (slow exchange).
+enum class SegregationTest { blocks, constant, far_from_even, no_exchange, slow_exchange };
 const char* to_string(SegregationTest t);
 
 // The version of these rules, written into each summary's segregation block: a finished run
@@ -78,8 +79,10 @@ const char* to_string(SegregationTest t);
 // (ensemble), so that every table follows one set of rules. Raise it with any change of rule.
 // 6 = the rules of 4 again: version 5's "few blocks" (4-9 blocks deciding "segregated" at three
 // times the threshold) was withdrawn the same day, since it called slowly wandering even states
-// near the critical N segregated (docs/statistics.md).
-inline constexpr int kSegregationRulesVersion = 6;
+// near the critical N segregated (docs/statistics.md). 7 = 6 and slow exchange (a count whose
+// run had fewer crossings than 1.5 sqrt N, inside 3 binomial spreads of even over 5 s or more:
+// not segregated instead of not resolved).
+inline constexpr int kSegregationRulesVersion = 7;
 
 struct SegregationResult {
   SegregationVerdict verdict = SegregationVerdict::not_resolved;
