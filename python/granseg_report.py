@@ -300,6 +300,18 @@ def rule_zero_nonzero_zero(flags):
     return (AGREES if ok else DIFFERS), rule
 
 
+def rule_needs_near(flags):
+    """ "segregation needs the window near the driven piston": flags per window position from
+    the nearest to the farthest, each "segregated", "not segregated" or "not resolved". agrees
+    when the nearest is segregated and the farthest is not; differs when the nearest is not
+    segregated or the farthest is; any not resolved: not resolved."""
+    rule = "segregated at the window nearest the driven piston, not segregated at the farthest; every position resolved"
+    if len(flags) < 2 or any(f == UNRESOLVED for f in flags):
+        return UNRESOLVED, rule
+    ok = flags[0] == "segregated" and flags[-1] == "not segregated"
+    return (AGREES if ok else DIFFERS), rule
+
+
 class Evidence:
     """What the seeds of one point can support: counts of the verdicts of its runs."""
 
@@ -415,7 +427,8 @@ def linear_fit(x, y):
 # interim while one of them has runs missing from its tables.
 FIGURE_STUDIES = {"Fig. 4": ("fig4",), "Fig. 6a": ("fig6",), "Fig. 6b": ("fig6", "fig9"), "Fig. 7-8": ("fig8",),
                   "Fig. 9": ("fig9",), "Fig. 10": ("fig10_",), "Fig. 10b": ("fig10b",), "Fig. 11": ("fig11",),
-                  "Fig. 12": ("fig11", "fig12"), "Sensitivity": ("sensitivity",)}
+                  "Fig. 12": ("fig11", "fig12"), "Fig. 10b (near)": ("gravity_window",),
+                  "Fig. 12 (near)": ("gravity_window",), "Sensitivity": ("sensitivity",)}
 
 
 def study_completeness(root, manifest):
@@ -824,6 +837,16 @@ class Report:
             if tg:
                 c.errorbar([x[0] for x in tg], [x[1] for x in tg], yerr=[x[2] for x in tg], marker="o", capsize=3,
                            color=color, label=label)
+        near = self.study("gravity_window")
+        if near:
+            x_near = max(near.value(p, "window.center") for p in near.runs)
+            pn = sorted((p for p in near.runs if near.value(p, "window.center") == x_near), key=lambda p: gamma(near, p))
+            en = [(gamma(near, p),) + near.eps(p) for p in pn]
+            en = [x for x in en if x[1] is not None]
+            if en:
+                length = near.runs[pn[0]][0]["summary"]["geometry"]["length"]
+                b.errorbar([x[0] for x in en], [x[1] for x in en], yerr=[x[2] or 0 for x in en], marker="s", capsize=3,
+                           color=COLORS[2], label=f"gravity, window {1e3 * (length - x_near):.0f} mm from the piston")
         gammas = sorted({round(gamma(s_, p), 2) for s_, pts in ((st, zero), (stg, grav)) for p in pts})
         for ax in (b, c):
             gamma_axis(ax, gammas)
@@ -988,6 +1011,60 @@ class Report:
             self.result(*claims[2], "–", NOT_RUN)
 
     # -----------------------------------------------------------------------------------------
+    def gravity_near_piston(self):
+        """granseg's variant of the gravity studies (studies/gravity_window_near_piston.toml): the
+        SJ-10 cell with the window moved towards the driven piston, where particles reach it."""
+        claims = [("Fig. 10b (near)", "with gravity: eps zero at low Gamma, nonzero at intermediate Gamma, zero again at "
+                                      "high Gamma (granseg's window 10 mm from the driven piston; the brief's lies 60 mm "
+                                      "away)"),
+                  ("Fig. 12 (near)", "with gravity, segregation needs the window near the driven piston (granseg's cell "
+                                     "of fixed L = 80 mm, the window 10-50 mm from the piston)")]
+        st = self.study("gravity_window")
+        if not st:
+            self.not_run(claims)
+            return
+        length = next(iter(st.runs.values()))[0]["summary"]["geometry"]["length"]
+
+        def point(p):
+            sm = st.runs[p][0]["summary"]
+            e, err, ev = st.eps(p)
+            return {"gamma": sm["drive"]["Gamma"], "f": st.value(p, "drive.frequency"),
+                    "x": st.value(p, "window.center"), "e": e, "err": err, "ev": ev,
+                    "raw": st.stat(p, "eps_raw_mean"), "raw_err": st.stat(p, "eps_raw_stderr")}
+
+        pts = [point(p) for p in st.runs]
+        near = max(q["x"] for q in pts)
+        scan = sorted((q for q in pts if q["x"] == near), key=lambda q: q["gamma"])
+        drive = min((q["f"] for q in pts if q["x"] != near), default=None)
+        where = sorted((q for q in pts if drive is not None and q["f"] == drive), key=lambda q: -q["x"])
+
+        def describe(q, key):
+            return f"{key(q)}: {eps_text(q['e'], q['err'], q['ev'], q['raw'], q['raw_err'])} ({q['ev'].flag()})"
+
+        def blocked(qs, key):
+            return "; ".join(f"{key(q)}: {q['ev'].unresolved_because()}" for q in qs if q["ev"].unresolved_because())
+
+        gamma_key = lambda q: f"Γ = {q['gamma']:.2g}"  # noqa: E731
+        text = f"window {1e3 * (length - near):.0f} mm from the piston: " + ", ".join(describe(q, gamma_key) for q in scan)
+        v, rule = rule_zero_nonzero_zero([q["ev"].flag() for q in scan])
+        why = blocked(scan, gamma_key) or ("fewer than three Γ values" if len(scan) < 3 else
+                                           "" if v == AGREES else "segregation not confined to intermediate Gamma")
+        self.result(*claims[0], text, v, why, rule)
+
+        dist_key = lambda q: f"{1e3 * (length - q['x']):.0f} mm from the piston"  # noqa: E731
+        if len(where) < 2:
+            self.result(*claims[1], "–", NOT_RUN, "fewer than two window positions at one drive")
+        else:
+            text = f"Γ = {where[0]['gamma']:.2g}: " + ", ".join(describe(q, dist_key) for q in where)
+            v, rule = rule_needs_near([q["ev"].flag() for q in where])
+            why = blocked(where, dist_key) or ("" if v == AGREES else "segregation does not need the window near the piston here")
+            self.result(*claims[1], text, v, why, rule)
+        self.notes.append("Rows marked (near) come from granseg's variant studies/gravity_window_near_piston.toml: with "
+                          "gravity towards the driven piston the brief's window lies 54 mm above the piston's face, "
+                          "reached by about a particle a minute, so the brief's geometry can only show no segregation "
+                          "(fig10b, fig12); the variant moves the window towards the piston in the SJ-10 cell.")
+
+    # -----------------------------------------------------------------------------------------
     def sensitivity(self):
         """Each variant's plateau and development beside the default's (k = 1e4 N/m, dt = t_c / 10).
         The comparison reads what every run has whatever its verdict: eps_raw (mean |eps_1| over
@@ -1119,6 +1196,7 @@ def build(root):
     r.fig9(model_dir)
     r.fig10()
     r.fig11_12()
+    r.gravity_near_piston()
     r.sensitivity()
     return r
 

@@ -50,13 +50,14 @@ calibration=(sj10_development wall tangential_damping sj10_wall cell_length driv
 # preset's wall (scenarios/sj10_calibrated.toml's one change); then the single-cell fig4 and
 # fig6 (0.6 core-hours; docs/reproduction/full/tables holds them from an earlier run, not their
 # run directories, and the report needs them in the same --out); then fig9 and the
-# sensitivity; then gravity.
+# sensitivity; then gravity (the brief's geometry, fig10b and fig12, and granseg's variant with
+# the window near the driven piston, gravity_window_near_piston).
 calibrated_wall=contact.wall.restitution=0.95
 reproductions=("repro_full/out|fig11 fig8 fig10_|"
                "repro_calibrated/out|fig8 fig10_|$calibrated_wall"
                "repro_full/out|fig4 fig6|"
                "repro_full/out|fig9 sensitivity|"
-               "repro_full/out|fig10b fig12|")
+               "repro_full/out|fig10b fig12 gravity_window|")
 
 archive() { /usr/bin/python3 python/granseg_archive.py "$@"; }
 lock=$root/granseg-bg.lock

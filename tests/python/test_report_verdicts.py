@@ -183,8 +183,9 @@ def test_every_row_maps_to_its_studies():
     import re
     with open(gr.__file__) as f:
         source = f.read()
-    labels = set(re.findall(r'\("((?:Fig\. [0-9a-z-]+)|Sensitivity)", ', source))
-    assert {"Fig. 4", "Fig. 6a", "Fig. 6b", "Fig. 7-8", "Fig. 9", "Fig. 10", "Fig. 10b", "Fig. 11", "Fig. 12"} <= labels
+    labels = set(re.findall(r'\("((?:Fig\. [0-9a-z-]+(?: \([a-z]+\))?)|Sensitivity)", ', source))
+    assert {"Fig. 4", "Fig. 6a", "Fig. 6b", "Fig. 7-8", "Fig. 9", "Fig. 10", "Fig. 10b", "Fig. 11", "Fig. 12",
+            "Fig. 10b (near)", "Fig. 12 (near)"} <= labels
     assert labels <= set(gr.FIGURE_STUDIES), labels - set(gr.FIGURE_STUDIES)
 
 
@@ -195,3 +196,11 @@ def test_interim_mark():
     assert gr.interim_mark("Fig. 6a", done) == ""
     assert gr.interim_mark("Fig. 10", done) == ""  # fig10_ does not read fig10b
     assert gr.interim_mark("Fig. 10b", done) == "interim: fig10b_g 3 of 15 runs"
+
+
+def test_needs_near():
+    assert gr.rule_needs_near(["segregated", "segregated", "not segregated"])[0] == A
+    assert gr.rule_needs_near(["not segregated", "not segregated", "not segregated"])[0] == D  # never segregates
+    assert gr.rule_needs_near(["segregated", "segregated"])[0] == D  # also far from the piston
+    assert gr.rule_needs_near(["segregated", U, "not segregated"])[0] == U
+    assert gr.rule_needs_near(["segregated"])[0] == U
