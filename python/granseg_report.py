@@ -214,6 +214,18 @@ def rule_exceeds(a, ea, b, eb, what="a exceeds b"):
     return UNRESOLVED, rule
 
 
+def seeds_to_place(value, err, seeds, bounds):
+    """How many seeds would put value's ±2 s.e. interval clear of the nearest bound, at the
+    scatter err x sqrt(seeds) of these (None when it sits on a bound or err is unknown)."""
+    if err is None or not err > 0 or seeds < 2:
+        return None
+    d = min(abs(value - b) for b in bounds)
+    if d == 0:
+        return None
+    sd = err * math.sqrt(seeds)
+    return max(seeds + 1, math.ceil((K_INTERVAL * sd / d) ** 2))
+
+
 def rule_non_monotonic(points):
     """ "F is non-monotonic": points (N, F, s.e.); the highest F exceeds F at the largest N by
     more than 3 combined standard errors (agrees); the highest F at the largest N (differs);
@@ -803,8 +815,14 @@ class Report:
             self.result(*claim, text, v, "tau censored in more than half of the runs: run longer", rule)
         else:
             v, _ = rule_interval(tau, tau_err, 100, 300)
-            self.result(*claim, text, v, "" if v == AGREES else ("waiting time outside 100-300 s" if v == DIFFERS else
-                                                                 "tau within errors of the bounds"), rule)
+            why = "" if v == AGREES else "waiting time outside 100-300 s" if v == DIFFERS else "tau within errors of the bounds"
+            runs_of_p = st.runs[p]
+            seeds = seeds_to_place(tau, tau_err, len(runs_of_p), (100, 300)) if v == UNRESOLVED else None
+            if seeds:
+                hours = sum(r["summary"].get("wall_time_s", 0.0) for r in runs_of_p) / len(runs_of_p) / 3600.0
+                why += (f": at the seeds' scatter (sd {tau_err * math.sqrt(len(runs_of_p)):.0f} s) about {seeds} seeds "
+                        f"would place it, about {seeds * hours:.0f} core-hours at this study's {hours:.2g} per run")
+            self.result(*claim, text, v, why, rule)
 
     # -----------------------------------------------------------------------------------------
     def fig10(self):

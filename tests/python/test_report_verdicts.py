@@ -204,3 +204,12 @@ def test_needs_near():
     assert gr.rule_needs_near(["segregated", "segregated"])[0] == D  # also far from the piston
     assert gr.rule_needs_near(["segregated", U, "not segregated"])[0] == U
     assert gr.rule_needs_near(["segregated"])[0] == U
+
+
+def test_seeds_to_place():
+    # tau 322 +- 64 over 3 seeds: sd 111 s; 22 s from the bound 300 needs 2 x 111 / sqrt(n) < 22,
+    # n > (2 x 110.9 / 22)^2 = 101.6: 102 seeds.
+    assert gr.seeds_to_place(322.0, 64.0, 3, (100, 300)) == 102
+    assert gr.seeds_to_place(300.0, 64.0, 3, (100, 300)) is None   # on the bound: no number of seeds
+    assert gr.seeds_to_place(322.0, None, 3, (100, 300)) is None
+    assert gr.seeds_to_place(350.0, 30.0, 3, (100, 300)) == 5       # sd 52 s: (2 x 52 / 50)^2 = 4.3
