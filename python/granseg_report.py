@@ -118,8 +118,11 @@ class Study:
 
     def tau(self, point):
         """(tau median over the seeds or None, its standard error when no run is censored, lower
-        bound when more than half are censored)."""
-        return self.stat(point, "tau_median"), self.stat(point, "tau_stderr"), self.stat(point, "tau_lower_bound")
+        bound when more than half are censored). points.csv's tau_stderr is the mean's; the
+        median's is sqrt(pi/2) = 1.25 times it for normal scatter (its large-sample efficiency)."""
+        err = self.stat(point, "tau_stderr")
+        return (self.stat(point, "tau_median"), None if err is None else MEDIAN_SE_FACTOR * err,
+                self.stat(point, "tau_lower_bound"))
 
     def evidence(self, point):
         runs = self.runs.get(point, [])
@@ -159,6 +162,7 @@ def fmt(v, err=None, digits=3):
 # text); the rule text goes into the report's row, so every verdict states its tolerance.
 
 K_INTERVAL = 2.0       # a value lies inside (outside) a range when its ±2 standard error interval does
+MEDIAN_SE_FACTOR = math.sqrt(math.pi / 2)  # a median's standard error over the mean's (normal scatter)
 K_SIGNIFICANT = 3.0    # a difference is significant beyond 3 combined standard errors
 MIN_SEEDS = 2          # eps and tau claims need the scatter over seeds: at least this many
 NEAR_UNIFORM_RATIO = 1.5  # "near-uniform": first/last slab ratio within [1/1.5, 1.5]
@@ -215,8 +219,9 @@ def rule_exceeds(a, ea, b, eb, what="a exceeds b"):
 
 
 def seeds_to_place(value, err, seeds, bounds):
-    """How many seeds would put value's ±2 s.e. interval clear of the nearest bound, at the
-    scatter err x sqrt(seeds) of these (None when it sits on a bound or err is unknown)."""
+    """How many seeds would put value's ±2 s.e. interval clear of the nearest bound, its
+    standard error falling as 1/sqrt(seeds) from err at these seeds (None when it sits on a
+    bound or err is unknown)."""
     if err is None or not err > 0 or seeds < 2:
         return None
     d = min(abs(value - b) for b in bounds)
@@ -820,8 +825,8 @@ class Report:
             seeds = seeds_to_place(tau, tau_err, len(runs_of_p), (100, 300)) if v == UNRESOLVED else None
             if seeds:
                 hours = sum(r["summary"].get("wall_time_s", 0.0) for r in runs_of_p) / len(runs_of_p) / 3600.0
-                why += (f": at the seeds' scatter (sd {tau_err * math.sqrt(len(runs_of_p)):.0f} s) about {seeds} seeds "
-                        f"would place it, about {seeds * hours:.0f} core-hours at this study's {hours:.2g} per run")
+                why += (f": the median's standard error falling as 1/sqrt(seeds), about {seeds} seeds would place it, "
+                        f"about {seeds * hours:.0f} core-hours at this study's {hours:.2g} per run")
             self.result(*claim, text, v, why, rule)
 
     # -----------------------------------------------------------------------------------------
@@ -1024,7 +1029,7 @@ class Report:
                                                     else "within the errors"), rule)
             self.notes.append("In the brief's window-position geometry (L = x_l + 60 mm) the window stays 60 mm from "
                               "the driven piston, so the paper's 'the window near the driven piston' (with gravity) "
-                              "can only be read here as 'far from the cool end'.")
+                              "cannot be tested by Fig. 12's study; the rows marked (near) test it.")
         else:
             self.result(*claims[2], "–", NOT_RUN)
 
@@ -1043,40 +1048,51 @@ class Report:
             return
         length = next(iter(st.runs.values()))[0]["summary"]["geometry"]["length"]
 
+        # Every point of the study, finished or not (an interim report must not take the nearest
+        # finished window for the nearest window).
         def point(p):
-            sm = st.runs[p][0]["summary"]
-            e, err, ev = st.eps(p)
-            return {"gamma": sm["drive"]["Gamma"], "f": st.value(p, "drive.frequency"),
-                    "x": st.value(p, "window.center"), "e": e, "err": err, "ev": ev,
-                    "raw": st.stat(p, "eps_raw_mean"), "raw_err": st.stat(p, "eps_raw_stderr")}
+            runs = st.runs.get(p["point"], [])
+            e, err, ev = st.eps(p["point"])
+            tests = sorted({r["summary"]["segregation"].get("test", "") for r in runs})
+            return {"gamma": runs[0]["summary"]["drive"]["Gamma"] if runs else None,
+                    "f": float(p["values"]["drive.frequency"]), "x": float(p["values"]["window.center"]),
+                    "e": e, "err": err, "ev": ev, "tests": tests,
+                    "raw": st.stat(p["point"], "eps_raw_mean"), "raw_err": st.stat(p["point"], "eps_raw_stderr")}
 
-        pts = [point(p) for p in st.runs]
+        pts = [point(p) for p in st.points]
         near = max(q["x"] for q in pts)
-        scan = sorted((q for q in pts if q["x"] == near), key=lambda q: q["gamma"])
+        scan = sorted((q for q in pts if q["x"] == near), key=lambda q: q["f"])
         drive = min((q["f"] for q in pts if q["x"] != near), default=None)
         where = sorted((q for q in pts if drive is not None and q["f"] == drive), key=lambda q: -q["x"])
 
         def describe(q, key):
-            return f"{key(q)}: {eps_text(q['e'], q['err'], q['ev'], q['raw'], q['raw_err'])} ({q['ev'].flag()})"
+            how = (f", {' and '.join(t.replace('_', ' ') for t in q['tests'] if t.endswith('exchange'))}"
+                   if any(t.endswith("exchange") for t in q["tests"]) else "")
+            return f"{key(q)}: {eps_text(q['e'], q['err'], q['ev'], q['raw'], q['raw_err'])} ({q['ev'].flag()}{how})"
 
         def blocked(qs, key):
             return "; ".join(f"{key(q)}: {q['ev'].unresolved_because()}" for q in qs if q["ev"].unresolved_because())
 
-        gamma_key = lambda q: f"Γ = {q['gamma']:.2g}"  # noqa: E731
+        def gamma_key(q):
+            return f"Γ = {q['gamma']:.2g}" if q["gamma"] is not None else f"f = {q['f']:g} Hz"
+
         text = f"window {1e3 * (length - near):.0f} mm from the piston: " + ", ".join(describe(q, gamma_key) for q in scan)
         v, rule = rule_zero_nonzero_zero([q["ev"].flag() for q in scan])
         why = blocked(scan, gamma_key) or ("fewer than three Γ values" if len(scan) < 3 else
                                            "" if v == AGREES else "segregation not confined to intermediate Gamma")
         self.result(*claims[0], text, v, why, rule)
 
-        dist_key = lambda q: f"{1e3 * (length - q['x']):.0f} mm from the piston"  # noqa: E731
+        def dist_key(q):
+            return f"{1e3 * (length - q['x']):.0f} mm from the piston"
+
         if len(where) < 2:
             self.result(*claims[1], "–", NOT_RUN, "fewer than two window positions at one drive")
         else:
-            text = f"Γ = {where[0]['gamma']:.2g}: " + ", ".join(describe(q, dist_key) for q in where)
+            text = f"f = {drive:g} Hz: " + ", ".join(describe(q, dist_key) for q in where)
             v, rule = rule_needs_near([q["ev"].flag() for q in where])
             why = blocked(where, dist_key) or ("" if v == AGREES else "segregation does not need the window near the piston here")
-            self.result(*claims[1], text, v, why, rule)
+            self.result(*claims[1], text, v, why, rule + " (no or slow exchange counts as not segregated: the particles "
+                        "do not reach the window)")
         self.notes.append("Rows marked (near) come from granseg's variant studies/gravity_window_near_piston.toml: with "
                           "gravity towards the driven piston the brief's window lies 54 mm above the piston's face, "
                           "reached by about a particle a minute, so the brief's geometry can only show no segregation "

@@ -57,7 +57,7 @@
 //   Slow exchange (a DEM count, rules 7): a window that the tests above leave not resolved is
 //   not segregated when it lasts no_exchange_window or more, every sample lies within the floor
 //   sigmas / (2 sqrt N) of even, and the run's crossings are fewer than that floor's count of
-//   particles (1.5 sqrt N: 73 at N = 2400): transfers alone could not have carried the count
+//   particles (1.5 sqrt N: 73.5 at N = 2400): transfers alone could not have carried the count
 //   out of the band, so the run shows the even state and an exchange rate of C / T (test =
 //   "slow_exchange"). Like no exchange it is bounded by the run: a far longer one could still
 //   segregate (the window far above the bed with gravity: fig10b, fig12).
@@ -342,7 +342,9 @@ void test_against_even_state(std::span<const double> t, std::span<const double> 
     if (*s.crossings < band * s.particles && inside) {
       r.test = SegregationTest::slow_exchange;
       r.reason.clear();
-      r.threshold = std::max(r.threshold, band);
+      // As for far from even: no block errors were possible, so the window's own spread.
+      r.eps1_mean_stderr = r.eps_fluctuation;
+      r.eps_raw_stderr = standard_deviation(ax);
     }
   }
   if (!r.reason.empty()) {

@@ -207,9 +207,9 @@ def test_needs_near():
 
 
 def test_seeds_to_place():
-    # tau 322 +- 64 over 3 seeds: sd 111 s; 22 s from the bound 300 needs 2 x 111 / sqrt(n) < 22,
-    # n > (2 x 110.9 / 22)^2 = 101.6: 102 seeds.
+    # tau 322 +- 64 at 3 seeds: the error 64 sqrt(3) / sqrt(n); 22 s from the bound 300 needs
+    # 2 x 110.9 / sqrt(n) < 22, n > (2 x 110.9 / 22)^2 = 101.6: 102 seeds.
     assert gr.seeds_to_place(322.0, 64.0, 3, (100, 300)) == 102
     assert gr.seeds_to_place(300.0, 64.0, 3, (100, 300)) is None   # on the bound: no number of seeds
     assert gr.seeds_to_place(322.0, None, 3, (100, 300)) is None
-    assert gr.seeds_to_place(350.0, 30.0, 3, (100, 300)) == 5       # sd 52 s: (2 x 52 / 50)^2 = 4.3
+    assert gr.seeds_to_place(350.0, 30.0, 3, (100, 300)) == 5       # (2 x 30 sqrt(3) / 50)^2 = 4.3
