@@ -514,11 +514,9 @@ class Report:
                 continue
             fr = [r["summary"]["profile"]["fraction"] for r in runs]
             k = len(fr)
-            mean = [sum(f[i] for f in fr) / k for i in range(len(fr[0]))]
-            if k >= 2:
-                err = [math.sqrt(sum((f[i] - mean[i]) ** 2 for f in fr) / (k - 1) / k) for i in range(len(mean))]
-            else:
-                err = runs[0]["summary"]["profile"]["fraction_stderr"]
+            slabs = [seed_mean([f[i] for f in fr]) for i in range(len(fr[0]))]
+            mean = [m for m, _, _ in slabs]
+            err = [e for _, e, _ in slabs] if k >= 2 else runs[0]["summary"]["profile"]["fraction_stderr"]
             width = runs[0]["summary"]["profile"]["slab_width"]
             profiles[int(st.value(p["point"], "particles.count"))] = (mean, err, width, k)
         fig, ax = plt.subplots(figsize=(6, 4.5))

@@ -219,22 +219,16 @@ void run_reproduce(const ReproduceOptions& o) {
   std::size_t finished = 0;
   std::vector<const Study*> tabulated;
   for (const auto& s : studies) {
-    if (o.interim) {
-      // Nothing finished yet: no directory is made for it; one that exists gets empty tables
-      // (the report: not run), since tables left from its earlier runs are stale (a study
-      // whose durations changed has none of them finished under its config).
-      const auto runs = sweep_runs(s.spec, s.dir);
-      const bool none = std::none_of(runs.begin(), runs.end(),
-                                     [](const EnsembleRun& r) { return !finished_summary(r, false).is_null(); });
-      if (none && !std::filesystem::exists(s.dir)) continue;
-      if (none) {
-        run_sweep(s.spec, s.file, s.dir, gather);
-        std::filesystem::remove(s.dir / "flux.csv");
-        continue;
-      }
-    }
+    // --interim: a study without a directory has no finished run, and none is made for it.
+    if (o.interim && !std::filesystem::exists(s.dir)) continue;
     const SweepResult r = run_sweep(s.spec, s.file, s.dir, gather);
     finished += r.runs - r.failed;
+    if (o.interim && r.failed == r.runs) {
+      // Nothing finished under its config: its tables are now empty (the report: not run), and
+      // a flux table left from earlier runs is stale (a study whose durations changed).
+      std::filesystem::remove(s.dir / "flux.csv");
+      continue;
+    }
     tabulated.push_back(&s);
   }
   if (o.interim) {
