@@ -176,6 +176,7 @@ TEST(Ensemble, AReusedRunFinishedUnderOlderSegregationRulesIsAnalysedAgain) {
   EXPECT_EQ(fresh.at("reanalyzed_from"), "timeseries.csv");
   nlohmann::json want = segregation_json(expected);
   want["reanalyzed_from"] = "timeseries.csv";
+  want["reanalyzed_times"] = "as written";  // 0.1 k is no multiple of the run's dt: not snapped
   EXPECT_EQ(fresh, want);
   const std::string on_disk = read(root / "cell" / "summary.json");
   EXPECT_EQ(nlohmann::json::parse(on_disk).at("segregation"), fresh);
@@ -196,4 +197,35 @@ TEST(Ensemble, AReusedRunFinishedUnderOlderSegregationRulesIsAnalysedAgain) {
   EXPECT_EQ(broken[0].summary.at("segregation").at("verdict"), "not resolved");
   EXPECT_NE(broken[0].summary.at("segregation").at("refresh_error").get<std::string>().find("no column"),
             std::string::npos);
+}
+
+// A real run analysed again from its timeseries.csv gives the block the run itself wrote, bit
+// for bit: the re-analysis snaps the file's 10-digit times back to the run's step times.
+// (Without the snap the times differ in their last digits, and so do the block's estimates.)
+TEST(Ensemble, AReanalysedRealRunGivesItsOwnSegregationBlockExactly) {
+  const auto root = std::filesystem::temp_directory_path() / "granseg_ensemble_reanalysis";
+  std::filesystem::remove_all(root);
+  const Config c = load_config(std::string(GRANSEG_TEST_SOURCE_DIR) + "/scenarios/sj10.toml",
+                               {"particles.count=200", "run.duration=0.3", "run.output_interval=0.0013",
+                                "run.snapshot_interval=0", "run.progress_interval=0"});
+  const std::vector<EnsembleRun> runs = {{"cell", c, root / "cell"}};
+  EnsembleOptions o;
+  o.quiet = true;
+  const auto first = run_ensemble(runs, o);
+  ASSERT_TRUE(first[0].error.empty()) << first[0].error;
+  const nlohmann::json in_run = first[0].summary.at("segregation");
+  ASSERT_EQ(in_run.at("rules").get<int>(), kSegregationRulesVersion);
+  {
+    nlohmann::json stale = first[0].summary;
+    stale["segregation"]["rules"] = kSegregationRulesVersion - 1;
+    std::ofstream(root / "cell" / "summary.json") << stale.dump(2) << "\n";
+  }
+  const auto again = run_ensemble(runs, o);
+  ASSERT_TRUE(again[0].reused);
+  nlohmann::json fresh = again[0].summary.at("segregation");
+  EXPECT_EQ(fresh.at("reanalyzed_from"), "timeseries.csv");
+  EXPECT_EQ(fresh.at("reanalyzed_times"), "step times");
+  fresh.erase("reanalyzed_from");
+  fresh.erase("reanalyzed_times");
+  EXPECT_EQ(fresh, in_run);
 }

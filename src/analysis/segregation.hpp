@@ -81,8 +81,10 @@ const char* to_string(SegregationTest t);
 // times the threshold) was withdrawn the same day, since it called slowly wandering even states
 // near the critical N segregated (docs/statistics.md). 7 = 6 and slow exchange (a count whose
 // run had fewer crossings than 1.5 sqrt N, inside 3 binomial spreads of even over 5 s or more:
-// not segregated instead of not resolved).
-inline constexpr int kSegregationRulesVersion = 7;
+// not segregated instead of not resolved). 8 = the rules of 7, raised so that every reused run
+// is analysed again from its step times (refresh_segregation's snap): version 7's re-analysis
+// read timeseries.csv's 10-digit times and could move a verdict on an integer boundary.
+inline constexpr int kSegregationRulesVersion = 8;
 
 struct SegregationResult {
   SegregationVerdict verdict = SegregationVerdict::not_resolved;

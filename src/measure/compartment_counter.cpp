@@ -1,5 +1,7 @@
 #include "measure/compartment_counter.hpp"
 
+#include <cmath>
+
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
@@ -98,16 +100,41 @@ void CompartmentCounter::resume(const System& s) {
   plate_ = s.plate_index(plate_name_);
 }
 
+namespace {
+
+// timeseries.csv writes 10 significant digits, but the run analysed its rows at step x dt
+// exactly (System::time), and a verdict on an integer boundary (a block count, say) can move
+// with the last digit. Each time is snapped back to its step when every row lies within a
+// quarter step of one (dt from summary.json); returns whether they were.
+bool snap_to_steps(std::vector<double>& t, const nlohmann::json& summary) {
+  const auto dt_field = summary.find("dt");
+  if (dt_field == summary.end() || !dt_field->is_number()) return false;
+  const double dt = dt_field->get<double>();
+  if (!(dt > 0.0)) return false;
+  std::vector<double> snapped(t.size());
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const double step = std::round(t[i] / dt);
+    if (!(std::abs(t[i] - step * dt) <= 0.25 * dt)) return false;
+    snapped[i] = step * dt;
+  }
+  t = std::move(snapped);
+  return true;
+}
+
+}  // namespace
+
 bool refresh_segregation(const std::filesystem::path& run_dir, nlohmann::json& summary) {
   if (!summary.is_object() || !summary.contains("segregation")) return false;
   const nlohmann::json& old = summary["segregation"];
   if (old.is_object() && old.value("rules", 1) == kSegregationRulesVersion) return false;
   nlohmann::json fresh;
+  bool on_steps = false;
   try {
     const auto columns =
         read_timeseries_columns(run_dir / "timeseries.csv", {"t", "N_1", "N_2", "crossings_12", "crossings_21"});
     if (!columns || (*columns)[0].size() < 2) throw std::runtime_error("no time series of two rows or more");
-    const std::vector<double>& t = (*columns)[0];
+    std::vector<double> t = (*columns)[0];
+    on_steps = snap_to_steps(t, summary);
     const std::vector<double>& n1 = (*columns)[1];
     const std::vector<double>& n2 = (*columns)[2];
     const double n = n1[0] + n2[0];
@@ -128,6 +155,7 @@ bool refresh_segregation(const std::filesystem::path& run_dir, nlohmann::json& s
     return false;
   }
   fresh["reanalyzed_from"] = "timeseries.csv";
+  fresh["reanalyzed_times"] = on_steps ? "step times" : "as written";
   summary["segregation"] = std::move(fresh);
   return true;
 }
