@@ -4,22 +4,30 @@
 `granseg sweep` and `granseg reproduce` reuse a run whose directory holds summary.json and a
 config.toml equal to the run's resolved config, and re-analyse its segregation from
 timeseries.csv when the rules change. A study that takes longer than one session on this
-machine therefore needs only those files of its finished runs to go on elsewhere; the
-checkpoints of unfinished runs do not travel (a checkpoint refuses a different build).
+machine therefore needs only those files of its finished runs to go on elsewhere. A run still
+in progress can travel too, with `save --unfinished`: its checkpoint resumes only with the build
+that wrote it (scripts/background_studies.sh rebuilds that commit on a new machine), and a
+sweep whose build differs starts such a run again from t = 0, as it would without the archive.
 
     granseg_archive.py save OUT ARCHIVE      # copy OUT's finished runs into ARCHIVE
+    granseg_archive.py save --unfinished OUT ARCHIVE   # and the checkpoints of unfinished ones
     granseg_archive.py restore ARCHIVE OUT   # put them back where a sweep looks for them
 
 What is kept of each finished run (a directory with summary.json and config.toml):
 config.toml and summary.json as they are; timeseries.csv gzipped and cut to the columns the
 tables, the segregation analysis and the reports read (KEPT_COLUMNS: the energy columns go,
 so `granseg plot RUN` of a restored run skips energy.png); profile.csv gzipped. Checkpoints,
-snapshots and final states are not kept. `save` rewrites only what changed (a run whose files
+snapshots and final states are not kept. What is kept of an unfinished run (a directory with
+checkpoint.bin and config.toml, no summary.json), with --unfinished only: config.toml,
+checkpoint.bin and the whole timeseries.csv (a resume appends to it), in the archived run's
+resume/ (RESUME_DIR), gzipped but for config.toml; one that writes snapshots is skipped (its
+snapshots would have to travel too). A finished run's save removes the resume/ it had. `save` rewrites only what changed (a run whose files
 vanish while it is read, being run again, is skipped with a message). `restore` leaves alone
 every run that OUT already holds finished, and a run OUT has begun under another config (a
 study file changed since the archive was saved: its checkpoint is the newer work); it puts the
 archived run in place of an unfinished run of the same config (whose run outputs it removes
-first) and of a missing one.
+first) and of a missing one. An archived unfinished run goes back only where OUT has neither
+that run finished nor a checkpoint of it, nor a config.toml of another config.
 """
 import argparse
 import csv
@@ -36,6 +44,10 @@ GZIPPED_FILES = ["timeseries.csv", "profile.csv"]
 # What a run writes into its directory (src/run/run.cpp, kRunOutputs): cleared before a restore.
 RUN_OUTPUTS = ["summary.json", "config.toml", "timeseries.csv", "profile.csv", "final_state.csv",
                "failed_state.csv", "checkpoint.bin", "snapshots"]
+RESUME_DIR = "resume"
+# An unfinished run's files, in the order they are read: the checkpoint before the series it
+# counts bytes of (the series only grows while the run goes on), config.toml, plain, last.
+RESUME_GZIPPED = ["checkpoint.bin", "timeseries.csv"]
 
 
 def finished_runs(root):
@@ -45,6 +57,31 @@ def finished_runs(root):
         dirs.sort()
         if "summary.json" in files and "config.toml" in files:
             found.append(os.path.relpath(here, root))
+    return found
+
+
+def unfinished_runs(root):
+    """Directories under root (relative paths, sorted) that hold a run begun but not finished."""
+    found = []
+    for here, dirs, files in os.walk(root):
+        dirs.sort()
+        if RESUME_DIR in dirs and os.path.basename(here) != RESUME_DIR:
+            dirs.remove(RESUME_DIR)  # an archive's own copies are not runs
+        if "checkpoint.bin" in files and "config.toml" in files and "summary.json" not in files:
+            found.append(os.path.relpath(here, root))
+    return found
+
+
+def archived_unfinished_runs(archive):
+    """Runs archived with a resume/ and no summary.json (relative paths, sorted)."""
+    found = []
+    for here, dirs, files in os.walk(archive):
+        dirs.sort()
+        if os.path.basename(here) == RESUME_DIR:
+            dirs.clear()
+            continue
+        if RESUME_DIR in dirs and "summary.json" not in files:
+            found.append(os.path.relpath(here, archive))
     return found
 
 
@@ -87,7 +124,30 @@ def gzip_bytes(text):
     return gzip.compress(text.encode(), compresslevel=9, mtime=0)
 
 
-def save(out, archive):
+def save_unfinished(out, archive):
+    runs = unfinished_runs(out)
+    written = 0
+    for rel in runs:
+        src, dst = os.path.join(out, rel), os.path.join(archive, rel, RESUME_DIR)
+        if os.path.exists(os.path.join(src, "snapshots")):
+            print(f"granseg_archive: {rel} not saved unfinished: it writes snapshots", file=sys.stderr)
+            continue
+        try:
+            data = {}
+            for name in RESUME_GZIPPED + ["config.toml"]:
+                with open(os.path.join(src, name), "rb") as f:
+                    data[name] = f.read()
+        except OSError as e:
+            print(f"granseg_archive: {rel} not saved unfinished ({e}): finished or cleared meanwhile?", file=sys.stderr)
+            continue
+        changed = write_if_changed(os.path.join(dst, "config.toml"), data.pop("config.toml"))
+        for name, raw in data.items():
+            changed |= write_if_changed(os.path.join(dst, name + ".gz"), gzip.compress(raw, compresslevel=6, mtime=0))
+        written += changed
+    print(f"granseg_archive: {len(runs)} unfinished runs in {out}, {written} new or changed in {archive}")
+
+
+def save(out, archive, unfinished=False):
     runs = finished_runs(out)
     written = 0
     for rel in runs:
@@ -113,8 +173,13 @@ def save(out, archive):
             changed |= write_if_changed(os.path.join(dst, name), data)
         for name, text in gz.items():
             changed |= write_if_changed(os.path.join(dst, name + ".gz"), gzip_bytes(text))
+        if os.path.isdir(os.path.join(dst, RESUME_DIR)):  # the checkpoint it was saved with, superseded
+            shutil.rmtree(os.path.join(dst, RESUME_DIR))
+            changed = True
         written += changed
     print(f"granseg_archive: {len(runs)} finished runs in {out}, {written} new or changed in {archive}")
+    if unfinished:
+        save_unfinished(out, archive)
     return 0
 
 
@@ -147,13 +212,48 @@ def restore(archive, out):
             shutil.copyfile(os.path.join(src, name), os.path.join(dst, name))
         restored += 1
     print(f"granseg_archive: {len(runs)} finished runs in {archive}, {restored} restored into {out}")
+    restore_unfinished(archive, out)
     return 0
+
+
+def restore_unfinished(archive, out):
+    runs = archived_unfinished_runs(archive)
+    restored = 0
+    for rel in runs:
+        src, dst = os.path.join(archive, rel, RESUME_DIR), os.path.join(out, rel)
+        if os.path.exists(os.path.join(dst, "summary.json")) or os.path.exists(os.path.join(dst, "checkpoint.bin")):
+            continue  # finished here, or going on here: OUT's own is the newer work
+        with open(os.path.join(src, "config.toml"), "rb") as f:
+            config = f.read()
+        here_config = os.path.join(dst, "config.toml")
+        if os.path.exists(here_config):
+            with open(here_config, "rb") as f:
+                if f.read() != config:
+                    continue  # begun here under another config
+        os.makedirs(dst, exist_ok=True)
+        for name in RUN_OUTPUTS:
+            path = os.path.join(dst, name)
+            if os.path.isdir(path):
+                shutil.rmtree(path)
+            elif os.path.exists(path):
+                os.remove(path)
+        with open(here_config, "wb") as f:
+            f.write(config)
+        # checkpoint.bin last: a run counts as resumable only once its series is in place
+        for name in reversed(RESUME_GZIPPED):
+            with gzip.open(os.path.join(src, name + ".gz"), "rb") as f, open(os.path.join(dst, name), "wb") as g:
+                shutil.copyfileobj(f, g)
+        restored += 1
+    if runs:
+        print(f"granseg_archive: {len(runs)} unfinished runs in {archive}, {restored} restored into {out}")
 
 
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     sub = p.add_subparsers(dest="command", required=True)
     s = sub.add_parser("save", help="copy OUT's finished runs into ARCHIVE")
+    s.add_argument("--unfinished", action="store_true",
+                   help="also the checkpoints of OUT's unfinished runs (into each run's resume/)")
     s.add_argument("out")
     s.add_argument("archive")
     r = sub.add_parser("restore", help="put ARCHIVE's finished runs back into OUT")
@@ -164,7 +264,7 @@ def main(argv=None):
     if not os.path.isdir(src):
         print(f"granseg_archive: {src} is not a directory", file=sys.stderr)
         return 2
-    return save(a.out, a.archive) if a.command == "save" else restore(a.archive, a.out)
+    return save(a.out, a.archive, a.unfinished) if a.command == "save" else restore(a.archive, a.out)
 
 
 if __name__ == "__main__":

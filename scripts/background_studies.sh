@@ -19,12 +19,19 @@
 # at the start the archive is restored into the run directories (a new machine goes on from
 # the runs committed last time), after each study and every 10 minutes the finished runs are
 # saved into it; committing archive/ is left to the engineer (git add archive && git commit).
+# At the stop (TERM) the runs in progress are saved too, checkpoint and all (`save
+# --unfinished`, into each run's resume/), so that a new machine goes on with them from their
+# checkpoints instead of from t = 0.
 #
-# The binary is copied once to $GRANSEG_BG_ROOT/granseg-bin/granseg and kept: an interrupted
-# run's checkpoint refuses a different build, so replacing the binary restarts those runs from
-# t = 0 (finished runs are reused whatever build made them). Delete it to run a newer build
-# (the script says when it is older than the work tree's; a study it cannot read, say with a
-# key added since, fails and is logged, and the chain goes on with the next one).
+# The binary: an interrupted run's checkpoint resumes only with the build that wrote it (its
+# git describe), so the chain keeps one. It is built once into $GRANSEG_BG_ROOT/granseg-bin/
+# from the commit named in $ARCHIVE/background_build.txt (the build the archived checkpoints
+# came from; a clean checkout of it, in a temporary git worktree, tests and benchmarks off),
+# or from HEAD when that file is absent, and the commit is written there. Finished runs are
+# reused whatever build made them. To run a newer build (an engine change): delete the binary
+# and archive/background_build.txt; the runs in progress then start again from t = 0. (The
+# script says when the binary is older than the work tree; a study it cannot read, say with a
+# key added since, fails and is logged, and the chain goes on with the next one.)
 set -uo pipefail
 cd "$(dirname "$0")/.."
 root=${GRANSEG_BG_ROOT:-$HOME}
@@ -36,38 +43,59 @@ bin=$root/granseg-bin/granseg
 logs=$root/bg-logs
 mkdir -p "$logs" "$root/calibration" "$root/repro_full/out" "$root/repro_calibrated/out"
 echo $$ > "$root/granseg-bg.pid"
+build_file=$store/background_build.txt
 if [ ! -x "$bin" ]; then
-  bash scripts/build.sh > "$logs/build.txt" 2>&1 || { echo "background_studies: build failed ($logs/build.txt)"; exit 1; }
-  mkdir -p "$(dirname "$bin")" && cp build/granseg "$bin"
+  commit=$(git rev-parse HEAD)
+  if [ -f "$build_file" ]; then
+    if git cat-file -e "$(cat "$build_file")^{commit}" 2> /dev/null; then
+      commit=$(cat "$build_file")
+    else
+      echo "background_studies: $build_file names no commit of this repository; building HEAD"
+    fi
+  fi
+  src=$root/granseg-bin/src
+  mkdir -p "$(dirname "$bin")"
+  rm -rf "$src" && git worktree prune
+  { git worktree add --detach "$src" "$commit" &&
+    (cd "$src" && bash scripts/build.sh -DGRANSEG_BUILD_TESTS=OFF -DGRANSEG_BUILD_BENCH=OFF) &&
+    cp "$src/build/granseg" "$bin"; } > "$logs/build.txt" 2>&1 ||
+    { echo "background_studies: build of $commit failed ($logs/build.txt)"; exit 1; }
+  git worktree remove --force "$src"
+  mkdir -p "$store" && echo "$commit" > "$build_file"
 fi
 echo "background_studies: $("$bin" --version | head -1) (work tree: git $(git rev-parse --short HEAD))"
 
 calibration=(sj10_development wall tangential_damping sj10_wall cell_length drive_amplitude tau_definition window_flux window_20hz divider_thickness wall_damping)
 # The reproductions, in this order: output directory, the studies (--only), overrides (--set).
-# The zero-g studies first (the gravity ones cost the most per run): fig11, fig8 and fig10
-# before the rest, since the calibration compares with them (the window and divider studies
-# with fig11's x_l = 10 and 35 mm rows) and runs fig8 and fig10 again with the calibrated
-# preset's wall (scenarios/sj10_calibrated.toml's one change); then the single-cell fig4 and
-# fig6 (0.6 core-hours; docs/reproduction/full/tables holds them from an earlier run, not their
-# run directories, and the report needs them in the same --out); then fig9 and the
-# sensitivity; then gravity (the brief's geometry, fig10b and fig12, and granseg's variant with
-# the window near the driven piston, gravity_window_near_piston).
+# The results of the paper (brief section 6) first, the extras after them (2026-12-22: at about
+# 5 core-hours a session the chain takes many sessions). The zero-g studies fig11, fig8 and
+# fig10 first (the calibration compares with them: the window and divider studies with fig11's
+# x_l = 10 and 35 mm rows); then fig8 again with the calibrated preset's wall
+# (scenarios/sj10_calibrated.toml's one change; the Fig. 7-8 row the brief's wall leaves not
+# resolved may be decided there); then the single-cell fig4 and fig6 (0.6 core-hours;
+# docs/reproduction/full/tables holds them from an earlier run, not their run directories, and
+# the report needs them in the same --out); then fig9; then gravity (the brief's geometry,
+# fig10b and fig12, and granseg's variant with the window near the driven piston,
+# gravity_window_near_piston); last the extras: fig10 with the calibrated wall and the
+# sensitivity to k and dt.
 calibrated_wall=contact.wall.restitution=0.95
 reproductions=("repro_full/out|fig11 fig8 fig10_|"
-               "repro_calibrated/out|fig8 fig10_|$calibrated_wall"
+               "repro_calibrated/out|fig8|$calibrated_wall"
                "repro_full/out|fig4 fig6|"
-               "repro_full/out|fig9 sensitivity|"
-               "repro_full/out|fig10b fig12 gravity_window|")
+               "repro_full/out|fig9|"
+               "repro_full/out|fig10b fig12 gravity_window|"
+               "repro_calibrated/out|fig10_|$calibrated_wall"
+               "repro_full/out|sensitivity|")
 
 archive() { /usr/bin/python3 python/granseg_archive.py "$@"; }
 lock=$root/granseg-bg.lock
 # One saver at a time (the periodic one, the one after a study, the one at exit).
 save() { flock "$lock" /usr/bin/python3 python/granseg_archive.py save "$@"; }
-save_all() {
+save_all() {  # [--unfinished]: the runs in progress too (at the stop)
   for s in "${calibration[@]}"; do
-    [ -d "$root/calibration/$s" ] && save "$root/calibration/$s" "$store/calibration/$s"
+    [ -d "$root/calibration/$s" ] && save "$@" "$root/calibration/$s" "$store/calibration/$s"
   done
-  for d in repro_full/out repro_calibrated/out; do save "$root/$d" "$store/$d"; done
+  for d in repro_full/out repro_calibrated/out; do save "$@" "$root/$d" "$store/$d"; done
 }
 for d in "$store"/calibration/*/; do
   [ -d "$d" ] && archive restore "$d" "$root/calibration/$(basename "$d")"
@@ -81,7 +109,7 @@ saver=$!
 stopped=0
 failed=0
 trap 'stopped=1' INT TERM
-trap 'kill $saver 2>/dev/null; wait $saver 2>/dev/null; save_all; rm -f "$root/granseg-bg.pid"' EXIT
+trap 'kill $saver 2>/dev/null; wait $saver 2>/dev/null; save_all --unfinished; rm -f "$root/granseg-bg.pid"' EXIT
 
 # A study's exit status: 0 finished, 130 or 143 stopped by the signal, anything else failed.
 check() {

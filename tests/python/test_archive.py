@@ -6,6 +6,7 @@ again) and write the same results.csv, byte for byte. Needs build/granseg:
 """
 import gzip
 import importlib.util
+import json
 import os
 import shutil
 import subprocess
@@ -154,3 +155,91 @@ def test_save_leaves_no_temporary_files(tmp_path):
     assert names == ["config.toml", "summary.json", "timeseries.csv.gz"]
     with gzip.open(tmp_path / "archive" / "runs" / "p000" / "s1" / "timeseries.csv.gz", "rt") as f:
         assert f.read() == "t,N_1\n0,5\n"
+
+
+def table_without_wall_time(path):
+    """A results.csv without its wall_time_s column (which a resumed run's segments sum)."""
+    import csv
+    with open(path) as f:
+        rows = list(csv.reader(f))
+    drop = rows[0].index("wall_time_s")
+    return [[v for i, v in enumerate(r) if i != drop] for r in rows]
+
+
+@pytest.mark.skipif(not os.path.exists(CLI), reason="build/granseg not built")
+def test_an_interrupted_run_saved_unfinished_goes_on_elsewhere_to_the_same_table(tmp_path):
+    """A sweep stopped by SIGTERM mid-run (a session's end), its directory saved with
+    --unfinished, deleted (a new machine) and restored: the same build resumes the run from its
+    checkpoint, not from t = 0, and the table equals an uninterrupted sweep's, byte for byte."""
+    import signal
+    import time
+    toml = tmp_path / "long.toml"
+    toml.write_text(SWEEP.replace('"run.duration" = 0.05', '"run.duration" = 3.0\n"run.checkpoint_interval" = 0.02\n"run.snapshot_interval" = 0.0')
+                    .replace("seeds = 2", "seeds = 1").format(base=os.path.join(ROOT, "scenarios", "sj10.toml")))
+    reference = str(tmp_path / "reference")
+    sweep(str(toml), reference)
+    table = table_without_wall_time(os.path.join(reference, "results.csv"))
+
+    out, archive = str(tmp_path / "out"), str(tmp_path / "archive")
+    run = os.path.join(out, "runs", "p000", "s1")
+    p = subprocess.Popen([CLI, "sweep", str(toml), "--out", out, "--jobs", "1"],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 60
+    while not os.path.exists(os.path.join(run, "checkpoint.bin")) and time.monotonic() < deadline:
+        time.sleep(0.005)
+    p.send_signal(signal.SIGTERM)
+    p.wait(timeout=60)
+    assert not os.path.exists(os.path.join(run, "summary.json")), "the run finished before the signal: lengthen it"
+    assert ga.unfinished_runs(out) == ["runs/p000/s1"]
+
+    assert ga.main(["save", "--unfinished", out, archive]) == 0
+    assert ga.finished_runs(archive) == [] and ga.archived_unfinished_runs(archive) == ["runs/p000/s1"]
+    assert sorted(os.listdir(os.path.join(archive, "runs", "p000", "s1", "resume"))) == [
+        "checkpoint.bin.gz", "config.toml", "timeseries.csv.gz"]
+    shutil.rmtree(out)
+    assert ga.main(["restore", archive, out]) == 0
+    sweep(str(toml), out)
+    assert table_without_wall_time(os.path.join(out, "results.csv")) == table
+    with open(os.path.join(run, "timeseries.csv"), "rb") as f, \
+            open(os.path.join(reference, "runs", "p000", "s1", "timeseries.csv"), "rb") as g:
+        assert f.read() == g.read()
+    with open(os.path.join(run, "summary.json")) as f:
+        assert json.load(f)["run_segments"] == 2  # resumed once, not run again from t = 0
+
+    # The finished run's save drops the checkpoint it was archived with.
+    ga.main(["save", out, archive])
+    assert ga.finished_runs(archive) == ["runs/p000/s1"] and ga.archived_unfinished_runs(archive) == []
+    assert not os.path.exists(os.path.join(archive, "runs", "p000", "s1", "resume"))
+
+
+def test_an_archived_unfinished_run_never_replaces_work_here(tmp_path):
+    archive, out = tmp_path / "archive", tmp_path / "out"
+    for seed in ("s1", "s2", "s3"):
+        r = archive / "runs" / "p000" / seed / "resume"
+        r.mkdir(parents=True)
+        (r / "config.toml").write_text("same\n")
+        for name in ga.RESUME_GZIPPED:
+            (r / (name + ".gz")).write_bytes(gzip.compress(b"archived " + name.encode()))
+    going_on = out / "runs" / "p000" / "s1"  # a checkpoint here: the newer work
+    going_on.mkdir(parents=True)
+    (going_on / "config.toml").write_text("same\n")
+    (going_on / "checkpoint.bin").write_bytes(b"here")
+    other = out / "runs" / "p000" / "s2"  # begun here under another config
+    other.mkdir(parents=True)
+    (other / "config.toml").write_text("changed study\n")
+    ga.main(["restore", str(archive), str(out)])
+    assert (going_on / "checkpoint.bin").read_bytes() == b"here"
+    assert sorted(os.listdir(other)) == ["config.toml"]
+    missing = out / "runs" / "p000" / "s3"
+    assert (missing / "checkpoint.bin").read_bytes() == b"archived checkpoint.bin"
+    assert (missing / "timeseries.csv").read_bytes() == b"archived timeseries.csv"
+    assert (missing / "config.toml").read_text() == "same\n"
+
+
+def test_a_run_writing_snapshots_is_not_saved_unfinished(tmp_path):
+    run = tmp_path / "out" / "runs" / "p000" / "s1"
+    (run / "snapshots").mkdir(parents=True)
+    for name in ("config.toml", "checkpoint.bin", "timeseries.csv"):
+        (run / name).write_text("x\n")
+    ga.main(["save", "--unfinished", str(tmp_path / "out"), str(tmp_path / "archive")])
+    assert not (tmp_path / "archive").exists() or ga.archived_unfinished_runs(str(tmp_path / "archive")) == []
