@@ -16,6 +16,8 @@
 #include "sweep/plan.hpp"
 #include "sweep/sweep.hpp"
 
+#include <nlohmann/json.hpp>
+
 using namespace granseg;
 namespace fs = std::filesystem;
 
@@ -115,6 +117,62 @@ TEST(Plan, CostsEachRunByItsRegimeAtItsLongestDurationAndCountsFinishedRunsAsDon
 
 // With gravity the regime follows the piston's peak acceleration against |g|: below 2 |g| the
 // bed rests on the piston, from 2 |g| on it is thrown off into a gas (kFluidizedGamma).
+// The expected cost of an adaptive run left: its maximum's cost times the fraction of their
+// maxima that the finished adaptive runs used, its study's own, else its regime's.
+TEST(Plan, ExpectsAdaptiveRunsLeftToUseTheFractionOfTheirMaximumThatFinishedOnesUsed) {
+  const fs::path dir = fs::temp_directory_path() / "granseg_plan_expected";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "studies");
+  const std::string adaptive = "base = \"" + kSource + "/scenarios/sj10.toml\"\n"
+                               "[set]\n\"run.until_steady\" = true\n\"run.snapshot_interval\" = 0.0\n"
+                               "\"run.progress_interval\" = 0.0\n";
+  write(dir / "studies" / "d_done.toml", "seeds = 2\n" + adaptive +
+                                             "\"run.min_duration\" = 0.01\n\"run.max_duration\" = 0.02\n"
+                                             "[grid]\n\"particles.count\" = [60]\n");
+  write(dir / "studies" / "e_other.toml", "seeds = 1\n" + adaptive +
+                                              "\"run.min_duration\" = 50.0\n\"run.max_duration\" = 200.0\n"
+                                              "[grid]\n\"particles.count\" = [1000]\n");
+  const CostModel model = read_cost_model(cost_model(dir));
+  std::vector<PlannedStudyRuns> studies;
+  for (const char* name : {"d_done", "e_other"}) {
+    const SweepSpec spec = read_sweep(dir / "studies" / (std::string(name) + ".toml"));
+    studies.push_back({name, sweep_runs(spec, dir / "out" / name)});
+  }
+  ASSERT_EQ(studies[0].runs.size(), 2u);
+  EnsembleOptions quiet;
+  quiet.quiet = true;
+  const auto done = run_ensemble({studies[0].runs[0]}, quiet).at(0);
+  ASSERT_TRUE(done.error.empty()) << done.error;
+  // As if it had stopped at a quarter of its maximum (this tiny run goes to its maximum).
+  const double dt = *resolve_config(studies[0].runs[0].config).run.dt;
+  const double max_steps = std::round(0.02 / dt);
+  nlohmann::json summary = done.summary;
+  summary["steps"] = max_steps / 4.0;
+  write(studies[0].runs[0].dir / "summary.json", summary.dump(2));
+
+  const ReproductionPlan plan = plan_reproduction(studies, model, 2);
+  const double hour = 3600.0;
+  const double d_max = 60 * 0.02 / dt * 4e-9, e_max = 1000 * 200.0 / dt * 4e-9;
+  const double fraction = (max_steps / 4.0) / (0.02 / dt);
+  ASSERT_GT(fraction, 0.2);
+  ASSERT_LT(fraction, 0.3);
+  const StudyPlan& d = plan.studies[0];
+  EXPECT_EQ(d.done, 1u);
+  EXPECT_EQ(d.adaptive_done, 1u);
+  EXPECT_NEAR(d.core_hours_left, d_max / hour, 1e-12);
+  EXPECT_NEAR(d.expected_core_hours_left, d_max * fraction / hour, 1e-12);
+  // e_other has no finished run: its regime's fraction (the same regime, double_zero_g).
+  EXPECT_NEAR(plan.studies[1].expected_core_hours_left, e_max * fraction / hour, 1e-9);
+  EXPECT_NEAR(plan.expected_core_hours_left, (d_max + e_max) * fraction / hour, 1e-9);
+  EXPECT_NEAR(plan.expected_wall_hours_left, e_max * fraction / hour, 1e-9);  // one run per core
+  const std::string text = plan_text(plan, model);
+  EXPECT_NE(text.find("d_done 25 % (1 run)"), std::string::npos) << text;
+  // Nothing finished: the expected cost is the maximum's.
+  const ReproductionPlan none = plan_reproduction(studies, model, 2, false);
+  EXPECT_NEAR(none.expected_core_hours_left, none.core_hours_left, 1e-12);
+  EXPECT_NE(plan_text(none, model).find("(none finished yet)"), std::string::npos);
+}
+
 TEST(Plan, GravityRunsAreABedBelowTwiceGAndFluidizedFromIt) {
   Config c = load_config(kSource + "/scenarios/sj10.toml");
   EXPECT_EQ(regime_of(c), "double_zero_g");

@@ -5,9 +5,11 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <map>
 #include <queue>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 #include <toml++/toml.h>
 
 namespace granseg {
@@ -72,7 +74,14 @@ ReproductionPlan plan_reproduction(const std::vector<PlannedStudyRuns>& studies,
                                    bool count_finished) {
   ReproductionPlan plan;
   plan.cores = std::max(cores, 1);
-  std::vector<double> left_seconds;
+  struct Left {
+    std::size_t study;
+    std::string regime;
+    bool adaptive;
+    double seconds;
+  };
+  std::vector<Left> left;
+  std::map<std::string, std::pair<double, double>> regime_used;  // particle-steps done, allowed
   for (const auto& s : studies) {
     StudyPlan p;
     p.name = s.name;
@@ -83,17 +92,29 @@ ReproductionPlan plan_reproduction(const std::vector<PlannedStudyRuns>& studies,
         throw ConfigError("--cost-model", fmt::format("no figure for the regime [{}] (needed by {})", regime, run.label));
       const double steps = particle_steps_of(run.config);
       const double seconds = steps * it->second.ns_per_particle_step * 1e-9;
+      const bool adaptive = run.config.run.until_steady;
       ++p.runs;
       ++p.regimes[regime];
-      if (run.config.run.until_steady) ++p.adaptive;
+      if (adaptive) ++p.adaptive;
       p.core_hours_all += seconds / 3600.0;
-      if (count_finished && !finished_summary(run, false).is_null()) {
-        ++p.done;
-        continue;
+      if (count_finished) {
+        const nlohmann::json summary = finished_summary(run, false);
+        if (!summary.is_null()) {
+          ++p.done;
+          if (adaptive && summary.contains("steps") && summary.contains("N")) {
+            const double done = summary["steps"].get<double>() * summary["N"].get<double>();
+            ++p.adaptive_done;
+            p.adaptive_steps_done += done;
+            p.adaptive_steps_max += steps;
+            regime_used[regime].first += done;
+            regime_used[regime].second += steps;
+          }
+          continue;
+        }
       }
       p.particle_steps_left += steps;
       p.core_hours_left += seconds / 3600.0;
-      left_seconds.push_back(seconds);
+      left.push_back({plan.studies.size(), regime, adaptive, seconds});
     }
     plan.runs += p.runs;
     plan.done += p.done;
@@ -102,29 +123,59 @@ ReproductionPlan plan_reproduction(const std::vector<PlannedStudyRuns>& studies,
     plan.core_hours_all += p.core_hours_all;
     plan.studies.push_back(std::move(p));
   }
+  std::vector<double> left_seconds, expected_seconds;
+  for (const Left& l : left) {
+    StudyPlan& p = plan.studies[l.study];
+    double fraction = 1.0;
+    if (l.adaptive && p.adaptive_steps_max > 0.0) {
+      fraction = p.adaptive_steps_done / p.adaptive_steps_max;
+    } else if (l.adaptive) {
+      const auto r = regime_used.find(l.regime);
+      if (r != regime_used.end() && r->second.second > 0.0) fraction = r->second.first / r->second.second;
+    }
+    fraction = std::min(fraction, 1.0);
+    left_seconds.push_back(l.seconds);
+    expected_seconds.push_back(l.seconds * fraction);
+    p.expected_core_hours_left += l.seconds * fraction / 3600.0;
+    plan.expected_core_hours_left += l.seconds * fraction / 3600.0;
+  }
   plan.wall_hours_left = longest_first_makespan(std::move(left_seconds), plan.cores) / 3600.0;
+  plan.expected_wall_hours_left = longest_first_makespan(std::move(expected_seconds), plan.cores) / 3600.0;
   return plan;
 }
 
 std::string plan_text(const ReproductionPlan& plan, const CostModel& model) {
   std::string out =
-      "| study | runs | done | adaptive | regimes (runs) | particle-steps left | core-hours left | core-hours all |\n"
-      "|---|---|---|---|---|---|---|---|\n";
+      "| study | runs | done | adaptive | regimes (runs) | particle-steps left | core-hours left | expected | "
+      "core-hours all |\n"
+      "|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& s : plan.studies) {
     std::string regimes;
     for (const auto& [name, n] : s.regimes) regimes += fmt::format("{}{} ({})", regimes.empty() ? "" : ", ", name, n);
-    out += fmt::format("| {} | {} | {} | {} | {} | {:.3g} | {:.2f} | {:.2f} |\n", s.name, s.runs, s.done, s.adaptive,
-                       regimes, s.particle_steps_left, s.core_hours_left, s.core_hours_all);
+    out += fmt::format("| {} | {} | {} | {} | {} | {:.3g} | {:.2f} | {:.2f} | {:.2f} |\n", s.name, s.runs, s.done,
+                       s.adaptive, regimes, s.particle_steps_left, s.core_hours_left, s.expected_core_hours_left,
+                       s.core_hours_all);
   }
-  out += fmt::format("| **total** | {} | {} | {} | | | **{:.2f}** | {:.2f} |\n\n", plan.runs, plan.done, plan.adaptive,
-                     plan.core_hours_left, plan.core_hours_all);
+  out += fmt::format("| **total** | {} | {} | {} | | | **{:.2f}** | {:.2f} | {:.2f} |\n\n", plan.runs, plan.done,
+                     plan.adaptive, plan.core_hours_left, plan.expected_core_hours_left, plan.core_hours_all);
   out += fmt::format("Wall time of the runs left on {} core{}: **{:.2f} h** (longest first, each run on one core, as "
-                     "reproduce schedules them).\n",
-                     plan.cores, plan.cores == 1 ? "" : "s", plan.wall_hours_left);
-  if (plan.adaptive)
+                     "reproduce schedules them); {:.2f} h at the expected costs.\n",
+                     plan.cores, plan.cores == 1 ? "" : "s", plan.wall_hours_left, plan.expected_wall_hours_left);
+  if (plan.adaptive) {
     out += fmt::format("The {} adaptive runs (run.until_steady) are costed at their run.max_duration: upper bounds, "
                        "since they stop once their plateau is established.\n",
                        plan.adaptive);
+    std::string used;
+    for (const auto& s : plan.studies)
+      if (s.adaptive_done)
+        used += fmt::format("{}{} {:.0f} % ({} run{})", used.empty() ? "" : ", ", s.name,
+                            100.0 * s.adaptive_steps_done / s.adaptive_steps_max, s.adaptive_done,
+                            s.adaptive_done == 1 ? "" : "s");
+    out += "Expected: each adaptive run left at the fraction of its maximum that the finished adaptive runs used, "
+           "its study's where it has some, else its regime's, else the maximum";
+    out += used.empty() ? " (none finished yet).\n"
+                        : fmt::format(" ({}); an estimate, low while the longest runs are in progress.\n", used);
+  }
   out += "Cost per particle-step, one run on one core:\n";
   for (const auto& [name, c] : model)
     out += fmt::format("- {}: {:g} ns ({})\n", name, c.ns_per_particle_step, c.measured.empty() ? "no source given" : c.measured);

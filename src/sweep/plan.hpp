@@ -14,6 +14,11 @@
 // Runs already finished in the output directory (ones the ensemble would reuse) count as done.
 // The wall time on K cores is that of the ensemble's schedule: the runs left, longest first,
 // each to the first free core.
+// The expected cost: an adaptive run left is costed at the fraction of its maximum that the
+// finished adaptive runs used (their particle-steps over those their maxima allow), the study's
+// own where it has finished ones, else its regime's over every study, else 1 (the maximum).
+// An estimate, low while the longest runs are still in progress (finished runs are the ones
+// that stopped early more often).
 #include <cstddef>
 #include <filesystem>
 #include <map>
@@ -52,14 +57,19 @@ struct StudyPlan {
   double particle_steps_left = 0.0;
   double core_hours_left = 0.0;
   double core_hours_all = 0.0;  // done runs included
+  double expected_core_hours_left = 0.0;
+  // The finished adaptive runs: their particle-steps and those their maxima allow.
+  double adaptive_steps_done = 0.0, adaptive_steps_max = 0.0;
+  std::size_t adaptive_done = 0;
 };
 
 struct ReproductionPlan {
   std::vector<StudyPlan> studies;
   std::size_t runs = 0, done = 0, adaptive = 0;
-  double core_hours_left = 0.0, core_hours_all = 0.0;
+  double core_hours_left = 0.0, core_hours_all = 0.0, expected_core_hours_left = 0.0;
   int cores = 1;
-  double wall_hours_left = 0.0;  // on `cores` cores, longest first
+  double wall_hours_left = 0.0;           // on `cores` cores, longest first
+  double expected_wall_hours_left = 0.0;  // the same at the expected costs
 };
 
 struct PlannedStudyRuns {
