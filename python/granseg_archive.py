@@ -27,7 +27,9 @@ every run that OUT already holds finished, and a run OUT has begun under another
 study file changed since the archive was saved: its checkpoint is the newer work); it puts the
 archived run in place of an unfinished run of the same config (whose run outputs it removes
 first) and of a missing one. An archived unfinished run goes back only where OUT has neither
-that run finished nor a checkpoint of it, nor a config.toml of another config.
+that run finished nor a checkpoint of it, nor a config.toml that differs; where the archive holds
+both a finished run and a resume/ at one path (the run begun again under a changed study), the
+resume/ is the newer work and goes back instead.
 """
 import argparse
 import csv
@@ -65,7 +67,7 @@ def unfinished_runs(root):
     found = []
     for here, dirs, files in os.walk(root):
         dirs.sort()
-        if RESUME_DIR in dirs and os.path.basename(here) != RESUME_DIR:
+        if RESUME_DIR in dirs:
             dirs.remove(RESUME_DIR)  # an archive's own copies are not runs
         if "checkpoint.bin" in files and "config.toml" in files and "summary.json" not in files:
             found.append(os.path.relpath(here, root))
@@ -73,14 +75,14 @@ def unfinished_runs(root):
 
 
 def archived_unfinished_runs(archive):
-    """Runs archived with a resume/ and no summary.json (relative paths, sorted)."""
+    """Runs archived with a resume/ (relative paths, sorted). One beside a summary.json is the
+    newer work: a finished run's save removes its resume/, so the summary is that of an earlier
+    run of the path (under a study's earlier config, say), and the resume/ is restored instead."""
     found = []
     for here, dirs, files in os.walk(archive):
         dirs.sort()
-        if os.path.basename(here) == RESUME_DIR:
-            dirs.clear()
-            continue
-        if RESUME_DIR in dirs and "summary.json" not in files:
+        if RESUME_DIR in dirs:
+            dirs.remove(RESUME_DIR)
             found.append(os.path.relpath(here, archive))
     return found
 
@@ -119,6 +121,14 @@ def write_if_changed(path, data):
     return True
 
 
+def holds(path, data):
+    """Whether the file at path exists and holds exactly these bytes."""
+    if not os.path.exists(path):
+        return False
+    with open(path, "rb") as f:
+        return f.read() == data
+
+
 def gzip_bytes(text):
     # mtime 0: the same text gives the same bytes, so `save` leaves unchanged runs unchanged in git
     return gzip.compress(text.encode(), compresslevel=9, mtime=0)
@@ -140,10 +150,26 @@ def save_unfinished(out, archive):
         except OSError as e:
             print(f"granseg_archive: {rel} not saved unfinished ({e}): finished or cleared meanwhile?", file=sys.stderr)
             continue
-        changed = write_if_changed(os.path.join(dst, "config.toml"), data.pop("config.toml"))
-        for name, raw in data.items():
-            changed |= write_if_changed(os.path.join(dst, name + ".gz"), gzip.compress(raw, compresslevel=6, mtime=0))
-        written += changed
+        files = {"config.toml": data.pop("config.toml")}
+        files.update({name + ".gz": gzip.compress(raw, compresslevel=6, mtime=0) for name, raw in data.items()})
+        if all(holds(os.path.join(dst, n), b) for n, b in files.items()):
+            continue
+        # The three files of one moment replace the last save's as a whole: a checkpoint beside
+        # another moment's series could resume into a wrong series. Killed in between, the
+        # archive has no resume/ for the run, which then starts again from t = 0.
+        fresh, old = dst + ".new", dst + ".old"
+        for d in (fresh, old):
+            shutil.rmtree(d, ignore_errors=True)
+        os.makedirs(fresh)
+        for name, b in files.items():
+            with open(os.path.join(fresh, name), "wb") as f:
+                f.write(b)
+            os.chmod(os.path.join(fresh, name), 0o644)
+        if os.path.exists(dst):
+            os.rename(dst, old)
+        os.rename(fresh, dst)
+        shutil.rmtree(old, ignore_errors=True)
+        written += 1
     print(f"granseg_archive: {len(runs)} unfinished runs in {out}, {written} new or changed in {archive}")
 
 
@@ -185,8 +211,11 @@ def save(out, archive, unfinished=False):
 
 def restore(archive, out):
     runs = finished_runs(archive)
+    in_progress = set(archived_unfinished_runs(archive))
     restored = 0
     for rel in runs:
+        if rel in in_progress:
+            continue  # an earlier run of this path; its resume/ is the newer work
         src, dst = os.path.join(archive, rel), os.path.join(out, rel)
         if os.path.exists(os.path.join(dst, "summary.json")):
             continue  # finished here already

@@ -56,12 +56,18 @@ if [ ! -x "$bin" ]; then
   src=$root/granseg-bin/src
   mkdir -p "$(dirname "$bin")"
   rm -rf "$src" && git worktree prune
+  # The build names itself by git describe, whose hash git lengthens as the repository grows:
+  # pinned to 7 digits (this commit's length when the chain began) so that a later rebuild of
+  # the same commit names itself as its checkpoints do.
   { git worktree add --detach "$src" "$commit" &&
-    (cd "$src" && bash scripts/build.sh -DGRANSEG_BUILD_TESTS=OFF -DGRANSEG_BUILD_BENCH=OFF) &&
-    cp "$src/build/granseg" "$bin"; } > "$logs/build.txt" 2>&1 ||
-    { echo "background_studies: build of $commit failed ($logs/build.txt)"; exit 1; }
+    (cd "$src" && GIT_CONFIG_COUNT=1 GIT_CONFIG_KEY_0=core.abbrev GIT_CONFIG_VALUE_0=7 \
+      bash scripts/build.sh -DGRANSEG_BUILD_TESTS=OFF -DGRANSEG_BUILD_BENCH=OFF -DGRANSEG_PYTHON=OFF) &&
+    cp "$src/build/granseg" "$bin.tmp" && mv "$bin.tmp" "$bin"; } > "$logs/build.txt" 2>&1 ||
+    { echo "background_studies: build of $commit failed ($logs/build.txt)"; rm -f "$root/granseg-bg.pid"; exit 1; }
   git worktree remove --force "$src"
   mkdir -p "$store" && echo "$commit" > "$build_file"
+elif [ -f "$build_file" ] && ! "$bin" --version | grep -q "git $(cut -c1-7 "$build_file")"; then
+  echo "background_studies: $bin is not the build $build_file names: the archived checkpoints will not resume with it"
 fi
 echo "background_studies: $("$bin" --version | head -1) (work tree: git $(git rev-parse --short HEAD))"
 
@@ -78,7 +84,10 @@ calibration=(sj10_development wall tangential_damping sj10_wall cell_length driv
 # fig10b and fig12, and granseg's variant with the window near the driven piston,
 # gravity_window_near_piston); last the extras: fig10 with the calibrated wall and the
 # sensitivity to k and dt.
-calibrated_wall=contact.wall.restitution=0.95
+# The calibrated reproduction also writes no VTK snapshots (sj10.toml's every 5 s; no table reads
+# them): a run that writes them cannot be saved unfinished at a stop (its snapshots would have
+# to travel). fig10 has none already, so its config is the same either way.
+calibrated_wall="contact.wall.restitution=0.95 run.snapshot_interval=0"
 reproductions=("repro_full/out|fig11 fig8 fig10_|"
                "repro_calibrated/out|fig8|$calibrated_wall"
                "repro_full/out|fig4 fig6|"
@@ -129,10 +138,12 @@ for step in "${reproductions[@]}"; do
   [ $stopped = 1 ] && exit 130
   IFS='|' read -r out only set <<< "$step"
   sets=()
-  [ -n "$set" ] && sets=(--set "$set")
+  for kv in $set; do sets+=(--set "$kv"); done
+  # --studies: the work tree's, not those of the source the binary was built from (a build of
+  # an older commit, in a worktree since removed, would look there).
   # shellcheck disable=SC2086  # the study prefixes are separate arguments of --only
-  nice -n 19 "$bin" reproduce "$mode" --only $only "${sets[@]}" --no-report --jobs 2 --out "$root/$out" \
-    >> "$logs/reproduce.txt" 2>&1
+  nice -n 19 "$bin" reproduce "$mode" --only $only "${sets[@]}" --no-report --jobs 2 --studies "$PWD/studies" \
+    --out "$root/$out" >> "$logs/reproduce.txt" 2>&1
   check $? "reproduce --only $only ${sets[*]} --out $out"
   save "$root/$out" "$store/$out"
 done

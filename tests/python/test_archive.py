@@ -243,3 +243,31 @@ def test_a_run_writing_snapshots_is_not_saved_unfinished(tmp_path):
         (run / name).write_text("x\n")
     ga.main(["save", "--unfinished", str(tmp_path / "out"), str(tmp_path / "archive")])
     assert not (tmp_path / "archive").exists() or ga.archived_unfinished_runs(str(tmp_path / "archive")) == []
+
+
+def test_an_unfinished_run_beside_an_older_finished_one_is_the_one_restored(tmp_path):
+    """A study changed its maximum: the archive holds the old finished run and, saved at a stop,
+    the new run in progress at the same path. Restore puts back the run in progress (the
+    newer work), and a save of it, finished, replaces both."""
+    archive, out = tmp_path / "archive", tmp_path / "out"
+    d = archive / "runs" / "p000" / "s1"
+    (d / "resume").mkdir(parents=True)
+    (d / "config.toml").write_text("old maximum\n")
+    (d / "summary.json").write_text("{\"old\": true}\n")
+    (d / "resume" / "config.toml").write_text("new maximum\n")
+    for name in ga.RESUME_GZIPPED:
+        (d / "resume" / (name + ".gz")).write_bytes(gzip.compress(b"new " + name.encode()))
+    assert ga.archived_unfinished_runs(str(archive)) == ["runs/p000/s1"]
+    ga.main(["restore", str(archive), str(out)])
+    here = out / "runs" / "p000" / "s1"
+    assert sorted(os.listdir(here)) == ["checkpoint.bin", "config.toml", "timeseries.csv"]
+    assert (here / "config.toml").read_text() == "new maximum\n"
+    # Saved again unfinished: the same bytes, nothing rewritten, no temporary directory left.
+    ga.main(["save", "--unfinished", str(out), str(archive)])
+    assert sorted(os.listdir(d)) == ["config.toml", "resume", "summary.json"]
+    # It finishes: the finished save replaces the old run and drops the resume/.
+    (here / "summary.json").write_text("{\"new\": true}\n")
+    ga.main(["save", "--unfinished", str(out), str(archive)])
+    assert (d / "summary.json").read_text() == "{\"new\": true}\n"
+    assert (d / "config.toml").read_text() == "new maximum\n"
+    assert "resume" not in os.listdir(d) and ga.archived_unfinished_runs(str(archive)) == []
