@@ -36,6 +36,19 @@ std::vector<EnsembleRun> tiny_runs(const std::filesystem::path& root) {
   }
   return runs;
 }
+// One SJ-10 double-cell run in root/cell (root cleared first), with these overrides and no
+// snapshots or progress lines.
+std::vector<EnsembleRun> small_double_cell(const std::filesystem::path& root, std::vector<std::string> overrides) {
+  std::filesystem::remove_all(root);
+  overrides.insert(overrides.end(), {"run.snapshot_interval=0", "run.progress_interval=0"});
+  return {{"cell", load_config(std::string(GRANSEG_TEST_SOURCE_DIR) + "/scenarios/sj10.toml", overrides), root / "cell"}};
+}
+
+EnsembleOptions quiet() {
+  EnsembleOptions o;
+  o.quiet = true;
+  return o;
+}
 }  // namespace
 
 TEST(Ensemble, ParallelRunsMatchSerialRunsAndFinishedRunsAreReused) {
@@ -137,13 +150,8 @@ TEST(Ensemble, RunsStoppedByASignalAreInterruptedAndResumableNotFailed) {
 // by the next reuse.
 TEST(Ensemble, AReusedRunFinishedUnderOlderSegregationRulesIsAnalysedAgain) {
   const auto root = std::filesystem::temp_directory_path() / "granseg_ensemble_rules";
-  std::filesystem::remove_all(root);
-  const Config c = load_config(std::string(GRANSEG_TEST_SOURCE_DIR) + "/scenarios/sj10.toml",
-                               {"particles.count=60", "run.duration=0.2", "run.output_interval=0.01",
-                                "run.snapshot_interval=0", "run.progress_interval=0"});
-  const std::vector<EnsembleRun> runs = {{"cell", c, root / "cell"}};
-  EnsembleOptions o;
-  o.quiet = true;
+  const auto runs = small_double_cell(root, {"particles.count=60", "run.duration=0.2", "run.output_interval=0.01"});
+  const EnsembleOptions o = quiet();
   const auto first = run_ensemble(runs, o);
   ASSERT_TRUE(first[0].error.empty()) << first[0].error;
   EXPECT_EQ(first[0].summary.at("segregation").at("rules").get<int>(), kSegregationRulesVersion);
@@ -204,13 +212,9 @@ TEST(Ensemble, AReusedRunFinishedUnderOlderSegregationRulesIsAnalysedAgain) {
 // (Without the snap the times differ in their last digits, and so do the block's estimates.)
 TEST(Ensemble, AReanalysedRealRunGivesItsOwnSegregationBlockExactly) {
   const auto root = std::filesystem::temp_directory_path() / "granseg_ensemble_reanalysis";
-  std::filesystem::remove_all(root);
-  const Config c = load_config(std::string(GRANSEG_TEST_SOURCE_DIR) + "/scenarios/sj10.toml",
-                               {"particles.count=200", "run.duration=0.3", "run.output_interval=0.0013",
-                                "run.snapshot_interval=0", "run.progress_interval=0"});
-  const std::vector<EnsembleRun> runs = {{"cell", c, root / "cell"}};
-  EnsembleOptions o;
-  o.quiet = true;
+  const auto runs =
+      small_double_cell(root, {"particles.count=200", "run.duration=0.3", "run.output_interval=0.0013"});
+  const EnsembleOptions o = quiet();
   const auto first = run_ensemble(runs, o);
   ASSERT_TRUE(first[0].error.empty()) << first[0].error;
   const nlohmann::json in_run = first[0].summary.at("segregation");
