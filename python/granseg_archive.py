@@ -26,10 +26,13 @@ vanish while it is read, being run again, is skipped with a message). `restore` 
 every run that OUT already holds finished, and a run OUT has begun under another config (a
 study file changed since the archive was saved: its checkpoint is the newer work); it puts the
 archived run in place of an unfinished run of the same config (whose run outputs it removes
-first) and of a missing one. An archived unfinished run goes back only where OUT has neither
-that run finished nor a checkpoint of it, nor a config.toml that differs; where the archive holds
-both a finished run and a resume/ at one path (the run begun again under a changed study), the
-resume/ is the newer work and goes back instead.
+first) and of a missing one. An archived unfinished run goes back unless OUT holds that run
+(same config) finished, or going on and at least as far (its series as long), or a checkpoint
+of another config; a finished run of another config in OUT is superseded by it. Where the
+archive holds both a finished run and a resume/ at one path, the one of the two with the same
+config is the finished run's stale checkpoint and is ignored; with another config the resume/
+is the newer work (the path begun again under a changed study) and goes back instead. A
+finished run's save removes its own resume/, not one of another config.
 """
 import argparse
 import csv
@@ -74,16 +77,30 @@ def unfinished_runs(root):
     return found
 
 
+def read_bytes(path):
+    """The file's bytes, or None where it does not exist."""
+    if not os.path.exists(path):
+        return None
+    with open(path, "rb") as f:
+        return f.read()
+
+
 def archived_unfinished_runs(archive):
-    """Runs archived with a resume/ (relative paths, sorted). One beside a summary.json is the
-    newer work: a finished run's save removes its resume/, so the summary is that of an earlier
-    run of the path (under a study's earlier config, say), and the resume/ is restored instead."""
+    """Runs archived with a resume/ that is their newest work (relative paths, sorted): those
+    without a finished run beside it, and those whose finished run has another config (an
+    earlier run of the path, under a study's earlier maximum, say). A resume/ beside a finished
+    run of its own config is stale (the finished save that should have removed it was cut
+    short) and is left out."""
     found = []
     for here, dirs, files in os.walk(archive):
         dirs.sort()
-        if RESUME_DIR in dirs:
-            dirs.remove(RESUME_DIR)
-            found.append(os.path.relpath(here, archive))
+        if RESUME_DIR not in dirs:
+            continue
+        dirs.remove(RESUME_DIR)
+        if "summary.json" in files and read_bytes(os.path.join(here, "config.toml")) == read_bytes(
+                os.path.join(here, RESUME_DIR, "config.toml")):
+            continue
+        found.append(os.path.relpath(here, archive))
     return found
 
 
@@ -195,13 +212,19 @@ def save(out, archive, unfinished=False):
             print(f"granseg_archive: {rel} skipped ({e}): being run again?", file=sys.stderr)
             continue
         changed = False
-        for name, data in plain.items():
-            changed |= write_if_changed(os.path.join(dst, name), data)
+        # summary.json last: an archived run counts as finished only once its other files are in
         for name, text in gz.items():
             changed |= write_if_changed(os.path.join(dst, name + ".gz"), gzip_bytes(text))
-        if os.path.isdir(os.path.join(dst, RESUME_DIR)):  # the checkpoint it was saved with, superseded
-            shutil.rmtree(os.path.join(dst, RESUME_DIR))
+        for name in PLAIN_FILES:
+            changed |= write_if_changed(os.path.join(dst, name), plain[name])
+        # The checkpoint this run was saved with, superseded; a resume/ of another config (the
+        # path begun again, on another machine, under a changed study) is newer work and stays.
+        resume = os.path.join(dst, RESUME_DIR)
+        if os.path.isdir(resume) and read_bytes(os.path.join(resume, "config.toml")) == plain["config.toml"]:
+            shutil.rmtree(resume)
             changed = True
+        for leftover in (resume + ".new", resume + ".old"):  # of a save_unfinished cut short
+            shutil.rmtree(leftover, ignore_errors=True)
         written += changed
     print(f"granseg_archive: {len(runs)} finished runs in {out}, {written} new or changed in {archive}")
     if unfinished:
@@ -250,15 +273,22 @@ def restore_unfinished(archive, out):
     restored = 0
     for rel in runs:
         src, dst = os.path.join(archive, rel, RESUME_DIR), os.path.join(out, rel)
-        if os.path.exists(os.path.join(dst, "summary.json")) or os.path.exists(os.path.join(dst, "checkpoint.bin")):
-            continue  # finished here, or going on here: OUT's own is the newer work
-        with open(os.path.join(src, "config.toml"), "rb") as f:
-            config = f.read()
+        config = read_bytes(os.path.join(src, "config.toml"))
         here_config = os.path.join(dst, "config.toml")
-        if os.path.exists(here_config):
-            with open(here_config, "rb") as f:
-                if f.read() != config:
-                    continue  # begun here under another config
+        same = read_bytes(here_config) == config
+        if os.path.exists(os.path.join(dst, "summary.json")) and same:
+            continue  # finished here
+        if os.path.exists(os.path.join(dst, "checkpoint.bin")):
+            if not same:
+                continue  # begun here under another config: the newer work, as for finished runs
+            # Going on here too (this machine ran it before another did): the further of the
+            # two, by the series' length (one trajectory, so the longer series is the later).
+            series = os.path.join(dst, "timeseries.csv")
+            with gzip.open(os.path.join(src, "timeseries.csv.gz"), "rb") as f:
+                archived = len(f.read())
+            if os.path.exists(series) and os.path.getsize(series) >= archived:
+                continue
+        # A finished run of another config here is an earlier run of the path: superseded.
         os.makedirs(dst, exist_ok=True)
         for name in RUN_OUTPUTS:
             path = os.path.join(dst, name)

@@ -46,6 +46,8 @@ TEST(Plan, LongestFirstMakespanIsTheEnsemblesSchedule) {
   EXPECT_DOUBLE_EQ(longest_first_makespan({3, 5, 3, 4, 3}, 1), 18.0);
   EXPECT_DOUBLE_EQ(longest_first_makespan({3, 5, 3, 4, 3}, 8), 5.0);
   EXPECT_DOUBLE_EQ(longest_first_makespan({}, 2), 0.0);
+  // Started by their maxima (10, 10, 10, 3), they take 1, 1, 1, 3: 1+1 on one core, 1+3 on the other.
+  EXPECT_DOUBLE_EQ(makespan_in_order({10, 10, 10, 3}, {1, 1, 1, 3}, 2), 4.0);
 }
 
 TEST(Plan, CostsEachRunByItsRegimeAtItsLongestDurationAndCountsFinishedRunsAsDone) {
@@ -115,64 +117,78 @@ TEST(Plan, CostsEachRunByItsRegimeAtItsLongestDurationAndCountsFinishedRunsAsDon
   EXPECT_NE(text.find("gravity_bed: 100 ns (by hand)"), std::string::npos) << text;
 }
 
-// With gravity the regime follows the piston's peak acceleration against |g|: below 2 |g| the
-// bed rests on the piston, from 2 |g| on it is thrown off into a gas (kFluidizedGamma).
 // The expected cost of an adaptive run left: its maximum's cost times the fraction of their
-// maxima that the finished adaptive runs used, its study's own, else its regime's.
+// maxima that the finished adaptive runs used (particle-steps over those of their maxima): its
+// study's own, else its regime's over every study; a run that is not adaptive at its full cost.
 TEST(Plan, ExpectsAdaptiveRunsLeftToUseTheFractionOfTheirMaximumThatFinishedOnesUsed) {
   const fs::path dir = fs::temp_directory_path() / "granseg_plan_expected";
   fs::remove_all(dir);
   fs::create_directories(dir / "studies");
-  const std::string adaptive = "base = \"" + kSource + "/scenarios/sj10.toml\"\n"
+  const std::string adaptive = "seeds = 2\nbase = \"" + kSource + "/scenarios/sj10.toml\"\n"
                                "[set]\n\"run.until_steady\" = true\n\"run.snapshot_interval\" = 0.0\n"
-                               "\"run.progress_interval\" = 0.0\n";
-  write(dir / "studies" / "d_done.toml", "seeds = 2\n" + adaptive +
-                                             "\"run.min_duration\" = 0.01\n\"run.max_duration\" = 0.02\n"
-                                             "[grid]\n\"particles.count\" = [60]\n");
-  write(dir / "studies" / "e_other.toml", "seeds = 1\n" + adaptive +
-                                              "\"run.min_duration\" = 50.0\n\"run.max_duration\" = 200.0\n"
-                                              "[grid]\n\"particles.count\" = [1000]\n");
+                               "\"run.progress_interval\" = 0.0\n\"run.min_duration\" = 0.01\n";
+  // d and e: one of two seeds finished (at a quarter and a half of its maximum); f: none.
+  write(dir / "studies" / "d_quarter.toml", adaptive + "\"run.max_duration\" = 0.02\n[grid]\n\"particles.count\" = [60]\n");
+  write(dir / "studies" / "e_half.toml", adaptive + "\"run.max_duration\" = 0.04\n[grid]\n\"particles.count\" = [60]\n");
+  write(dir / "studies" / "f_none.toml", adaptive + "\"run.max_duration\" = 200.0\n[grid]\n\"particles.count\" = [1000]\n");
+  write(dir / "studies" / "g_plain.toml", "seeds = 1\nbase = \"" + kSource + "/scenarios/sj10.toml\"\n"
+                                          "[set]\n\"run.duration\" = 30.0\n[grid]\n\"particles.count\" = [100]\n");
   const CostModel model = read_cost_model(cost_model(dir));
   std::vector<PlannedStudyRuns> studies;
-  for (const char* name : {"d_done", "e_other"}) {
+  for (const char* name : {"d_quarter", "e_half", "f_none", "g_plain"}) {
     const SweepSpec spec = read_sweep(dir / "studies" / (std::string(name) + ".toml"));
     studies.push_back({name, sweep_runs(spec, dir / "out" / name)});
   }
-  ASSERT_EQ(studies[0].runs.size(), 2u);
   EnsembleOptions quiet;
   quiet.quiet = true;
-  const auto done = run_ensemble({studies[0].runs[0]}, quiet).at(0);
-  ASSERT_TRUE(done.error.empty()) << done.error;
-  // As if it had stopped at a quarter of its maximum (this tiny run goes to its maximum).
   const double dt = *resolve_config(studies[0].runs[0].config).run.dt;
-  const double max_steps = std::round(0.02 / dt);
-  nlohmann::json summary = done.summary;
-  summary["steps"] = max_steps / 4.0;
-  write(studies[0].runs[0].dir / "summary.json", summary.dump(2));
+  // Each finished as if it had stopped at this share of its maximum (these tiny runs go to it).
+  const auto finish_at = [&](const EnsembleRun& run, double max_duration, double share) {
+    const auto done = run_ensemble({run}, quiet).at(0);
+    ASSERT_TRUE(done.error.empty()) << done.error;
+    nlohmann::json summary = done.summary;
+    summary["steps"] = std::round(max_duration / dt) * share;
+    write(run.dir / "summary.json", summary.dump(2));
+  };
+  finish_at(studies[0].runs[0], 0.02, 0.25);
+  finish_at(studies[1].runs[0], 0.04, 0.5);
 
   const ReproductionPlan plan = plan_reproduction(studies, model, 2);
   const double hour = 3600.0;
-  const double d_max = 60 * 0.02 / dt * 4e-9, e_max = 1000 * 200.0 / dt * 4e-9;
-  const double fraction = (max_steps / 4.0) / (0.02 / dt);
-  ASSERT_GT(fraction, 0.2);
-  ASSERT_LT(fraction, 0.3);
-  const StudyPlan& d = plan.studies[0];
-  EXPECT_EQ(d.done, 1u);
-  EXPECT_EQ(d.adaptive_done, 1u);
-  EXPECT_NEAR(d.core_hours_left, d_max / hour, 1e-12);
-  EXPECT_NEAR(d.expected_core_hours_left, d_max * fraction / hour, 1e-12);
-  // e_other has no finished run: its regime's fraction (the same regime, double_zero_g).
-  EXPECT_NEAR(plan.studies[1].expected_core_hours_left, e_max * fraction / hour, 1e-9);
-  EXPECT_NEAR(plan.expected_core_hours_left, (d_max + e_max) * fraction / hour, 1e-9);
-  EXPECT_NEAR(plan.expected_wall_hours_left, e_max * fraction / hour, 1e-9);  // one run per core
+  const auto cost = [&](double n, double duration) { return n * duration / dt * 4e-9; };  // double_zero_g
+  const auto used = [&](double max_duration, double share) {  // the finished run's particle-steps over its maximum's
+    return 60 * std::round(max_duration / dt) * share;
+  };
+  const double d_fraction = used(0.02, 0.25) / (60 * 0.02 / dt), e_fraction = used(0.04, 0.5) / (60 * 0.04 / dt);
+  // The regime's: weighted by particle-steps (e's maximum is twice d's).
+  const double pooled = (used(0.02, 0.25) + used(0.04, 0.5)) / (60 * 0.02 / dt + 60 * 0.04 / dt);
+  ASSERT_NEAR(d_fraction, 0.25, 1e-3);
+  ASSERT_NEAR(e_fraction, 0.5, 1e-3);
+  ASSERT_NEAR(pooled, (0.25 * 1 + 0.5 * 2) / 3, 1e-3);  // 0.417, not the mean of the two, 0.375
+  EXPECT_EQ(plan.studies[0].adaptive_done, 1u);
+  EXPECT_NEAR(plan.studies[0].core_hours_left, cost(60, 0.02) / hour, 1e-12);
+  EXPECT_NEAR(plan.studies[0].expected_core_hours_left, cost(60, 0.02) * d_fraction / hour, 1e-12);
+  EXPECT_NEAR(plan.studies[1].expected_core_hours_left, cost(60, 0.04) * e_fraction / hour, 1e-12);
+  EXPECT_NEAR(plan.studies[2].expected_core_hours_left, 2 * cost(1000, 200.0) * pooled / hour, 1e-9);
+  const double plain = 100 * 30.0 / dt * 4e-9;
+  EXPECT_NEAR(plan.studies[3].expected_core_hours_left, plain / hour, 1e-9);
+  // Started by their maxima: f's two runs first, one per core, then the rest on the first free.
+  EXPECT_NEAR(plan.expected_wall_hours_left,
+              makespan_in_order({cost(1000, 200.0), cost(1000, 200.0), plain, cost(60, 0.02), cost(60, 0.04)},
+                                {cost(1000, 200.0) * pooled, cost(1000, 200.0) * pooled, plain,
+                                 cost(60, 0.02) * d_fraction, cost(60, 0.04) * e_fraction},
+                                2) / hour,
+              1e-9);
   const std::string text = plan_text(plan, model);
-  EXPECT_NE(text.find("d_done 25 % (1 run)"), std::string::npos) << text;
+  EXPECT_NE(text.find("d_quarter 25 % (1 run), e_half 50 % (1 run)"), std::string::npos) << text;
   // Nothing finished: the expected cost is the maximum's.
   const ReproductionPlan none = plan_reproduction(studies, model, 2, false);
   EXPECT_NEAR(none.expected_core_hours_left, none.core_hours_left, 1e-12);
   EXPECT_NE(plan_text(none, model).find("(none finished yet)"), std::string::npos);
 }
 
+// With gravity the regime follows the piston's peak acceleration against |g|: below 2 |g| the
+// bed rests on the piston, from 2 |g| on it is thrown off into a gas (kFluidizedGamma).
 TEST(Plan, GravityRunsAreABedBelowTwiceGAndFluidizedFromIt) {
   Config c = load_config(kSource + "/scenarios/sj10.toml");
   EXPECT_EQ(regime_of(c), "double_zero_g");

@@ -55,19 +55,25 @@ std::string regime_of(const Config& c) {
   return c.cell.kind == "double" ? "double_zero_g" : "single_zero_g";
 }
 
-double longest_first_makespan(std::vector<double> durations, int cores) {
-  std::sort(durations.begin(), durations.end(), std::greater<>());
+double makespan_in_order(const std::vector<double>& order_by, const std::vector<double>& takes, int cores) {
+  std::vector<std::size_t> order(order_by.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return order_by[a] > order_by[b]; });
   // The time each core becomes free, earliest on top.
   std::priority_queue<double, std::vector<double>, std::greater<>> free_at;
   for (int k = 0; k < std::max(cores, 1); ++k) free_at.push(0.0);
   double end = 0.0;
-  for (double d : durations) {
+  for (std::size_t k : order) {
     const double start = free_at.top();
     free_at.pop();
-    free_at.push(start + d);
-    end = std::max(end, start + d);
+    free_at.push(start + takes[k]);
+    end = std::max(end, start + takes[k]);
   }
   return end;
+}
+
+double longest_first_makespan(std::vector<double> durations, int cores) {
+  return makespan_in_order(durations, durations, cores);
 }
 
 ReproductionPlan plan_reproduction(const std::vector<PlannedStudyRuns>& studies, const CostModel& model, int cores,
@@ -139,8 +145,8 @@ ReproductionPlan plan_reproduction(const std::vector<PlannedStudyRuns>& studies,
     p.expected_core_hours_left += l.seconds * fraction / 3600.0;
     plan.expected_core_hours_left += l.seconds * fraction / 3600.0;
   }
-  plan.wall_hours_left = longest_first_makespan(std::move(left_seconds), plan.cores) / 3600.0;
-  plan.expected_wall_hours_left = longest_first_makespan(std::move(expected_seconds), plan.cores) / 3600.0;
+  plan.wall_hours_left = longest_first_makespan(left_seconds, plan.cores) / 3600.0;
+  plan.expected_wall_hours_left = makespan_in_order(left_seconds, expected_seconds, plan.cores) / 3600.0;
   return plan;
 }
 
@@ -159,7 +165,7 @@ std::string plan_text(const ReproductionPlan& plan, const CostModel& model) {
   out += fmt::format("| **total** | {} | {} | {} | | | **{:.2f}** | {:.2f} | {:.2f} |\n\n", plan.runs, plan.done,
                      plan.adaptive, plan.core_hours_left, plan.expected_core_hours_left, plan.core_hours_all);
   out += fmt::format("Wall time of the runs left on {} core{}: **{:.2f} h** (longest first, each run on one core, as "
-                     "reproduce schedules them); {:.2f} h at the expected costs.\n",
+                     "reproduce schedules them); {:.2f} h at the expected costs (the same order).\n",
                      plan.cores, plan.cores == 1 ? "" : "s", plan.wall_hours_left, plan.expected_wall_hours_left);
   if (plan.adaptive) {
     out += fmt::format("The {} adaptive runs (run.until_steady) are costed at their run.max_duration: upper bounds, "

@@ -85,6 +85,9 @@ ReproductionPlan plan_reproduction(const std::vector<PlannedStudyRuns>& studies,
 // The wall time of runs of these durations on `cores` workers, each taking the longest run
 // left when it is free (the ensemble's order).
 double longest_first_makespan(std::vector<double> durations, int cores);
+// The same schedule with the order of `order_by` (longest first) and the durations `takes`: the
+// ensemble starts runs by their predicted cost at the maximum, whatever they then take.
+double makespan_in_order(const std::vector<double>& order_by, const std::vector<double>& takes, int cores);
 
 // The plan as text: a markdown table per study and the totals, with the model's sources.
 std::string plan_text(const ReproductionPlan& plan, const CostModel& model);

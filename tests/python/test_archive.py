@@ -212,28 +212,74 @@ def test_an_interrupted_run_saved_unfinished_goes_on_elsewhere_to_the_same_table
     assert not os.path.exists(os.path.join(archive, "runs", "p000", "s1", "resume"))
 
 
-def test_an_archived_unfinished_run_never_replaces_work_here(tmp_path):
+def test_an_archived_unfinished_run_replaces_only_older_work_here(tmp_path):
+    """OUT's own state wins where it is the same run finished, the same run further along (a
+    longer series), or a run begun under another config; the archived run in progress goes
+    back over the same run less far along, a finished run of another config, or nothing."""
     archive, out = tmp_path / "archive", tmp_path / "out"
-    for seed in ("s1", "s2", "s3"):
+    seeds = ("s1", "s2", "s3", "s4", "s5", "s6")
+    for seed in seeds:
         r = archive / "runs" / "p000" / seed / "resume"
         r.mkdir(parents=True)
         (r / "config.toml").write_text("same\n")
         for name in ga.RESUME_GZIPPED:
             (r / (name + ".gz")).write_bytes(gzip.compress(b"archived " + name.encode()))
-    going_on = out / "runs" / "p000" / "s1"  # a checkpoint here: the newer work
-    going_on.mkdir(parents=True)
-    (going_on / "config.toml").write_text("same\n")
-    (going_on / "checkpoint.bin").write_bytes(b"here")
-    other = out / "runs" / "p000" / "s2"  # begun here under another config
-    other.mkdir(parents=True)
-    (other / "config.toml").write_text("changed study\n")
+    here = {seed: out / "runs" / "p000" / seed for seed in seeds}
+
+    def make(seed, config, **files):
+        here[seed].mkdir(parents=True)
+        (here[seed] / "config.toml").write_text(config)
+        for name, data in files.items():
+            (here[seed] / name.replace("_", ".")).write_bytes(data)
+
+    further = b"archived timeseries.csv and more rows"
+    make("s1", "same\n", checkpoint_bin=b"here", timeseries_csv=further)  # further along here
+    make("s2", "changed study\n", checkpoint_bin=b"here")                  # begun under another config
+    make("s3", "same\n", summary_json=b"{}")                               # finished here
+    make("s4", "same\n", checkpoint_bin=b"here", timeseries_csv=b"short")  # less far along here
+    make("s5", "old maximum\n", summary_json=b"{}")                        # an earlier run of the path
     ga.main(["restore", str(archive), str(out)])
-    assert (going_on / "checkpoint.bin").read_bytes() == b"here"
-    assert sorted(os.listdir(other)) == ["config.toml"]
-    missing = out / "runs" / "p000" / "s3"
-    assert (missing / "checkpoint.bin").read_bytes() == b"archived checkpoint.bin"
-    assert (missing / "timeseries.csv").read_bytes() == b"archived timeseries.csv"
-    assert (missing / "config.toml").read_text() == "same\n"
+    assert (here["s1"] / "checkpoint.bin").read_bytes() == b"here"
+    assert (here["s1"] / "timeseries.csv").read_bytes() == further
+    assert (here["s2"] / "checkpoint.bin").read_bytes() == b"here"
+    assert (here["s3"] / "summary.json").read_bytes() == b"{}"
+    for seed in ("s4", "s5", "s6"):
+        assert sorted(os.listdir(here[seed])) == ["checkpoint.bin", "config.toml", "timeseries.csv"], seed
+        assert (here[seed] / "checkpoint.bin").read_bytes() == b"archived checkpoint.bin"
+        assert (here[seed] / "timeseries.csv").read_bytes() == b"archived timeseries.csv"
+        assert (here[seed] / "config.toml").read_text() == "same\n"
+
+
+def test_a_finished_save_keeps_a_resume_of_another_config_and_drops_its_own(tmp_path):
+    """Machine A finished a run under a study's old maximum; machine B began it again under the
+    new one and saved it unfinished. A's next save must not delete B's checkpoint; the run
+    finished under the new config drops it; a stale resume/ beside a finished run of its own
+    config (a save cut short) is not restored."""
+    archive, out = tmp_path / "archive", tmp_path / "out"
+    d = archive / "runs" / "p000" / "s1"
+    (d / "resume").mkdir(parents=True)
+    (d / "config.toml").write_text("old maximum\n")
+    (d / "summary.json").write_text("{}\n")
+    (d / "resume" / "config.toml").write_text("new maximum\n")
+    for name in ga.RESUME_GZIPPED:
+        (d / "resume" / (name + ".gz")).write_bytes(gzip.compress(b"B " + name.encode()))
+    a = out / "runs" / "p000" / "s1"
+    a.mkdir(parents=True)
+    (a / "config.toml").write_text("old maximum\n")
+    (a / "summary.json").write_text("{}\n")
+    ga.main(["save", str(out), str(archive)])
+    assert (d / "resume" / "config.toml").read_text() == "new maximum\n"
+    (a / "config.toml").write_text("new maximum\n")  # finished under the new maximum
+    (a / "summary.json").write_text("{\"new\": 1}\n")
+    ga.main(["save", str(out), str(archive)])
+    assert not (d / "resume").exists() and (d / "summary.json").read_text() == "{\"new\": 1}\n"
+    # A stale resume/ of the finished run's own config: the finished run is what goes back.
+    (d / "resume").mkdir()
+    (d / "resume" / "config.toml").write_text("new maximum\n")
+    assert ga.archived_unfinished_runs(str(archive)) == []
+    shutil.rmtree(out)
+    ga.main(["restore", str(archive), str(out)])
+    assert sorted(os.listdir(a)) == ["config.toml", "summary.json"]
 
 
 def test_a_run_writing_snapshots_is_not_saved_unfinished(tmp_path):
