@@ -250,19 +250,26 @@ def test_an_archived_unfinished_run_replaces_only_older_work_here(tmp_path):
         assert (here[seed] / "config.toml").read_text() == "same\n"
 
 
+def old_finished_and_new_in_progress(tmp_path, summary, tag):
+    """An archive holding, at runs/p000/s1, a run finished under "old maximum" (this summary)
+    and a resume/ of "new maximum" (files tag + name); returns archive, out and the run's path."""
+    archive, out = tmp_path / "archive", tmp_path / "out"
+    d = archive / "runs" / "p000" / "s1"
+    (d / "resume").mkdir(parents=True)
+    (d / "config.toml").write_text("old maximum\n")
+    (d / "summary.json").write_text(summary)
+    (d / "resume" / "config.toml").write_text("new maximum\n")
+    for name in ga.RESUME_GZIPPED:
+        (d / "resume" / (name + ".gz")).write_bytes(gzip.compress(tag + name.encode()))
+    return archive, out, d
+
+
 def test_a_finished_save_keeps_a_resume_of_another_config_and_drops_its_own(tmp_path):
     """Machine A finished a run under a study's old maximum; machine B began it again under the
     new one and saved it unfinished. A's next save must not delete B's checkpoint; the run
     finished under the new config drops it; a stale resume/ beside a finished run of its own
     config (a save cut short) is not restored."""
-    archive, out = tmp_path / "archive", tmp_path / "out"
-    d = archive / "runs" / "p000" / "s1"
-    (d / "resume").mkdir(parents=True)
-    (d / "config.toml").write_text("old maximum\n")
-    (d / "summary.json").write_text("{}\n")
-    (d / "resume" / "config.toml").write_text("new maximum\n")
-    for name in ga.RESUME_GZIPPED:
-        (d / "resume" / (name + ".gz")).write_bytes(gzip.compress(b"B " + name.encode()))
+    archive, out, d = old_finished_and_new_in_progress(tmp_path, "{}\n", b"B ")
     a = out / "runs" / "p000" / "s1"
     a.mkdir(parents=True)
     (a / "config.toml").write_text("old maximum\n")
@@ -295,14 +302,7 @@ def test_an_unfinished_run_beside_an_older_finished_one_is_the_one_restored(tmp_
     """A study changed its maximum: the archive holds the old finished run and, saved at a stop,
     the new run in progress at the same path. Restore puts back the run in progress (the
     newer work), and a save of it, finished, replaces both."""
-    archive, out = tmp_path / "archive", tmp_path / "out"
-    d = archive / "runs" / "p000" / "s1"
-    (d / "resume").mkdir(parents=True)
-    (d / "config.toml").write_text("old maximum\n")
-    (d / "summary.json").write_text("{\"old\": true}\n")
-    (d / "resume" / "config.toml").write_text("new maximum\n")
-    for name in ga.RESUME_GZIPPED:
-        (d / "resume" / (name + ".gz")).write_bytes(gzip.compress(b"new " + name.encode()))
+    archive, out, d = old_finished_and_new_in_progress(tmp_path, "{\"old\": true}\n", b"new ")
     assert ga.archived_unfinished_runs(str(archive)) == ["runs/p000/s1"]
     ga.main(["restore", str(archive), str(out)])
     here = out / "runs" / "p000" / "s1"
