@@ -21,7 +21,7 @@ snapshots and final states are not kept. What is kept of an unfinished run (a di
 checkpoint.bin and config.toml, no summary.json), with --unfinished only: config.toml,
 checkpoint.bin and the whole timeseries.csv (a resume appends to it), in the archived run's
 resume/ (RESUME_DIR), gzipped but for config.toml; one that writes snapshots is skipped (its
-snapshots would have to travel too). A finished run's save removes the resume/ it had. `save` rewrites only what changed (a run whose files
+snapshots would have to travel too). `save` rewrites only what changed (a run whose files
 vanish while it is read, being run again, is skipped with a message). `restore` leaves alone
 every run that OUT already holds finished, and a run OUT has begun under another config (a
 study file changed since the archive was saved: its checkpoint is the newer work); it puts the
@@ -138,12 +138,15 @@ def write_if_changed(path, data):
     return True
 
 
-def holds(path, data):
-    """Whether the file at path exists and holds exactly these bytes."""
-    if not os.path.exists(path):
-        return False
-    with open(path, "rb") as f:
-        return f.read() == data
+def clear_run_outputs(run_dir):
+    """run_dir made to exist without any of a run's outputs (RUN_OUTPUTS), before a restore."""
+    os.makedirs(run_dir, exist_ok=True)
+    for name in RUN_OUTPUTS:
+        path = os.path.join(run_dir, name)
+        if os.path.isdir(path):
+            shutil.rmtree(path)
+        elif os.path.exists(path):
+            os.remove(path)
 
 
 def gzip_bytes(text):
@@ -169,7 +172,7 @@ def save_unfinished(out, archive):
             continue
         files = {"config.toml": data.pop("config.toml")}
         files.update({name + ".gz": gzip.compress(raw, compresslevel=6, mtime=0) for name, raw in data.items()})
-        if all(holds(os.path.join(dst, n), b) for n, b in files.items()):
+        if all(read_bytes(os.path.join(dst, n)) == b for n, b in files.items()):
             continue
         # The three files of one moment replace the last save's as a whole: a checkpoint beside
         # another moment's series could resume into a wrong series. Killed in between, the
@@ -247,13 +250,7 @@ def restore(archive, out):
             with open(here_config, "rb") as f, open(os.path.join(src, "config.toml"), "rb") as g:
                 if f.read() != g.read():
                     continue  # begun here under another config: its checkpoint is the newer work
-        os.makedirs(dst, exist_ok=True)
-        for name in RUN_OUTPUTS:  # an unfinished run of the same config, superseded
-            path = os.path.join(dst, name)
-            if os.path.isdir(path):
-                shutil.rmtree(path)
-            elif os.path.exists(path):
-                os.remove(path)
+        clear_run_outputs(dst)  # an unfinished run of the same config, superseded
         for name in GZIPPED_FILES:
             path = os.path.join(src, name + ".gz")
             if os.path.exists(path):
@@ -289,13 +286,7 @@ def restore_unfinished(archive, out):
             if os.path.exists(series) and os.path.getsize(series) >= archived:
                 continue
         # A finished run of another config here is an earlier run of the path: superseded.
-        os.makedirs(dst, exist_ok=True)
-        for name in RUN_OUTPUTS:
-            path = os.path.join(dst, name)
-            if os.path.isdir(path):
-                shutil.rmtree(path)
-            elif os.path.exists(path):
-                os.remove(path)
+        clear_run_outputs(dst)
         with open(here_config, "wb") as f:
             f.write(config)
         # checkpoint.bin last: a run counts as resumable only once its series is in place

@@ -56,8 +56,9 @@ class CompartmentCounter : public Observer, public TimeSeriesColumns {
 // its N_1 and N_2 columns, exactly as sampled; the crossings from its last row; the times
 // snapped back to multiples of summary.json's dt where every row lies within a quarter step of
 // one, so that the block equals the one the run itself would write), marked
-// "reanalyzed_from": "timeseries.csv" and "reanalyzed_times": "step times" (or "as written"). A time series that cannot be read or analysed leaves
-// the block as it was, with "refresh_error" saying why (once). Returns whether the summary
+// "reanalyzed_from": "timeseries.csv" and "reanalyzed_times": "step times" (or "as written").
+// A time series that cannot be read or analysed leaves the block as it was, with
+// "refresh_error" saying why (once). Returns whether the summary
 // changed; false for a summary without a segregation block or one under the current rules.
 bool refresh_segregation(const std::filesystem::path& run_dir, nlohmann::json& summary);
 
