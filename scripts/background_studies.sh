@@ -18,7 +18,8 @@
 # finished runs are mirrored in the work tree's archive/ (archive/calibration/<study>,
 # archive/repro_full/out, archive/repro_calibrated/out): at the start the archive is restored
 # into the run directories (a new machine goes on from the runs committed last time), after each
-# study and every 10 minutes the finished runs are saved into it; committing archive/ is left to the engineer (git add archive && git commit).
+# study and every 10 minutes the finished runs are saved into it; committing archive/ is left
+# to the engineer (git add archive && git commit).
 # At the stop (TERM) the runs in progress are saved too, checkpoint and all (`save
 # --unfinished`, into each run's resume/), so that a new machine goes on with them from their
 # checkpoints instead of from t = 0.
