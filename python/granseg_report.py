@@ -271,6 +271,63 @@ def rule_grows(points):
     return (AGREES if rule_exceeds(pts[-1][1], pts[-1][2], pts[0][1], pts[0][2])[0] == AGREES else UNRESOLVED), rule
 
 
+LOW_GAMMA = 3.0              # "low Gamma" of Fig. 10's rate claim: the drives below this
+LINEAR_SLOPE = (0.7, 1.3)    # "1/tau about linear in Gamma": the log-log slope inside this range
+
+
+def power_law_fit(points):
+    """Weighted least squares of ln(1/tau) against ln(Gamma): points (Gamma, tau, s.e.), weights
+    from ln(tau)'s errors se/tau. Returns (slope, its s.e., predict) or None with fewer than
+    three points or a missing error; predict(Gamma) gives (1/tau, its s.e.) on the line. The
+    errors are scaled up by sqrt(chi^2 / (n - 2)) when the points scatter beyond their errors
+    (the seeds' medians are the only error the fit knows)."""
+    if len(points) < 3 or any(t is None or not t > 0 or not (e or 0) > 0 for _, t, e in points):
+        return None
+    x = [math.log(g) for g, _, _ in points]
+    y = [-math.log(t) for _, t, _ in points]
+    w = [(t / e) ** 2 for _, t, e in points]
+    sw = sum(w)
+    mx = sum(wi * xi for wi, xi in zip(w, x)) / sw
+    my = sum(wi * yi for wi, yi in zip(w, y)) / sw
+    sxx = sum(wi * (xi - mx) ** 2 for wi, xi in zip(w, x))
+    slope = sum(wi * (xi - mx) * (yi - my) for wi, xi, yi in zip(w, x, y)) / sxx
+    chi2 = sum(wi * (yi - my - slope * (xi - mx)) ** 2 for wi, xi, yi in zip(w, x, y))
+    scale = max(1.0, chi2 / (len(points) - 2))
+
+    def predict(gamma):
+        d = math.log(gamma) - mx
+        rate = math.exp(my + slope * d)
+        return rate, rate * math.sqrt(scale * (1.0 / sw + d * d / sxx))
+    return slope, math.sqrt(scale / sxx), predict
+
+
+def rule_rate_linear_then_saturating(points):
+    """ "1/tau about linear in Gamma at low Gamma, then saturating": points (Gamma, tau, s.e.).
+    Two parts, combined: "linear", the slope of ln(1/tau) against ln(Gamma) over
+    Gamma < LOW_GAMMA by rule_interval inside LINEAR_SLOPE; "saturates", 1/tau at the largest
+    Gamma below that line extended, by rule_exceeds (agrees: below by more than 3 combined s.e.;
+    differs: above by as much; a rate that keeps to the line is not resolved). Returns
+    (verdict, rule, parts): parts holds "slope" and "slope_se" (None with fewer than three
+    low-Gamma points), "linear" and "saturates" (verdicts), "top" (the largest Gamma) and
+    "rate" and "line" there, each (value, s.e.), when there is a Gamma at or above LOW_GAMMA."""
+    rule = (f"slope of ln(1/tau) vs ln Γ over Γ < {LOW_GAMMA:g} ± {K_INTERVAL:g} s.e. inside "
+            f"[{LINEAR_SLOPE[0]:g}, {LINEAR_SLOPE[1]:g}], and 1/tau at the largest Γ below that line by more "
+            f"than {K_SIGNIFICANT:g} combined s.e.")
+    parts = {"slope": None, "slope_se": None, "linear": UNRESOLVED, "saturates": UNRESOLVED}
+    fit = power_law_fit([p for p in points if p[0] < LOW_GAMMA])
+    if fit is None:
+        return UNRESOLVED, rule, parts
+    parts["slope"], parts["slope_se"], predict = fit
+    parts["linear"] = rule_interval(parts["slope"], parts["slope_se"], *LINEAR_SLOPE)[0]
+    top = max(points)
+    if top[0] >= LOW_GAMMA:
+        parts["top"] = top[0]
+        parts["line"] = predict(top[0])
+        parts["rate"] = (1.0 / top[1], top[2] / top[1] ** 2)
+        parts["saturates"] = rule_exceeds(*parts["line"], *parts["rate"])[0]
+    return combine([parts["linear"], parts["saturates"]]), rule, parts
+
+
 def rule_onset(quiet, segregated, lo, hi):
     """The onset of segregation: quiet (not segregated) and segregated N; the onset lies between
     the largest quiet N below the smallest segregated one and that one. agrees when that
@@ -896,7 +953,10 @@ class Report:
         else:
             self.result(*claims[0], text, v, "" if v == AGREES else "eps varies with Gamma beyond its errors", rule)
         taus = [(gamma(st, p),) + st.tau(p) + (st.evidence(p),) for p in zero]
-        rule = "tau (median over seeds) ≥ 10 s at every Γ and inside [30, 300] s for Γ < 1 (± 2 s.e.); 1/tau ∝ Γ^slope reported"
+        shape_v, shape_rule, shape = rule_rate_linear_then_saturating(
+            [(g, t, e) for g, t, e, *_ in taus if t is not None])
+        rule = ("tau (median over seeds) ≥ 10 s at every Γ and inside [30, 300] s for Γ < 1 (± 2 s.e.); "
+                + shape_rule)
         blocked = [(g, ev.unresolved_because() or ("tau censored: " + (f"≥ {fmt(b_)} s" if b_ else "no waiting time")))
                    for g, t, e, b_, ev in taus if ev.unresolved_because() or t is None]
         if not st:
@@ -907,12 +967,30 @@ class Report:
         else:
             slope, _, _ = linear_fit([math.log(g) for g, *_ in taus], [-math.log(t) for _, t, *_ in taus])
             text = ", ".join(f"Γ = {g:.2g}: tau {fmt(t, e)} s" for g, t, e, *_ in taus)
-            text += f"; 1/tau ∝ Γ^{slope:.2f} (paper: ~Γ^1 at low Γ; zero-g scaling of the equations, brief §7: Γ^0.5)"
-            verdicts = [rule_interval(t, e, 10, math.inf)[0] for g, t, e, *_ in taus]
-            verdicts += [rule_interval(t, e, 30, 300)[0] for g, t, e, *_ in taus if g < 1]
-            v = combine(verdicts)
-            self.result(*claims[1], text, v, "" if v == AGREES else ("tau outside the ranges" if v == DIFFERS else
-                                                                     "tau within errors of a bound"), rule)
+            text += f"; 1/tau ∝ Γ^{slope:.2f} over every Γ"
+            if shape["slope"] is not None:
+                text += f", Γ^{fmt(shape['slope'], shape['slope_se'], 2)} over Γ < {LOW_GAMMA:g}"
+            if "top" in shape:
+                text += (f"; at Γ = {shape['top']:.2g} 1/tau {fmt(*shape['rate'], 2)} /s, the low-Γ line "
+                         f"{fmt(*shape['line'], 2)} /s")
+            text += " (paper: ~Γ^1 at low Γ, then saturating; zero-g scaling of the equations, brief §7: Γ^0.5)"
+            bounds = [combine([rule_interval(t, e, 10, math.inf)[0]] + ([rule_interval(t, e, 30, 300)[0]] if g < 1 else []))
+                      for g, t, e, *_ in taus]
+            v = combine(bounds + [shape_v])
+            reasons = {DIFFERS: [], UNRESOLVED: []}
+            if shape["linear"] != AGREES:
+                reasons[shape["linear"]].append(
+                    ("the low-Γ slope is not about 1" if shape["linear"] == DIFFERS else
+                     "the low-Γ slope within errors of a bound of its range") + " (the zero-g scaling, tau ∝ 1/f, gives 0.5)")
+            if shape["saturates"] != AGREES:
+                reasons[shape["saturates"]].append("1/tau at the largest Γ " + (
+                    "above the low-Γ line" if shape["saturates"] == DIFFERS else "within errors of the low-Γ line"))
+            for g_, b_v in zip((g for g, *_ in taus), bounds):
+                if b_v != AGREES:
+                    reasons[b_v].append(f"tau at Γ = {g_:.2g} " + ("outside its range" if b_v == DIFFERS else
+                                                                    "within errors of a bound"))
+            reasons = reasons[DIFFERS] + reasons[UNRESOLVED]
+            self.result(*claims[1], text, v, "" if v == AGREES else "; ".join(reasons), rule)
         ge = [(gamma(stg, p),) + stg.eps(p) + (stg.stat(p, "eps_raw_mean"), stg.stat(p, "eps_raw_stderr")) for p in grav]
         if ge:
             text = ", ".join(f"Γ = {g:.2g}: {eps_text(e, err, ev, raw, re_)} ({ev.flag()})" for g, e, err, ev, raw, re_ in ge)

@@ -7,6 +7,7 @@ combined standard errors for a difference). Run by scripts/test.sh:
 """
 import csv
 import json
+import math
 import os
 import sys
 
@@ -213,3 +214,57 @@ def test_seeds_to_place():
     assert gr.seeds_to_place(300.0, 64.0, 3, (100, 300)) is None   # on the bound: no number of seeds
     assert gr.seeds_to_place(322.0, None, 3, (100, 300)) is None
     assert gr.seeds_to_place(350.0, 30.0, 3, (100, 300)) == 5       # (2 x 30 sqrt(3) / 50)^2 = 4.3
+
+
+def test_power_law_fit():
+    # Points exactly on 1/tau = 0.01 Gamma^0.8 with 10 % errors: the slope comes back, and its
+    # error is 1 / sqrt(sum w (x - mean x)^2) with w = 1 / 0.1^2 = 100 and x = ln(0.5), 0, ln(2)
+    # (mean 0): 1 / sqrt(200 ln(2)^2) = 0.1020; no scatter beyond the errors, so no scaling.
+    pts = [(g, 100.0 * g ** -0.8, 10.0 * g ** -0.8) for g in (0.5, 1.0, 2.0)]
+    slope, slope_se, predict = gr.power_law_fit(pts)
+    assert slope == pytest.approx(0.8, abs=1e-12)
+    assert slope_se == pytest.approx(1.0 / math.sqrt(200.0 * math.log(2.0) ** 2), rel=1e-12)
+    rate, rate_se = predict(4.0)
+    assert rate == pytest.approx(0.01 * 4.0 ** 0.8, rel=1e-12)
+    # ln(rate)'s variance at x = ln 4: 1/sum w + x^2 / Sxx = 1/300 + ln(4)^2 / (200 ln(2)^2) = 1/300 + 0.02
+    assert rate_se == pytest.approx(rate * math.sqrt(1.0 / 300 + 0.02), rel=1e-12)
+    assert gr.power_law_fit(pts[:2]) is None                      # two points: no error for the slope
+    assert gr.power_law_fit(pts[:2] + [(2.0, 57.0, None)]) is None  # a missing error
+
+
+def test_power_law_fit_scales_errors_by_the_scatter():
+    # Equal 1 % errors but points off any line: the slope's error grows by sqrt(chi^2 / (n - 2)).
+    pts = [(0.5, 200.0, 2.0), (1.0, 80.0, 0.8), (2.0, 50.0, 0.5)]
+    slope, slope_se, _ = gr.power_law_fit(pts)
+    x = [math.log(0.5), 0.0, math.log(2.0)]
+    y = [-math.log(t) for _, t, _ in pts]
+    b = sum(xi * yi for xi, yi in zip(x, y)) / sum(xi * xi for xi in x)   # mean x = 0
+    chi2 = sum(((yi - sum(y) / 3 - b * xi) / 0.01) ** 2 for xi, yi in zip(x, y))
+    assert slope == pytest.approx(b, rel=1e-12)
+    assert slope_se == pytest.approx(math.sqrt(chi2 / 1.0) / math.sqrt(sum((xi / 0.01) ** 2 for xi in x)), rel=1e-9)
+
+
+def test_rate_linear_then_saturating():
+    def taus(exponent, err, gammas=(0.5, 1.0, 2.0)):
+        return [(g, 100.0 * g ** -exponent, err * 100.0 * g ** -exponent) for g in gammas]
+    # Linear at low Gamma (slope 1 +- 0.03), and at Gamma = 10 1/tau = 1/30 where the line says 1/10.
+    v, _, parts = gr.rule_rate_linear_then_saturating(taus(1.0, 0.03) + [(10.0, 30.0, 1.0)])
+    assert (v, parts["linear"], parts["saturates"]) == (A, A, A)
+    assert parts["slope"] == pytest.approx(1.0)
+    # The zero-g scaling, 1/tau as Gamma^0.5 throughout: the slope 0.5 +- 0.03 is not about 1, and
+    # Gamma = 10 keeps to the line (the saturation part cannot tell).
+    v, _, parts = gr.rule_rate_linear_then_saturating(taus(0.5, 0.03, (0.5, 1.0, 2.0, 5.0, 10.0)))
+    assert (v, parts["linear"], parts["saturates"]) == (D, D, U)
+    # Linear all the way: the low-Gamma part agrees, the saturation is not resolved.
+    v, _, parts = gr.rule_rate_linear_then_saturating(taus(1.0, 0.03, (0.5, 1.0, 2.0, 10.0)))
+    assert (v, parts["linear"], parts["saturates"]) == (U, A, U)
+    # Faster than the line at the top: 1/tau = 1/2 at Gamma = 10 where the line says 1/10.
+    v, _, parts = gr.rule_rate_linear_then_saturating(taus(1.0, 0.03) + [(10.0, 2.0, 0.1)])
+    assert (v, parts["saturates"]) == (D, D)
+    # 40 % errors: the slope 1 +- 0.4 straddles the range.
+    v, _, parts = gr.rule_rate_linear_then_saturating(taus(1.0, 0.4))
+    assert (v, parts["linear"]) == (U, U)
+    assert "top" not in parts   # no Gamma at or above LOW_GAMMA
+    # Fewer than three low-Gamma points: no slope.
+    v, _, parts = gr.rule_rate_linear_then_saturating(taus(1.0, 0.03, (0.5, 1.0)) + [(10.0, 30.0, 1.0)])
+    assert v == U and parts["slope"] is None
