@@ -275,30 +275,62 @@ LOW_GAMMA = 3.0              # "low Gamma" of Fig. 10's rate claim: the drives b
 LINEAR_SLOPE = (0.7, 1.3)    # "1/tau about linear in Gamma": the log-log slope inside this range
 
 
-def power_law_fit(points):
-    """Weighted least squares of ln(1/tau) against ln(Gamma): points (Gamma, tau, s.e.), weights
-    from ln(tau)'s errors se/tau. Returns (slope, its s.e., predict) or None with fewer than
-    three points or a missing error; predict(Gamma) gives (1/tau, its s.e.) on the line. The
-    errors are scaled up by sqrt(chi^2 / (n - 2)) when the points scatter beyond their errors
-    (the seeds' medians are the only error the fit knows)."""
-    if len(points) < 3 or any(t is None or not t > 0 or not (e or 0) > 0 for _, t, e in points):
+def weighted_line(x, y, err):
+    """Weighted least squares of y on x, weights 1/err^2. Returns (slope, its s.e., predict) or
+    None with fewer than three points or an error missing or zero; predict(x) gives the line's
+    (value, s.e.) there. The errors are scaled up by sqrt(chi^2 / (n - 2)) when the points scatter
+    beyond them (each point's error is its seeds' spread, which a trend's residuals can exceed)."""
+    if len(x) < 3 or any(e is None or not e > 0 for e in err):
         return None
-    x = [math.log(g) for g, _, _ in points]
-    y = [-math.log(t) for _, t, _ in points]
-    w = [(t / e) ** 2 for _, t, e in points]
+    w = [1.0 / e ** 2 for e in err]
     sw = sum(w)
     mx = sum(wi * xi for wi, xi in zip(w, x)) / sw
     my = sum(wi * yi for wi, yi in zip(w, y)) / sw
     sxx = sum(wi * (xi - mx) ** 2 for wi, xi in zip(w, x))
     slope = sum(wi * (xi - mx) * (yi - my) for wi, xi, yi in zip(w, x, y)) / sxx
     chi2 = sum(wi * (yi - my - slope * (xi - mx)) ** 2 for wi, xi, yi in zip(w, x, y))
-    scale = max(1.0, chi2 / (len(points) - 2))
+    scale = max(1.0, chi2 / (len(x) - 2))
+
+    def predict(at):
+        d = at - mx
+        return my + slope * d, math.sqrt(scale * (1.0 / sw + d * d / sxx))
+    return slope, math.sqrt(scale / sxx), predict
+
+
+def power_law_fit(points):
+    """weighted_line of ln(1/tau) on ln(Gamma): points (Gamma, tau, s.e.), ln(tau)'s errors
+    se/tau. Returns (slope, its s.e., predict) or None (as weighted_line, or a tau not
+    positive); predict(Gamma) gives (1/tau, its s.e.) on the line."""
+    if any(t is None or not t > 0 for _, t, _ in points):
+        return None
+    fit = weighted_line([math.log(g) for g, _, _ in points], [-math.log(t) for _, t, _ in points],
+                        [None if e is None else e / t for _, t, e in points])
+    if fit is None:
+        return None
+    slope, slope_se, line = fit
 
     def predict(gamma):
-        d = math.log(gamma) - mx
-        rate = math.exp(my + slope * d)
-        return rate, rate * math.sqrt(scale * (1.0 / sw + d * d / sxx))
-    return slope, math.sqrt(scale / sxx), predict
+        y, ye = line(math.log(gamma))
+        return math.exp(y), math.exp(y) * ye
+    return slope, slope_se, predict
+
+
+def rule_trend(points, sign, what="y", against="x"):
+    """ "y grows (sign +1) / falls (sign -1) with x": points (x, y, s.e.); the weighted_line's
+    slope has that sign beyond 3 s.e. (agrees), the other sign beyond 3 s.e. (differs), else not
+    resolved; so is a set of points weighted_line cannot fit. Returns (verdict, rule, slope,
+    slope s.e.)."""
+    rule = (f"slope of {what} against {against} (weighted fit, all points) {'above' if sign > 0 else 'below'} 0 "
+            f"by {K_SIGNIFICANT:g} s.e.")
+    fit = weighted_line([p[0] for p in points], [p[1] for p in points], [p[2] for p in points])
+    if fit is None:
+        return UNRESOLVED, rule, None, None
+    slope, se = fit[0], fit[1]
+    if sign * slope > K_SIGNIFICANT * se:
+        return AGREES, rule, slope, se
+    if -sign * slope > K_SIGNIFICANT * se:
+        return DIFFERS, rule, slope, se
+    return UNRESOLVED, rule, slope, se
 
 
 def rule_rate_linear_then_saturating(points):
@@ -1074,16 +1106,21 @@ class Report:
             tv = [(x, t, te, b_, ev) for x, e, err, ev, t, te, b_ in cv]
             text = ", ".join(f"x_l = {x:.0f} mm: " + (f"{fmt(t, te)} s" if t is not None else
                                                        f"≥ {fmt(b_)} s (censored)" if b_ else "–") for x, t, te, b_, ev in tv)
-            rule = f"tau at the smallest x_l exceeds tau at the largest by {K_SIGNIFICANT:g} combined s.e. (medians over seeds)"
-            blocked = [(x, ev.unresolved_because() or "tau censored") for x, t, te, b_, ev in (tv[0], tv[-1])
+            v, rule, slope, slope_se = rule_trend([(x, t, te) for x, t, te, b_, ev in tv if t is not None], -1,
+                                                  "tau (medians over seeds)", "x_l")
+            rule += "; every x_l resolved, none censored"
+            blocked = [(x, ev.unresolved_because() or "tau censored") for x, t, te, b_, ev in tv
                        if ev.unresolved_because() or t is None]
-            if blocked or len(tv) < 2:
+            if blocked or len(tv) < 3:
                 self.result(*claims[1], text or "–", UNRESOLVED,
-                            "; ".join(f"x_l = {x:.0f} mm: {why}" for x, why in blocked) or "fewer than two positions", rule)
+                            "; ".join(f"x_l = {x:.0f} mm: {why}" for x, why in blocked) or "fewer than three positions", rule)
             else:
-                v, _ = rule_exceeds(tv[0][1], tv[0][2], tv[-1][1], tv[-1][2])
-                self.result(*claims[1], text, v, "" if v == AGREES else ("tau does not fall with x_l" if v == DIFFERS
-                                                                         else "within the errors"), rule)
+                if slope is not None:
+                    text += f"; slope {fmt(slope, slope_se, 2)} s per mm"
+                self.result(*claims[1], text, v, "" if v == AGREES else (
+                    "tau grows as the window moves away from the cool end" if v == DIFFERS else
+                    "the slope within the errors" if slope is not None else "a position without a tau error (one seed)"),
+                    rule)
         if zero and grav:
             cz, cg = curve(zero), curve(grav)
             blocked = blocked_by(cz) + blocked_by(cg)

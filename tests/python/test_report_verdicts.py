@@ -268,3 +268,16 @@ def test_rate_linear_then_saturating():
     # Fewer than three low-Gamma points: no slope.
     v, _, parts = gr.rule_rate_linear_then_saturating(taus(1.0, 0.03, (0.5, 1.0)) + [(10.0, 30.0, 1.0)])
     assert v == U and parts["slope"] is None
+
+
+def test_trend():
+    # tau = 100 - 2 x_l with 1 s errors at x_l = 10, 20, 30: slope -2 +- 1/sqrt(200) = 0.071 (the
+    # weighted spread of x about its mean 20 is 100 + 0 + 100), far below 0: falls.
+    falling = [(10.0, 80.0, 1.0), (20.0, 60.0, 1.0), (30.0, 40.0, 1.0)]
+    v, _, slope, se = gr.rule_trend(falling, -1)
+    assert v == A and slope == pytest.approx(-2.0) and se == pytest.approx(1.0 / math.sqrt(200.0))
+    assert gr.rule_trend(falling, +1)[0] == D
+    # The same line with 10 s errors: 0.71 per unit, 2.8 of them: not beyond 3.
+    assert gr.rule_trend([(x, t, 10.0) for x, t, _ in falling], -1)[0] == U
+    assert gr.rule_trend(falling[:2], -1)[0] == U                        # two points
+    assert gr.rule_trend(falling[:2] + [(30.0, 40.0, None)], -1)[0] == U  # one seed: no error
