@@ -277,7 +277,7 @@ LINEAR_SLOPE = (0.7, 1.3)    # "1/tau about linear in Gamma": the log-log slope 
 
 def weighted_line(x, y, err):
     """Weighted least squares of y on x, weights 1/err^2. Returns (slope, its s.e., predict) or
-    None with fewer than three points or an error missing or zero; predict(x) gives the line's
+    None with fewer than three points, an error missing or zero, or a single x; predict(x) gives the line's
     (value, s.e.) there. The errors are scaled up by sqrt(chi^2 / (n - 2)) when the points scatter
     beyond them (each point's error is its seeds' spread, which a trend's residuals can exceed)."""
     if len(x) < 3 or any(e is None or not e > 0 for e in err):
@@ -287,6 +287,8 @@ def weighted_line(x, y, err):
     mx = sum(wi * xi for wi, xi in zip(w, x)) / sw
     my = sum(wi * yi for wi, yi in zip(w, y)) / sw
     sxx = sum(wi * (xi - mx) ** 2 for wi, xi in zip(w, x))
+    if not sxx > 0:
+        return None
     slope = sum(wi * (xi - mx) * (yi - my) for wi, xi, yi in zip(w, x, y)) / sxx
     chi2 = sum(wi * (yi - my - slope * (xi - mx)) ** 2 for wi, xi, yi in zip(w, x, y))
     scale = max(1.0, chi2 / (len(x) - 2))
@@ -334,29 +336,47 @@ def rule_trend(points, sign, what="y", against="x"):
 
 
 def rule_rate_linear_then_saturating(points):
-    """ "1/tau about linear in Gamma at low Gamma, then saturating": points (Gamma, tau, s.e.).
-    Two parts, combined: "linear", the slope of ln(1/tau) against ln(Gamma) over
-    Gamma < LOW_GAMMA by rule_interval inside LINEAR_SLOPE; "saturates", 1/tau at the largest
-    Gamma below that line extended, by rule_exceeds (agrees: below by more than 3 combined s.e.;
-    differs: above by as much; a rate that keeps to the line is not resolved). Returns
-    (verdict, rule, parts): parts holds "slope" and "slope_se" (None with fewer than three
-    low-Gamma points), "linear" and "saturates" (verdicts), "top" (the largest Gamma) and
-    "rate" and "line" there, each (value, s.e.), when there is a Gamma at or above LOW_GAMMA."""
-    rule = (f"slope of ln(1/tau) vs ln Γ over Γ < {LOW_GAMMA:g} ± {K_INTERVAL:g} s.e. inside "
-            f"[{LINEAR_SLOPE[0]:g}, {LINEAR_SLOPE[1]:g}], and 1/tau at the largest Γ below that line by more "
-            f"than {K_SIGNIFICANT:g} combined s.e.")
-    parts = {"slope": None, "slope_se": None, "linear": UNRESOLVED, "saturates": UNRESOLVED}
-    fit = power_law_fit([p for p in points if p[0] < LOW_GAMMA])
+    """ "1/tau about linear in Gamma at low Gamma, then saturating": points (Gamma, tau, s.e.;
+    the s.e. None where a seed is censored or only one seed has a tau). Two parts, combined:
+    "linear", the slope of ln(1/tau) against ln(Gamma) over the drives below LOW_GAMMA (at least
+    three, each with an error) by rule_interval inside LINEAR_SLOPE; "saturates", 1/tau at the
+    largest Gamma below that line extended, by rule_exceeds (agrees: below by more than 3
+    combined s.e.; differs: above by as much; a rate that keeps to the line is not resolved).
+    Returns (verdict, rule, parts): parts holds "slope" and "slope_se" (None without a fit),
+    "linear" and "saturates" (verdicts), "why" ({part: reason} for each part not agreeing), and
+    "top" (the largest Gamma) with "rate" and "line" there, each (value, s.e.), when they exist."""
+    rule = (f"slope of ln(1/tau) vs ln Γ over the drives below Γ = {LOW_GAMMA:g} (at least three) ± {K_INTERVAL:g} "
+            f"s.e. inside [{LINEAR_SLOPE[0]:g}, {LINEAR_SLOPE[1]:g}], and 1/tau at the largest Γ below that line by "
+            f"more than {K_SIGNIFICANT:g} combined s.e.")
+    parts = {"slope": None, "slope_se": None, "linear": UNRESOLVED, "saturates": UNRESOLVED, "why": {}}
+    low = [p for p in points if p[0] < LOW_GAMMA]
+    fit = power_law_fit(low)
     if fit is None:
+        parts["why"]["linear"] = (f"no slope: {len(low)} drives below Γ = {LOW_GAMMA:g}" if len(low) < 3 else
+                                  f"no slope: a drive below Γ = {LOW_GAMMA:g} without a tau error")
+        parts["why"]["saturates"] = "no low-Γ line to compare with"
         return UNRESOLVED, rule, parts
     parts["slope"], parts["slope_se"], predict = fit
     parts["linear"] = rule_interval(parts["slope"], parts["slope_se"], *LINEAR_SLOPE)[0]
+    if parts["linear"] == DIFFERS:
+        parts["why"]["linear"] = ("the low-Γ slope below" if parts["slope"] < LINEAR_SLOPE[0] else
+                                  "the low-Γ slope above") + " the range of 'about linear'"
+    elif parts["linear"] == UNRESOLVED:
+        parts["why"]["linear"] = "the low-Γ slope within errors of a bound of its range"
     top = max(points)
-    if top[0] >= LOW_GAMMA:
+    if top[0] < LOW_GAMMA:
+        parts["why"]["saturates"] = f"no drive at or above Γ = {LOW_GAMMA:g}"
+    elif top[2] is None:
+        parts["top"] = top[0]
+        parts["why"]["saturates"] = f"tau at Γ = {top[0]:.2g} without an error"
+    else:
         parts["top"] = top[0]
         parts["line"] = predict(top[0])
         parts["rate"] = (1.0 / top[1], top[2] / top[1] ** 2)
         parts["saturates"] = rule_exceeds(*parts["line"], *parts["rate"])[0]
+        if parts["saturates"] != AGREES:
+            parts["why"]["saturates"] = f"1/tau at Γ = {top[0]:.2g} " + (
+                "above the low-Γ line" if parts["saturates"] == DIFFERS else "within errors of the low-Γ line")
     return combine([parts["linear"], parts["saturates"]]), rule, parts
 
 
@@ -997,26 +1017,26 @@ class Report:
             self.result(*claims[1], ", ".join(f"Γ = {g:.2g}: tau {fmt(t, e)}" for g, t, e, *_ in taus) or "–", UNRESOLVED,
                         "; ".join(f"Γ = {g:.2g}: {why}" for g, why in blocked) or "fewer than two Γ values", rule)
         else:
-            slope, _, _ = linear_fit([math.log(g) for g, *_ in taus], [-math.log(t) for _, t, *_ in taus])
             text = ", ".join(f"Γ = {g:.2g}: tau {fmt(t, e)} s" for g, t, e, *_ in taus)
-            text += f"; 1/tau ∝ Γ^{slope:.2f} over every Γ"
+            every = power_law_fit([(g, t, e) for g, t, e, *_ in taus])
+            if every is not None:
+                text += f"; 1/tau ∝ Γ^{fmt(every[0], every[1], 2)} over every Γ"
             if shape["slope"] is not None:
-                text += f", Γ^{fmt(shape['slope'], shape['slope_se'], 2)} over Γ < {LOW_GAMMA:g}"
-            if "top" in shape:
+                text += f", Γ^{fmt(shape['slope'], shape['slope_se'], 2)} below Γ = {LOW_GAMMA:g}"
+            if "line" in shape:
                 text += (f"; at Γ = {shape['top']:.2g} 1/tau {fmt(*shape['rate'], 2)} /s, the low-Γ line "
                          f"{fmt(*shape['line'], 2)} /s")
-            text += " (paper: ~Γ^1 at low Γ, then saturating; zero-g scaling of the equations, brief §7: Γ^0.5)"
+            text += (" (weighted fits of ln(1/tau) on ln Γ; paper: ~Γ^1 at low Γ, then saturating; zero-g scaling of "
+                     "the equations, brief §7: Γ^0.5)")
             bounds = [combine([rule_interval(t, e, 10, math.inf)[0]] + ([rule_interval(t, e, 30, 300)[0]] if g < 1 else []))
                       for g, t, e, *_ in taus]
             v = combine(bounds + [shape_v])
             reasons = {DIFFERS: [], UNRESOLVED: []}
-            if shape["linear"] != AGREES:
-                reasons[shape["linear"]].append(
-                    ("the low-Γ slope is not about 1" if shape["linear"] == DIFFERS else
-                     "the low-Γ slope within errors of a bound of its range") + " (the zero-g scaling, tau ∝ 1/f, gives 0.5)")
-            if shape["saturates"] != AGREES:
-                reasons[shape["saturates"]].append("1/tau at the largest Γ " + (
-                    "above the low-Γ line" if shape["saturates"] == DIFFERS else "within errors of the low-Γ line"))
+            for part in ("linear", "saturates"):
+                if shape[part] != AGREES:
+                    reasons[shape[part]].append(shape["why"][part])
+            if shape["linear"] == DIFFERS and shape["slope"] < LINEAR_SLOPE[0]:
+                reasons[DIFFERS][-1] += " (the zero-g scaling, tau ∝ 1/f, gives 0.5)"
             for g_, b_v in zip((g for g, *_ in taus), bounds):
                 if b_v != AGREES:
                     reasons[b_v].append(f"tau at Γ = {g_:.2g} " + ("outside its range" if b_v == DIFFERS else
@@ -1108,9 +1128,10 @@ class Report:
                                                        f"≥ {fmt(b_)} s (censored)" if b_ else "–") for x, t, te, b_, ev in tv)
             v, rule, slope, slope_se = rule_trend([(x, t, te) for x, t, te, b_, ev in tv if t is not None], -1,
                                                   "tau (medians over seeds)", "x_l")
-            rule += "; every x_l resolved, none censored"
-            blocked = [(x, ev.unresolved_because() or "tau censored") for x, t, te, b_, ev in tv
-                       if ev.unresolved_because() or t is None]
+            rule += "; every x_l resolved, none censored (each tau with an error)"
+            blocked = [(x, ev.unresolved_because() or ("tau censored" if t is None else
+                                                          "tau without an error (a seed censored, or one seed)"))
+                       for x, t, te, b_, ev in tv if ev.unresolved_because() or t is None or te is None]
             if blocked or len(tv) < 3:
                 self.result(*claims[1], text or "–", UNRESOLVED,
                             "; ".join(f"x_l = {x:.0f} mm: {why}" for x, why in blocked) or "fewer than three positions", rule)
@@ -1119,8 +1140,7 @@ class Report:
                     text += f"; slope {fmt(slope, slope_se, 2)} s per mm"
                 self.result(*claims[1], text, v, "" if v == AGREES else (
                     "tau grows as the window moves away from the cool end" if v == DIFFERS else
-                    "the slope within the errors" if slope is not None else "a position without a tau error (one seed)"),
-                    rule)
+                    "the slope within the errors" if slope is not None else "no slope: the positions coincide"), rule)
         if zero and grav:
             cz, cg = curve(zero), curve(grav)
             blocked = blocked_by(cz) + blocked_by(cg)

@@ -281,3 +281,83 @@ def test_trend():
     assert gr.rule_trend([(x, t, 10.0) for x, t, _ in falling], -1)[0] == U
     assert gr.rule_trend(falling[:2], -1)[0] == U                        # two points
     assert gr.rule_trend(falling[:2] + [(30.0, 40.0, None)], -1)[0] == U  # one seed: no error
+
+
+def test_weighted_line_weights_by_the_errors():
+    # Three points, the middle one 10 times as precise: weights 1, 100, 1 (errors 1, 0.1, 1).
+    # By hand: mean x = (0 + 100 + 2) / 102 = 1, mean y = (0 + 100 * 1 + 4) / 102 = 104 / 102;
+    # Sxx = 1 + 0 + 1 = 2; Sxy = (-1)(0 - 104/102) + 0 + (1)(4 - 104/102) = 4: slope 2, s.e. 1/sqrt(2)
+    # before scaling; chi^2 = (0 - (104/102 - 2))^2 + 100 (1 - 104/102)^2 + (4 - (104/102 + 2))^2
+    # = 0.961 + 0.038 + 0.961 = 1.96 over n - 2 = 1, so the errors scale by sqrt(1.96)).
+    slope, se, predict = gr.weighted_line([0.0, 1.0, 2.0], [0.0, 1.0, 4.0], [1.0, 0.1, 1.0])
+    my = 104.0 / 102.0
+    chi2 = (0 - (my - 2)) ** 2 + 100 * (1 - my) ** 2 + (4 - (my + 2)) ** 2
+    assert slope == pytest.approx(2.0, rel=1e-12)
+    assert se == pytest.approx(math.sqrt(chi2 / 1.0) / math.sqrt(2.0), rel=1e-12)
+    # At x = 3 (2 from the weighted mean): my + 2 slope, variance scale (1/102 + 4/2).
+    y, ye = predict(3.0)
+    assert y == pytest.approx(my + 4.0, rel=1e-12)
+    assert ye == pytest.approx(math.sqrt(chi2 * (1.0 / 102 + 2.0)), rel=1e-12)
+    assert gr.weighted_line([1.0, 1.0, 1.0], [0.0, 1.0, 2.0], [1.0, 1.0, 1.0]) is None   # one x: no slope
+
+
+def test_rate_rule_without_errors_says_why():
+    pts = [(g, 100.0 * g ** -0.5, 3.0 * g ** -0.5) for g in (0.5, 1.0, 2.0)]
+    # The largest Gamma with a tau but no error (a seed censored): no saturation verdict, no crash.
+    v, _, parts = gr.rule_rate_linear_then_saturating(pts + [(10.0, 53.6, None)])
+    assert (v, parts["linear"], parts["saturates"]) == (D, D, U)
+    assert "without an error" in parts["why"]["saturates"] and "below the range" in parts["why"]["linear"]
+    # A low drive without an error: no slope at all.
+    v, _, parts = gr.rule_rate_linear_then_saturating(pts[:2] + [(2.0, 70.0, None), (10.0, 30.0, 1.0)])
+    assert v == U and parts["slope"] is None and "without a tau error" in parts["why"]["linear"]
+    # Only drives below LOW_GAMMA: the saturation part says there is none above.
+    v, _, parts = gr.rule_rate_linear_then_saturating(pts)
+    assert parts["saturates"] == U and "no drive at or above" in parts["why"]["saturates"]
+
+
+def fig10_dir(tmp_path, taus):
+    """A synthetic fig10 study: {Gamma: (tau median, tau_stderr of the mean or "")}, three
+    segregated seeds each, eps 0.30."""
+    root = tmp_path / "reproduce"
+    st = root / "fig10_eps_tau_vs_gamma"
+    (root).mkdir(parents=True)
+    (root / "reproduce.json").write_text(json.dumps({"mode": "full", "build": "test", "studies": [
+        {"name": st.name, "points": len(taus), "seeds": 3, "runs": 3 * len(taus)}]}))
+    points, stats, results = [], [], []
+    for k, (gamma, (tau, tau_se)) in enumerate(sorted(taus.items())):
+        p = f"p{k:03d}"
+        points.append({"point": p, "values": {"drive.frequency": str(gamma)}})
+        stats.append({"point": p, "runs": 3, "segregated_runs": 3, "not_segregated_runs": 0, "not_resolved_runs": 0,
+                      "still_changing_runs": 0, "eps_mean": 0.30, "eps_stderr": 0.002, "eps_raw_mean": 0.30,
+                      "eps_raw_stderr": 0.002, "tau_median": tau, "tau_stderr": tau_se, "tau_lower_bound": ""})
+        for seed in (1, 2, 3):
+            results.append({"point": p, "seed": seed})
+            run = st / "runs" / p / f"s{seed}"
+            run.mkdir(parents=True)
+            (run / "summary.json").write_text(json.dumps({
+                "N": 2400, "simulated_time": 600.0, "drive": {"Gamma": gamma, "amplitude": 0.003, "frequency": 10.0},
+                "segregation": {"verdict": "segregated", "eps_raw": 0.3}}))
+            (run / "timeseries.csv").write_text("t,eps_1\n0,0\n1,0.1\n2,0.3\n")
+    (st / "points.json").write_text(json.dumps(points))
+    write_csv(st / "points.csv", stats)
+    write_csv(st / "results.csv", results)
+    return str(root)
+
+
+def test_fig10_rate_row_from_a_synthetic_table(tmp_path):
+    # tau = 150 s / sqrt(Gamma), the zero-g scaling, with 2 % errors (tau_stderr is the mean's;
+    # the median's is 1.25 times it): slope 0.5, far below 0.7, so the row differs, and says why.
+    taus = {g: (150.0 / math.sqrt(g), 0.02 * 150.0 / math.sqrt(g) / gr.MEDIAN_SE_FACTOR)
+            for g in (0.5, 1.0, 2.0, 5.0, 10.0)}
+    r = gr.Report(fig10_dir(tmp_path / "a", taus))
+    r.fig10()
+    row = next(x for x in r.rows if x[1].startswith("zero g: 1/tau"))
+    assert row[4] == D
+    assert "Γ^0.5 ± 0.0" in row[2] and "below the range" in row[5]
+    # The largest Gamma with a censored seed (tau but no error): the row is built, not a crash, and
+    # the saturation part says it has no error.
+    taus[10.0] = (47.4, "")
+    r = gr.Report(fig10_dir(tmp_path / "b", taus))
+    r.fig10()
+    row = next(x for x in r.rows if x[1].startswith("zero g: 1/tau"))
+    assert row[4] == D and "without an error" in row[5]
