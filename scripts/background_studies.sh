@@ -75,13 +75,14 @@ echo "background_studies: $("$bin" --version | head -1) (work tree: git $(git re
 calibration=(sj10_development wall tangential_damping sj10_wall cell_length drive_amplitude tau_definition window_flux window_20hz divider_thickness wall_damping)
 # The reproductions, in this order: output directory, the studies (--only), overrides (--set).
 # The results of the paper (brief section 6) first, the extras after them (2026-12-22: at about
-# 5 core-hours a session the chain takes many sessions). The zero-g studies fig11, fig8 and
-# fig10 first (the calibration compares with them: the window and divider studies with fig11's
+# 5 core-hours a session the chain takes many sessions). First the single-cell fig4 and fig6
+# (0.6 core-hours; docs/reproduction/full/tables holds them from an earlier run, not their run
+# directories, and the report needs them in the same --out: with them done, a report of every
+# finished study can be written at any stop); then the zero-g double-cell studies fig11, fig8
+# and fig10 (the calibration compares with them: the window and divider studies with fig11's
 # x_l = 10 and 35 mm rows); then fig8 again with the calibrated preset's wall
 # (scenarios/sj10_calibrated.toml's one change; the Fig. 7-8 row the brief's wall leaves not
-# resolved may be decided there); then the single-cell fig4 and fig6 (0.6 core-hours;
-# docs/reproduction/full/tables holds them from an earlier run, not their run directories, and
-# the report needs them in the same --out); then fig9; then gravity (the brief's geometry,
+# resolved may be decided there); then fig9; then gravity (the brief's geometry,
 # fig10b and fig12, and granseg's variant with the window near the driven piston,
 # gravity_window_near_piston); last the extras: fig10 with the calibrated wall and the
 # sensitivity to k and dt.
@@ -89,9 +90,9 @@ calibration=(sj10_development wall tangential_damping sj10_wall cell_length driv
 # them): a run that writes them cannot be saved unfinished at a stop (its snapshots would have
 # to travel). fig10 has none already, so its config is the same either way.
 calibrated_wall="contact.wall.restitution=0.95 run.snapshot_interval=0"
-reproductions=("repro_full/out|fig11 fig8 fig10_|"
+reproductions=("repro_full/out|fig4 fig6|"
+               "repro_full/out|fig11 fig8 fig10_|"
                "repro_calibrated/out|fig8|$calibrated_wall"
-               "repro_full/out|fig4 fig6|"
                "repro_full/out|fig9|"
                "repro_full/out|fig10b fig12 gravity_window|"
                "repro_calibrated/out|fig10_|$calibrated_wall"
