@@ -23,35 +23,63 @@ namespace {
 // a is zero and v is only read. The two half kicks are two separate additions, so the result
 // is bitwise the same as a separate kick first. GCC vectorizes a max reduction of doubles only
 // when told it may (the omp simd reduction clause).
+//
+// With gravity the flags are first widened, a chunk at a time, into 64-bit lanes: a loop that
+// mixes the byte flags with doubles is vectorized 16 bytes wide, in 128-bit registers spilled
+// to the stack (the AVX-512F clone has no byte masks), and ran at about a third of the speed.
+// The arithmetic per particle is the same, so the results are bitwise those of the mixed loop.
+constexpr std::size_t kFlagChunk = 256;
+
 template <bool kPendingKick, bool kGravity>
 GRANSEG_KERNEL double kick_drift_kernel(std::size_t lo, std::size_t hi_end, double dt, double ax, double ay, double az,
                                         const std::uint8_t* __restrict in_contact, double* __restrict x,
                                         double* __restrict y, double* __restrict z, double* __restrict vx,
                                         double* __restrict vy, double* __restrict vz) {
   double max2 = 0.0;
+  if constexpr (!kGravity) {
 #pragma omp simd reduction(max : max2)
-  for (std::size_t i = lo; i < hi_end; ++i) {
-    double ux = vx[i], uy = vy[i], uz = vz[i];
-    if constexpr (kGravity) {
-      // Selects, not a branch around the stores: the loop vectorizes for AVX2 too.
-      const bool kicked = in_contact[i] == 0;
-      if constexpr (kPendingKick) {
+    for (std::size_t i = lo; i < hi_end; ++i) {
+      const double ux = vx[i], uy = vy[i], uz = vz[i];
+      x[i] += dt * ux;
+      y[i] += dt * uy;
+      z[i] += dt * uz;
+      const double v2 = ux * ux + uy * uy + uz * uz;
+      max2 = v2 > max2 ? v2 : max2;
+    }
+  } else {
+    alignas(64) std::int64_t flag[kFlagChunk];
+    for (std::size_t c = lo; c < hi_end; c += kFlagChunk) {
+      const std::size_t n = hi_end - c < kFlagChunk ? hi_end - c : kFlagChunk;
+      for (std::size_t k = 0; k < n; ++k) flag[k] = in_contact[c + k];
+      double* __restrict xc = x + c;
+      double* __restrict yc = y + c;
+      double* __restrict zc = z + c;
+      double* __restrict uxc = vx + c;
+      double* __restrict uyc = vy + c;
+      double* __restrict uzc = vz + c;
+#pragma omp simd reduction(max : max2)
+      for (std::size_t k = 0; k < n; ++k) {
+        double ux = uxc[k], uy = uyc[k], uz = uzc[k];
+        // Selects, not a branch around the stores: the loop vectorizes for AVX2 too.
+        const bool kicked = flag[k] == 0;
+        if constexpr (kPendingKick) {
+          ux = kicked ? ux + ax : ux;
+          uy = kicked ? uy + ay : uy;
+          uz = kicked ? uz + az : uz;
+        }
         ux = kicked ? ux + ax : ux;
         uy = kicked ? uy + ay : uy;
         uz = kicked ? uz + az : uz;
+        uxc[k] = ux;
+        uyc[k] = uy;
+        uzc[k] = uz;
+        xc[k] += dt * ux;
+        yc[k] += dt * uy;
+        zc[k] += dt * uz;
+        const double v2 = ux * ux + uy * uy + uz * uz;
+        max2 = v2 > max2 ? v2 : max2;
       }
-      ux = kicked ? ux + ax : ux;
-      uy = kicked ? uy + ay : uy;
-      uz = kicked ? uz + az : uz;
-      vx[i] = ux;
-      vy[i] = uy;
-      vz[i] = uz;
     }
-    x[i] += dt * ux;
-    y[i] += dt * uy;
-    z[i] += dt * uz;
-    const double v2 = ux * ux + uy * uy + uz * uz;
-    max2 = v2 > max2 ? v2 : max2;
   }
   return max2;
 }
