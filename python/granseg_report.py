@@ -967,6 +967,18 @@ class Report:
             if tg:
                 c.errorbar([x[0] for x in tg], [x[1] for x in tg], yerr=[x[2] for x in tg], marker="o", capsize=3,
                            color=color, label=label)
+            fit = power_law_fit([(gg, tt[0], tt[1]) for gg, tt in zip(g, t) if tt[0]]) if s_ is st else None
+            if fit:
+                # The weighted fit, and the two slopes it is judged against, through the lowest drive.
+                lo, hi = min(g), max(g)
+                grid = [lo * (hi / lo) ** (k / 40) for k in range(41)]
+                c.plot(grid, [fit[2](x)[0] for x in grid], ls="--", color=color, lw=1,
+                       label=f"weighted fit: $\\propto\\Gamma^{{{fit[0]:.2f} \\pm {fit[1]:.2f}}}$")
+                anchor = tg[0]
+                for slope, style, what in ((1.0, ":", "$\\propto\\Gamma$ (paper, low Γ)"),
+                                          (0.5, "-.", "$\\propto\\Gamma^{0.5}$ (zero-g scaling)")):
+                    c.plot(grid, [anchor[1] * (x / anchor[0]) ** slope for x in grid], ls=style, color="0.45", lw=1,
+                           label=what)
         near = self.study("gravity_window")
         if near:
             x_near = max(near.value(p, "window.center") for p in near.runs)
@@ -986,7 +998,7 @@ class Report:
         b.set_title("(b) $\\varepsilon$ vs Γ", fontsize="medium")
         c.set_yscale("log")
         c.set_ylabel("1/τ [1/s]")
-        c.legend()
+        c.legend(fontsize="small")
         c.set_title("(c) 1/τ vs Γ (segregated runs)", fontsize="medium")
         first = (st or stg).runs[next(iter((st or stg).runs))][0]["summary"]
         fig.suptitle(f"Double cell, N = {first['N']}, A = {1e3 * first['drive']['amplitude']:.3g} mm, f varied (Fig. 10)")
