@@ -1094,6 +1094,8 @@ class Report:
             b.errorbar([x[0] for x in cv], [x[1] for x in cv], yerr=[x[2] or 0 for x in cv], marker="o", capsize=3,
                        color=color, label=f"$\\varepsilon$, {label}")
         if zero:
+            # The paper gives Fig. 11's end points in its text only (brief section 6).
+            b.plot([10, 35], [0.44, 0.36], ls=":", marker="x", color="0.45", label="$\\varepsilon$, paper (text): 0.44 → 0.36")
             cv = [x for x in curve(zero) if x[4]]
             if cv:
                 bt = b.twinx()
