@@ -892,19 +892,28 @@ class Report:
             t, e = series(r, "eps_1")
             a.plot(t, running_mean(t, [abs(v) for v in e], SLIDING), lw=1, color=COLORS[c % len(COLORS)],
                    label=f"seed {r['row']['seed']}")
+            seg = r["summary"].get("segregation", {})
+            if seg.get("tau") is not None and seg.get("eps") is not None:
+                a.plot([seg["tau"]], [0.9 * seg["eps"]], marker="v", ms=7, color=COLORS[c % len(COLORS)], ls="none",
+                       label="τ (90 % of the plateau)" if c == 0 else None)
+        # The paper's times: its simulation "appears after about 100 s, fully developed by 200 s";
+        # the flight's last snapshot, fully developed, at 176 s.
+        for x, style, what in ((100, ":", "paper's simulation: appears (100 s), developed (200 s)"), (200, ":", None),
+                               (176, "--", "flight: developed at 176 s")):
+            a.axvline(x, ls=style, lw=1, color="0.45", label=what)
         a.set_xlabel("t [s]")
         a.set_ylabel(f"$|\\varepsilon_1|$ ({SLIDING:.0f} s mean)")
         a.set_ylim(0, 0.52)
         a.set_title("(a) segregation $|\\varepsilon_1(t)|$ (Fig. 7)", fontsize="medium")
-        a.legend(fontsize="small")
+        a.legend(fontsize="x-small", loc="upper right")
         first = min(runs, key=lambda r: int(r["row"]["seed"]))
         t, f12 = series(first, "flux_12")
         _, f21 = series(first, "flux_21")
         if t:
-            b.plot(t, running_mean(t, f12, 1.0), lw=0.8, color="#d62728", label="1 → 2")
-            b.plot(t, running_mean(t, f21, 1.0), lw=0.8, color="#1f77b4", label="2 → 1")
+            b.plot(t, running_mean(t, f12, 10.0), lw=1, color="#d62728", label="1 → 2")
+            b.plot(t, running_mean(t, f21, 10.0), lw=1, color="#1f77b4", label="2 → 1")
         b.set_xlabel("t [s]")
-        b.set_ylabel("flux through the window [1/s] (1 s mean)")
+        b.set_ylabel("flux through the window [1/s] (10 s mean)")
         b.set_title(f"(b) window fluxes, seed {first['row']['seed']} (Fig. 8)", fontsize="medium")
         b.legend()
         fig.suptitle(f"SJ-10 case: N = {runs[0]['summary']['N']}, {conditions(st)}")
