@@ -521,6 +521,24 @@ def sensitivity_shifts(base, variant):
     return out
 
 
+ESCAPE_LEVEL = 0.1  # [|eps_1|] the level whose first time splits tau into escape and growth
+
+
+def tau_split(summaries):
+    """tau of each segregated run split at the first time |eps_1| reaches ESCAPE_LEVEL (summary
+    segregation.development): (escape, growth) = (that time, tau - that time), each as seed_mean
+    over the runs that have both (a run whose tau comes before the level has no split)."""
+    esc, grow = [], []
+    for s in summaries:
+        seg = s.get("segregation", {})
+        t = next((d["time"] for d in seg.get("development", []) if d["level"] == ESCAPE_LEVEL), None)
+        if seg.get("tau") is None or t is None or t > seg["tau"]:
+            continue
+        esc.append(t)
+        grow.append(seg["tau"] - t)
+    return seed_mean(esc), seed_mean(grow)
+
+
 def gamma_axis(ax, gammas):
     """A logarithmic Γ axis ticked at the drives run, in plain numbers."""
     ax.set_xscale("log")
@@ -552,7 +570,7 @@ def linear_fit(x, y):
 # The studies each figure's rows read (name prefixes, as Report.study looks them up): a row is
 # interim while one of them has runs missing from its tables.
 FIGURE_STUDIES = {"Fig. 4": ("fig4",), "Fig. 6a": ("fig6",), "Fig. 6b": ("fig6", "fig9"), "Fig. 7-8": ("fig8",),
-                  "Fig. 9": ("fig9",), "Fig. 10": ("fig10_",), "Fig. 10b": ("fig10b",), "Fig. 11": ("fig11",),
+                  "Fig. 9": ("fig9",), "Fig. 10": ("fig10_",), "Fig. 10 (granseg)": ("fig10_",), "Fig. 10b": ("fig10b",), "Fig. 11": ("fig11",),
                   "Fig. 12": ("fig11", "fig12"), "Fig. 10b (near)": ("gravity_window",),
                   "Fig. 12 (near)": ("gravity_window",), "Sensitivity": ("sensitivity",)}
 
@@ -1064,6 +1082,8 @@ class Report:
                                                                     "within errors of a bound"))
             reasons = reasons[DIFFERS] + reasons[UNRESOLVED]
             self.result(*claims[1], text, v, "" if v == AGREES else "; ".join(reasons), rule)
+        if st:
+            self.tau_split_row(st, zero, gamma)
         ge = [(gamma(stg, p),) + stg.eps(p) + (stg.stat(p, "eps_raw_mean"), stg.stat(p, "eps_raw_stderr")) for p in grav]
         if ge:
             text = ", ".join(f"Γ = {g:.2g}: {eps_text(e, err, ev, raw, re_)} ({ev.flag()})" for g, e, err, ev, raw, re_ in ge)
@@ -1075,6 +1095,21 @@ class Report:
             self.result(*claims[2], text, v, reason, rule)
         else:
             self.result(*claims[2], "–", NOT_RUN)
+
+    def tau_split_row(self, st, points, gamma):
+        """granseg's reading of Fig. 10 (no claim of the paper): tau = escape from the even state
+        (the first time |eps_1| reaches ESCAPE_LEVEL) + growth to the plateau, each over seeds,
+        and 1/time against Gamma for each (power_law_fit)."""
+        parts = [(gamma(st, p),) + tau_split([r["summary"] for r in st.runs[p]]) for p in points]
+        text = "; ".join(f"Γ = {g:.2g}: escape {fmt(e[0], e[1])} s, growth {fmt(w[0], w[1])} s" for g, e, w in parts)
+        for name, k in (("escape", 0), ("growth", 1)):
+            fit = power_law_fit([(g, split[k][0], split[k][1]) for g, *split in parts])
+            if fit is not None:
+                text += f"; 1/{name} ∝ Γ^{fmt(fit[0], fit[1], 2)}"
+        self.result("Fig. 10 (granseg)", f"tau split at abs(eps_1) = {ESCAPE_LEVEL:g}: escape from the even state, "
+                    "then growth to the plateau (not in the paper)", text, INFO, "",
+                    "reported, no claim to test: means over seeds ± s.e.; exponents from weighted fits of "
+                    "ln(1/time) on ln Γ (zero-g scaling: 0.5)")
 
     # -----------------------------------------------------------------------------------------
     def fig11_12(self):

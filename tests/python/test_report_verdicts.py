@@ -361,3 +361,15 @@ def test_fig10_rate_row_from_a_synthetic_table(tmp_path):
     r.fig10()
     row = next(x for x in r.rows if x[1].startswith("zero g: 1/tau"))
     assert row[4] == D and "without an error" in row[5]
+
+
+def test_tau_split():
+    def run(tau, t01):
+        return {"segregation": {"tau": tau, "development": [{"level": 0.1, "time": t01}, {"level": 0.2, "time": 1e9}]}}
+    # Two runs split (escape 40 and 60, growth 60 and 40: means 50 +- 10 each); a run without tau
+    # and one whose tau comes before the level are left out.
+    (esc, esc_se, n), (grow, grow_se, m) = gr.tau_split(
+        [run(100.0, 40.0), run(100.0, 60.0), {"segregation": {"tau": None, "development": []}}, run(30.0, 35.0)])
+    assert (n, m) == (2, 2)
+    assert esc == pytest.approx(50.0) and grow == pytest.approx(50.0)
+    assert esc_se == pytest.approx(10.0) and grow_se == pytest.approx(10.0)  # sd 14.14 / sqrt(2)
