@@ -32,7 +32,9 @@ of another config; a finished run of another config in OUT is superseded by it. 
 archive holds both a finished run and a resume/ at one path, the one of the two with the same
 config is the finished run's stale checkpoint and is ignored; with another config the resume/
 is the newer work (the path begun again under a changed study) and goes back instead. A
-finished run's save removes its own resume/, not one of another config.
+finished run's save removes its own resume/, not one of another config. "Same config" is
+config.toml without its leading comment lines (run_config), which name the build: the same run
+written by two builds is one run, as for granseg's own reuse.
 """
 import argparse
 import csv
@@ -85,6 +87,23 @@ def read_bytes(path):
         return f.read()
 
 
+def run_config(data):
+    """A config.toml's bytes without its leading comment lines, which name the build that wrote
+    it: two builds write the same run's config with different headers (granseg's own reuse,
+    same_config in src/run/run.cpp, compares the same way). None stays None."""
+    if data is None:
+        return None
+    while data.startswith(b"#"):
+        eol = data.find(b"\n")
+        data = b"" if eol < 0 else data[eol + 1:]
+    return data
+
+
+def same_run_config(a, b):
+    """Whether config.toml bytes a and b (None: no file) are the same run's config."""
+    return a is not None and b is not None and run_config(a) == run_config(b)
+
+
 def archived_unfinished_runs(archive):
     """Runs archived with a resume/ that is their newest work (relative paths, sorted): those
     without a finished run beside it, and those whose finished run has another config (an
@@ -97,8 +116,8 @@ def archived_unfinished_runs(archive):
         if RESUME_DIR not in dirs:
             continue
         dirs.remove(RESUME_DIR)
-        if "summary.json" in files and read_bytes(os.path.join(here, "config.toml")) == read_bytes(
-                os.path.join(here, RESUME_DIR, "config.toml")):
+        if "summary.json" in files and same_run_config(read_bytes(os.path.join(here, "config.toml")),
+                                                       read_bytes(os.path.join(here, RESUME_DIR, "config.toml"))):
             continue
         found.append(os.path.relpath(here, archive))
     return found
@@ -223,7 +242,7 @@ def save(out, archive, unfinished=False):
         # The checkpoint this run was saved with, superseded; a resume/ of another config (the
         # path begun again, on another machine, under a changed study) is newer work and stays.
         resume = os.path.join(dst, RESUME_DIR)
-        if os.path.isdir(resume) and read_bytes(os.path.join(resume, "config.toml")) == plain["config.toml"]:
+        if os.path.isdir(resume) and same_run_config(read_bytes(os.path.join(resume, "config.toml")), plain["config.toml"]):
             shutil.rmtree(resume)
             changed = True
         for leftover in (resume + ".new", resume + ".old"):  # of a save_unfinished cut short
@@ -245,11 +264,9 @@ def restore(archive, out):
         src, dst = os.path.join(archive, rel), os.path.join(out, rel)
         if os.path.exists(os.path.join(dst, "summary.json")):
             continue  # finished here already
-        here_config = os.path.join(dst, "config.toml")
-        if os.path.exists(here_config):
-            with open(here_config, "rb") as f, open(os.path.join(src, "config.toml"), "rb") as g:
-                if f.read() != g.read():
-                    continue  # begun here under another config: its checkpoint is the newer work
+        here = read_bytes(os.path.join(dst, "config.toml"))
+        if here is not None and not same_run_config(here, read_bytes(os.path.join(src, "config.toml"))):
+            continue  # begun here under another config: its checkpoint is the newer work
         clear_run_outputs(dst)  # an unfinished run of the same config, superseded
         for name in GZIPPED_FILES:
             path = os.path.join(src, name + ".gz")
@@ -272,7 +289,7 @@ def restore_unfinished(archive, out):
         src, dst = os.path.join(archive, rel, RESUME_DIR), os.path.join(out, rel)
         config = read_bytes(os.path.join(src, "config.toml"))
         here_config = os.path.join(dst, "config.toml")
-        same = read_bytes(here_config) == config
+        same = same_run_config(read_bytes(here_config), config)
         if os.path.exists(os.path.join(dst, "summary.json")) and same:
             continue  # finished here
         if os.path.exists(os.path.join(dst, "checkpoint.bin")):

@@ -317,3 +317,33 @@ def test_an_unfinished_run_beside_an_older_finished_one_is_the_one_restored(tmp_
     assert (d / "summary.json").read_text() == "{\"new\": true}\n"
     assert (d / "config.toml").read_text() == "new maximum\n"
     assert "resume" not in os.listdir(d) and ga.archived_unfinished_runs(str(archive)) == []
+
+
+def test_a_run_finished_by_another_build_drops_its_resume(tmp_path):
+    """The chain moved to a new build: a run saved in progress by the old one (its config.toml
+    headed by the old build's comment line) ran again from t = 0 and finished under the new one.
+    Its finished save must drop the old resume/, and restore must put back the finished run: the
+    two configs differ in their header only, so they are one run (as for granseg's own reuse)."""
+    body = "[run]\nseed = 1\n"
+    archive, out = tmp_path / "archive", tmp_path / "out"
+    d = archive / "runs" / "p000" / "s1"
+    (d / "resume").mkdir(parents=True)
+    (d / "resume" / "config.toml").write_text("# written by granseg (git old)\n# bitwise\n" + body)
+    for name in ga.RESUME_GZIPPED:
+        (d / "resume" / (name + ".gz")).write_bytes(gzip.compress(name.encode()))
+    run = out / "runs" / "p000" / "s1"
+    run.mkdir(parents=True)
+    (run / "config.toml").write_text("# written by granseg (git new)\n# bitwise\n" + body)
+    (run / "summary.json").write_text("{\"new\": 1}\n")
+    # Before the save, restore would already prefer the finished run at that path.
+    assert ga.same_run_config((d / "resume" / "config.toml").read_bytes(), (run / "config.toml").read_bytes())
+    assert not ga.same_run_config(b"# a\n" + body.encode(), b"# a\n[run]\nseed = 2\n")
+    ga.main(["save", str(out), str(archive)])
+    assert not (d / "resume").exists() and ga.archived_unfinished_runs(str(archive)) == []
+    # A resume/ left beside it anyway (a save cut short) is the stale one: the finished run goes back.
+    (d / "resume").mkdir()
+    (d / "resume" / "config.toml").write_text("# written by granseg (git old)\n" + body)
+    assert ga.archived_unfinished_runs(str(archive)) == []
+    shutil.rmtree(out)
+    ga.main(["restore", str(archive), str(out)])
+    assert sorted(os.listdir(run)) == ["config.toml", "summary.json"]
