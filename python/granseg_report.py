@@ -166,6 +166,7 @@ MEDIAN_SE_FACTOR = math.sqrt(math.pi / 2)  # a median's standard error over the 
 K_SIGNIFICANT = 3.0    # a difference is significant beyond 3 combined standard errors
 MIN_SEEDS = 2          # eps and tau claims need the scatter over seeds: at least this many
 NEAR_UNIFORM_RATIO = 1.5  # "near-uniform": first/last slab ratio within [1/1.5, 1.5]
+EXPONENTIAL_R2 = 0.9      # "near-exponential": R² of the line through ln(fraction) at least this
 
 
 def rule_interval(value, err, lo, hi, what="value"):
@@ -556,6 +557,16 @@ def save(fig, root, name):
     return os.path.join("figures", name)
 
 
+def log_linear_fit(fraction, width):
+    """The least-squares line through ln(fraction) against x [mm] over the non-empty slabs but
+    the last (the piston's stroke): (slope [1/mm], R², slabs used), or None with fewer than 3."""
+    used = [(i, m) for i, m in enumerate(fraction[:-1]) if m > 0]  # an empty slab has no logarithm
+    if len(used) < 3:
+        return None
+    slope, _, r2 = linear_fit([(i + 0.5) * width * 1e3 for i, _ in used], [math.log(m) for _, m in used])
+    return slope, r2, len(used)
+
+
 def linear_fit(x, y):
     n = len(x)
     mx, my = sum(x) / n, sum(y) / n
@@ -645,10 +656,10 @@ class Report:
             mean = [m for m, _, _ in slabs]
             err = [e for _, e, _ in slabs] if k >= 2 else runs[0]["summary"]["profile"]["fraction_stderr"]
             width = runs[0]["summary"]["profile"]["slab_width"]
-            profiles[int(st.value(p["point"], "particles.count"))] = (mean, err, width, k)
+            profiles[int(st.value(p["point"], "particles.count"))] = (mean, err, width, k, fr)
         fig, ax = plt.subplots(figsize=(6, 4.5))
         for c, n in enumerate(sorted(profiles)):
-            mean, err, width, k = profiles[n]
+            mean, err, width, k, _ = profiles[n]
             x = [(i + 0.5) * width * 1e3 for i in range(len(mean))]
             ax.errorbar(x, mean, yerr=err, marker="o", ms=3, capsize=2, color=COLORS[c % len(COLORS)], label=f"N = {n}")
         ax.set_yscale("log")
@@ -665,7 +676,7 @@ class Report:
         counts = sorted(profiles)
         low = counts[0] if counts else None
         if low is not None:
-            mean, err, _, _ = profiles[low]
+            mean, err, _, _, _ = profiles[low]
             last = len(mean) - 2
             v, rule = rule_near_uniform(mean[0], err[0], mean[last], err[last])
             r, er = ratio_with_error(mean[0], err[0], mean[last], err[last])
@@ -681,24 +692,38 @@ class Report:
         for n in counts:
             if n < 1000:
                 continue
-            mean, _, width, _ = profiles[n]
-            used = [(i, m) for i, m in enumerate(mean[:-1]) if m > 0]  # an empty slab has no logarithm
-            if len(used) < 3:
+            mean, _, width, k, fr = profiles[n]
+            fit = log_linear_fit(mean, width)
+            if fit is None:
                 continue
-            xs = [(i + 0.5) * width * 1e3 for i, _ in used]
-            slope, _, r2 = linear_fit(xs, [math.log(m) for _, m in used])
-            fits.append((n, -1.0 / slope if slope < 0 else None, r2, slope, len(used)))
+            per_seed = [log_linear_fit(f, width) for f in fr]
+            r2, r2_se, _ = seed_mean([q[1] for q in per_seed if q is not None])
+            falls = all(q is not None and q[0] < 0 for q in per_seed)
+            v = (DIFFERS if not falls else
+                 rule_interval(r2, r2_se, EXPONENTIAL_R2, 1.0)[0] if r2_se is not None else UNRESOLVED)
+            fits.append({"n": n, "length": -1.0 / fit[0] if fit[0] < 0 else None, "r2": r2, "r2_se": r2_se, "slabs": fit[2],
+                         "seeds": k, "verdict": v})
         if fits:
-            text = "; ".join(f"N = {n}: decay length {fmt(l)} mm, R² = {r2:.2f} ({k} slabs)" for n, l, r2, _, k in fits)
-            ok = all(s_ < 0 and r2 >= 0.9 for _, _, r2, s_, _ in fits)
-            self.result(*claims[1], text, AGREES if ok else DIFFERS,
-                        "" if ok else "not exponential over the whole cell: a dense cluster at the cool end and a gas beyond it",
-                        "least-squares line through ln(fraction) vs x over the non-empty slabs but the piston's: "
-                        "slope < 0 and R² ≥ 0.90 at every N ≥ 1000")
+            text = "; ".join(f"N = {q['n']}: decay length {fmt(q['length'])} mm (mean profile), R² {fmt(q['r2'], q['r2_se'])} "
+                             f"over {q['seeds']} seeds ({q['slabs']} slabs)" for q in fits)
+            v = combine([q["verdict"] for q in fits])
+            reasons = []
+            for q in fits:
+                if q["verdict"] == DIFFERS:
+                    reasons.append(f"N = {q['n']}: not exponential over the whole cell (a dense cluster at the cool end "
+                                   "and a gas beyond it)")
+                elif q["verdict"] == UNRESOLVED:
+                    seeds = seeds_to_place(q["r2"], q["r2_se"], q["seeds"], (EXPONENTIAL_R2,))
+                    reasons.append(f"N = {q['n']}: R² within errors of {EXPONENTIAL_R2:g}"
+                                   + (f" (about {seeds} seeds would place it)" if seeds else ""))
+            self.result(*claims[1], text, v, "; ".join(reasons),
+                        "least-squares line through ln(fraction) vs x over the non-empty slabs but the piston's, fitted "
+                        f"per seed: slope < 0 in every seed and R² (mean over seeds) ± {K_INTERVAL:g} s.e. inside "
+                        f"[{EXPONENTIAL_R2:.2f}, 1] at every N ≥ 1000")
         else:
             self.result(*claims[1], "–", NOT_RUN)
         if 2000 in profiles:
-            mean, err, width, _ = profiles[2000]
+            mean, err, width, _, _ = profiles[2000]
             v, rule = rule_interval(mean[0], err[0], 0.30, 0.50, "cool-end slab fraction")
             self.result(*claims[2], f"{100 * mean[0]:.1f} ± {100 * err[0]:.1f} % in the cool-end slab "
                         f"({100 / len(mean):.0f} % of the length)", v,

@@ -76,9 +76,11 @@ calibration=(sj10_development wall tangential_damping sj10_wall cell_length driv
 # The reproductions, in this order: output directory, the studies (--only), overrides (--set).
 # The results of the paper (brief section 6) first, the extras after them (2026-12-22: at about
 # 5 core-hours a session the chain takes many sessions). First the single-cell fig4 and fig6
-# (0.6 core-hours; docs/reproduction/full/tables holds them from an earlier run, not their run
-# directories, and the report needs them in the same --out: with them done, a report of every
-# finished study can be written at any stop); then the zero-g double-cell studies fig11, fig8
+# (0.6 core-hours with 3 seeds; docs/reproduction/full/tables holds them from an earlier run, not
+# their run directories, and the report needs them in the same --out: with them done, a report
+# of every finished study can be written at any stop; since 2026-12-22 fig4 has 40 seeds, 1.8
+# core-hours more, as its near-exponential row at N = 2000 sits on the rule's bound with 3);
+# then the zero-g double-cell studies fig11, fig8
 # and fig10 (the calibration compares with them: the window and divider studies with fig11's
 # x_l = 10 and 35 mm rows); then fig8 again with the calibrated preset's wall
 # (scenarios/sj10_calibrated.toml's one change; the Fig. 7-8 row the brief's wall leaves not

@@ -9,6 +9,7 @@ import csv
 import json
 import math
 import os
+import statistics
 import sys
 
 import pytest
@@ -373,3 +374,63 @@ def test_tau_split():
     assert (n, m) == (2, 2)
     assert esc == pytest.approx(50.0) and grow == pytest.approx(50.0)
     assert esc_se == pytest.approx(10.0) and grow_se == pytest.approx(10.0)  # sd 14.14 / sqrt(2)
+
+
+def fig4_seeds_dir(tmp_path, profiles, count=2000):
+    """A synthetic fig4 study with one count and one run per profile (a seed each)."""
+    root = tmp_path / "reproduce"
+    st = root / "fig4_density_profiles"
+    st.mkdir(parents=True)
+    (root / "reproduce.json").write_text(json.dumps({"mode": "full", "build": "test", "studies": [
+        {"name": "fig4_density_profiles", "points": 1, "seeds": len(profiles), "runs": len(profiles)}]}))
+    (st / "points.json").write_text(json.dumps([{"point": "p000", "values": {"particles.count": str(count)}}]))
+    write_csv(st / "results.csv", [{"point": "p000", "particles.count": count, "seed": k + 1} for k in range(len(profiles))])
+    write_csv(st / "points.csv", [{"point": "p000", "particles.count": count, "runs": len(profiles)}])
+    for k, fraction in enumerate(profiles):
+        run = st / "runs" / "p000" / f"s{k + 1}"
+        run.mkdir(parents=True)
+        (run / "summary.json").write_text(json.dumps({"N": count, "simulated_time": 60.0, "profile": {
+            "fraction": fraction, "fraction_stderr": [0.001] * len(fraction), "slab_width": 0.004, "slabs": len(fraction)}}))
+    return str(root)
+
+
+def r_squared(fraction):
+    """R² of ln(fraction) against the slab centres (mm), the piston's slab left out: from Python's
+    statistics module, independently of the report's own fit."""
+    xs = [(i + 0.5) * 4.0 for i in range(len(fraction) - 1)]
+    return statistics.correlation(xs, [math.log(f) for f in fraction[:-1]]) ** 2
+
+
+def distorted(length, a):
+    """An exponential of decay length [mm] times 1 + a sin(x / 6 mm): R² falls as a grows."""
+    return [math.exp(-(i + 0.5) * 4.0 / length) * (1.0 + a * math.sin((i + 0.5) * 4.0 / 6.0)) for i in range(20)]
+
+
+def amplitude_for(r2, length=20.0):
+    lo, hi = 0.0, 0.9   # R² falls from 1 to 0.73 as a grows over this range
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if r_squared(distorted(length, mid)) > r2 else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+def near_exponential_row(tmp_path, profiles):
+    r = gr.Report(fig4_seeds_dir(tmp_path, profiles))
+    r.fig4()
+    return next(x for x in r.rows if x[1].startswith("N >= 1000"))
+
+
+def test_fig4_near_exponential_is_judged_per_seed(tmp_path):
+    # Exact exponentials (R² = 1 in every seed): agrees.
+    assert near_exponential_row(tmp_path / "a", [distorted(L, 0.0) for L in (18.0, 20.0, 22.0)])[4] == A
+    # Seeds at R² 0.76, 0.78, 0.80 (mean 0.78 +- 0.012): far below 0.90, differs.
+    seeds = [distorted(20.0, amplitude_for(q)) for q in (0.76, 0.78, 0.80)]
+    assert [round(r_squared(f), 3) for f in seeds] == [0.76, 0.78, 0.80]
+    assert near_exponential_row(tmp_path / "b", seeds)[4] == D
+    # Seeds at R² 0.895, 0.900, 0.905: the mean 0.900 +- 0.003 straddles 0.90, not resolved, and
+    # the row says how many seeds would place it.
+    row = near_exponential_row(tmp_path / "c", [distorted(20.0, amplitude_for(q)) for q in (0.895, 0.900, 0.905)])
+    assert row[4] == U and "within errors of 0.9" in row[5]
+    # A profile rising towards the piston in one seed: not "denser at the cool end", differs.
+    rising = list(reversed(distorted(20.0, 0.0)))
+    assert near_exponential_row(tmp_path / "d", [distorted(20.0, 0.0), distorted(20.0, 0.0), rising])[4] == D
