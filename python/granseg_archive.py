@@ -34,7 +34,10 @@ config is the finished run's stale checkpoint and is ignored; with another confi
 is the newer work (the path begun again under a changed study) and goes back instead. A
 finished run's save removes its own resume/, not one of another config. "Same config" is
 config.toml without its leading comment lines (run_config), which name the build: the same run
-written by two builds is one run, as for granseg's own reuse.
+finished by one build and saved in progress by another is one run (granseg's own reuse strips the
+same lines; it also resolves an older file with this build's defaults, which this script does not,
+so a key added since makes a config "another" here). Two checkpoints are compared with their
+headers: each resumes only with its own build.
 """
 import argparse
 import csv
@@ -293,8 +296,10 @@ def restore_unfinished(archive, out):
         if os.path.exists(os.path.join(dst, "summary.json")) and same:
             continue  # finished here
         if os.path.exists(os.path.join(dst, "checkpoint.bin")):
-            if not same:
-                continue  # begun here under another config: the newer work, as for finished runs
+            # Byte for byte here, header and all: a checkpoint resumes only with the build that
+            # wrote it, so one of another build (the chain's, say) is kept as the newer work too.
+            if read_bytes(here_config) != config:
+                continue  # begun here under another config or build: the newer work, as for finished runs
             # Going on here too (this machine ran it before another did): the further of the
             # two, by the series' length (one trajectory, so the longer series is the later).
             series = os.path.join(dst, "timeseries.csv")

@@ -10,7 +10,9 @@
 # tables of every study that has all its runs (results.csv, points.csv; fig6's flux.csv and
 # model/ too) into DEST/<study>/. Studies still missing runs are listed and left alone, so a
 # table in DEST is always a whole study's. The interim report stays in the temporary directory
-# (printed at the end) for the rows to quote; nothing is committed.
+# (printed at the end) for the rows to quote; nothing is committed. ARCHIVE and DEST are taken
+# relative to the repository root. For the calibrated reproduction (archive/repro_calibrated/out)
+# the interim report needs its --set overrides, so this script is for repro_full only.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 archive=${1:-archive/repro_full/out}
@@ -34,6 +36,7 @@ for name, (have, need) in sorted(done.items()):
 EOF
 )
 while read -r state name have need; do
+  [ -n "$state" ] || continue
   if [ "$state" = complete ]; then
     mkdir -p "$dest/$name"
     for f in results.csv points.csv flux.csv; do

@@ -347,3 +347,28 @@ def test_a_run_finished_by_another_build_drops_its_resume(tmp_path):
     shutil.rmtree(out)
     ga.main(["restore", str(archive), str(out)])
     assert sorted(os.listdir(run)) == ["config.toml", "summary.json"]
+
+
+def test_restore_of_a_resume_from_another_build(tmp_path):
+    """An archived resume/ of build X beside OUT's run of the same config by build Y: a finished
+    run in OUT stays (one run, whatever the header), and so does a checkpoint of Y in OUT even
+    when X's series is longer (X's checkpoint would not resume with Y's binary)."""
+    body = "[run]\nseed = 1\n"
+    archive, out = tmp_path / "archive", tmp_path / "out"
+    d = archive / "runs" / "p000" / "s1" / "resume"
+    d.mkdir(parents=True)
+    (d / "config.toml").write_text("# granseg (git X)\n" + body)
+    (d / "checkpoint.bin.gz").write_bytes(gzip.compress(b"X checkpoint"))
+    (d / "timeseries.csv.gz").write_bytes(gzip.compress(b"t\n" + b"1\n" * 100))
+    run = out / "runs" / "p000" / "s1"
+    run.mkdir(parents=True)
+    (run / "config.toml").write_text("# granseg (git Y)\n" + body)
+    (run / "summary.json").write_text("{}\n")
+    ga.main(["restore", str(archive), str(out)])
+    assert sorted(os.listdir(run)) == ["config.toml", "summary.json"]
+    (run / "summary.json").unlink()
+    (run / "checkpoint.bin").write_bytes(b"Y checkpoint")
+    (run / "timeseries.csv").write_bytes(b"t\n1\n")  # shorter than X's
+    ga.main(["restore", str(archive), str(out)])
+    assert (run / "checkpoint.bin").read_bytes() == b"Y checkpoint"
+    assert (run / "config.toml").read_text().startswith("# granseg (git Y)")
