@@ -78,7 +78,7 @@ calibration=(sj10_development wall tangential_damping sj10_wall cell_length driv
 # 5 core-hours a session the chain takes many sessions). First the single-cell fig4 and fig6
 # (0.6 core-hours with 3 seeds; docs/reproduction/full/tables holds them from an earlier run, not
 # their run directories, and the report needs them in the same --out: with them done, a report
-# of every finished study can be written at any stop; since 2026-12-22 fig4 has 40 seeds, 1.8
+# of every finished study can be written at any stop; since 2026-12-22 fig4 has 60 seeds, 2.9
 # core-hours more, as its near-exponential row at N = 2000 sits on the rule's bound with 3);
 # then the zero-g double-cell studies fig11, fig8
 # and fig10 (the calibration compares with them: the window and divider studies with fig11's
