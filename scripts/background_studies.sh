@@ -43,6 +43,13 @@ mode=--full
 bin=$root/granseg-bin/granseg
 logs=$root/bg-logs
 mkdir -p "$logs" "$root/calibration" "$root/repro_full/out" "$root/repro_calibrated/out"
+# One chain at a time: a second one would run the same studies into the same directories.
+if [ -f "$root/granseg-bg.pid" ] && kill -0 "$(cat "$root/granseg-bg.pid")" 2> /dev/null &&
+   grep -q background_studies "/proc/$(cat "$root/granseg-bg.pid")/cmdline" 2> /dev/null; then
+  echo "background_studies: already running (pid $(cat "$root/granseg-bg.pid")); stop it first:" \
+       "kill -TERM -- -$(cat "$root/granseg-bg.pid")"
+  exit 1
+fi
 echo $$ > "$root/granseg-bg.pid"
 build_file=$store/background_build.txt
 if [ ! -x "$bin" ]; then
