@@ -904,7 +904,7 @@ class Report:
             slow = [(n, ev.unresolved_because()) for n, m, me, e, err, ev in diffs if ev.unresolved_because()]
             blocked = [(n, why) for n, why in slow if not in_transition(n, bracket)]
             compared = [d for d in diffs if not d[5].unresolved_because()]
-            left = (f"the DEM not resolved inside its onset bracket, so not compared: N = "
+            left = ("the DEM not resolved inside its onset bracket, so not compared: N = "
                     + ", ".join(f"{n:.0f}" for n, _ in slow if in_transition(n, bracket))) if len(slow) > len(blocked) else ""
             if not diffs:
                 self.result(*claims[1], text, NOT_RUN, "the model's table does not reach these N", rule)
