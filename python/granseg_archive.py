@@ -292,13 +292,14 @@ def restore_unfinished(archive, out):
         src, dst = os.path.join(archive, rel, RESUME_DIR), os.path.join(out, rel)
         config = read_bytes(os.path.join(src, "config.toml"))
         here_config = os.path.join(dst, "config.toml")
-        same = same_run_config(read_bytes(here_config), config)
+        here = read_bytes(here_config)
+        same = same_run_config(here, config)
         if os.path.exists(os.path.join(dst, "summary.json")) and same:
             continue  # finished here
         if os.path.exists(os.path.join(dst, "checkpoint.bin")):
             # Byte for byte here, header and all: a checkpoint resumes only with the build that
             # wrote it, so one of another build (the chain's, say) is kept as the newer work too.
-            if read_bytes(here_config) != config:
+            if here != config:
                 continue  # begun here under another config or build: the newer work, as for finished runs
             # Going on here too (this machine ran it before another did): the further of the
             # two, by the series' length (one trajectory, so the longer series is the later).

@@ -367,11 +367,11 @@ def rule_rate_linear_then_saturating(points):
     top = max(points)
     if top[0] < LOW_GAMMA:
         parts["why"]["saturates"] = f"no drive at or above Γ = {LOW_GAMMA:g}"
-    elif top[2] is None:
-        parts["top"] = top[0]
+        return combine([parts["linear"], parts["saturates"]]), rule, parts
+    parts["top"] = top[0]
+    if top[2] is None:
         parts["why"]["saturates"] = f"tau at Γ = {top[0]:.2g} without an error"
     else:
-        parts["top"] = top[0]
         parts["line"] = predict(top[0])
         parts["rate"] = (1.0 / top[1], top[2] / top[1] ** 2)
         parts["saturates"] = rule_exceeds(*parts["line"], *parts["rate"])[0]

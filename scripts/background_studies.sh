@@ -44,10 +44,10 @@ bin=$root/granseg-bin/granseg
 logs=$root/bg-logs
 mkdir -p "$logs" "$root/calibration" "$root/repro_full/out" "$root/repro_calibrated/out"
 # One chain at a time: a second one would run the same studies into the same directories.
-if [ -f "$root/granseg-bg.pid" ] && kill -0 "$(cat "$root/granseg-bg.pid")" 2> /dev/null &&
-   grep -q background_studies "/proc/$(cat "$root/granseg-bg.pid")/cmdline" 2> /dev/null; then
-  echo "background_studies: already running (pid $(cat "$root/granseg-bg.pid")); stop it first:" \
-       "kill -TERM -- -$(cat "$root/granseg-bg.pid")"
+running=$(cat "$root/granseg-bg.pid" 2> /dev/null || true)
+if [ -n "$running" ] && kill -0 "$running" 2> /dev/null &&
+   grep -q background_studies "/proc/$running/cmdline" 2> /dev/null; then
+  echo "background_studies: already running (pid $running); stop it first: kill -TERM -- -$running"
   exit 1
 fi
 echo $$ > "$root/granseg-bg.pid"
