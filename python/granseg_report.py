@@ -29,6 +29,7 @@ import json
 import math
 import os
 import sys
+import tomllib
 
 import matplotlib
 
@@ -100,6 +101,15 @@ class Study:
         v = self.values(point)[key]
         n = number(v)
         return n if n is not None else v
+
+    def initial_speed(self, point):
+        """particles.initial_speed of the point's runs [m/s], from its first run's config.toml
+        (a value the study may not sweep), or None without one."""
+        path = os.path.join(self.runs[point][0]["dir"], "config.toml") if self.runs.get(point) else ""
+        if not os.path.exists(path):
+            return None
+        with open(path, "rb") as f:
+            return tomllib.load(f).get("particles", {}).get("initial_speed")
 
     def stat(self, point, key):
         """A number of points.csv (None when empty)."""
@@ -581,7 +591,8 @@ def linear_fit(x, y):
 # The studies each figure's rows read (name prefixes, as Report.study looks them up): a row is
 # interim while one of them has runs missing from its tables.
 FIGURE_STUDIES = {"Fig. 4": ("fig4",), "Fig. 6a": ("fig6",), "Fig. 6b": ("fig6", "fig9"), "Fig. 7-8": ("fig8",),
-                  "Fig. 9": ("fig9",), "Fig. 10": ("fig10_",), "Fig. 10 (granseg)": ("fig10_",), "Fig. 10b": ("fig10b",), "Fig. 11": ("fig11",),
+                  "Fig. 9": ("fig9",), "Fig. 10": ("fig10_",), "Fig. 10 (granseg)": ("fig10_",),
+                  "Fig. 10 (granseg, v0 ∝ f)": ("fig10_", "fig10v"), "Fig. 10b": ("fig10b",), "Fig. 11": ("fig11",),
                   "Fig. 12": ("fig11", "fig12"), "Fig. 10b (near)": ("gravity_window",),
                   "Fig. 12 (near)": ("gravity_window",), "Sensitivity": ("sensitivity",)}
 
@@ -1006,7 +1017,10 @@ class Report:
         fig, (a, b, c) = plt.subplots(1, 3, figsize=(15, 4.5))
         if st:
             self.eps_panel(a, st, zero, lambda p: f"Γ = {gamma(st, p):.2g}", "(a) zero g: $|\\varepsilon_1(t)|$")
-        for s_, pts, color, label in ((st, zero, COLORS[0], "zero g"), (stg, grav, COLORS[1], "gravity")):
+        sv = self.study("fig10v")
+        scaled = sorted(sv.runs, key=lambda p: gamma(sv, p)) if sv else []
+        for s_, pts, color, label in ((st, zero, COLORS[0], "zero g"), (stg, grav, COLORS[1], "gravity"),
+                                      (sv, scaled, COLORS[3], "zero g, initial speed ∝ f")):
             if not pts:
                 continue
             g = [gamma(s_, p) for p in pts]
@@ -1019,13 +1033,15 @@ class Report:
             if tg:
                 c.errorbar([x[0] for x in tg], [x[1] for x in tg], yerr=[x[2] for x in tg], marker="o", capsize=3,
                            color=color, label=label)
-            fit = power_law_fit([(gg, tt[0], tt[1]) for gg, tt in zip(g, t) if tt[0]]) if s_ is st else None
+            fit = power_law_fit([(gg, tt[0], tt[1]) for gg, tt in zip(g, t) if tt[0]]) if s_ in (st, sv) else None
             if fit:
-                # The weighted fit, and the two slopes it is judged against, through the lowest drive.
+                # The weighted fit; for fig10, the two slopes it is judged against, through the
+                # lowest drive.
                 lo, hi = min(g), max(g)
                 grid = [lo * (hi / lo) ** (k / 40) for k in range(41)]
                 c.plot(grid, [fit[2](x)[0] for x in grid], ls="--", color=color, lw=1,
                        label=f"weighted fit: $\\propto\\Gamma^{{{fit[0]:.2f} \\pm {fit[1]:.2f}}}$")
+            if fit and s_ is st:
                 anchor = tg[0]
                 for slope, style, what in ((1.0, ":", "$\\propto\\Gamma$ (paper, low Γ)"),
                                           (0.5, "-.", "$\\propto\\Gamma^{0.5}$ (zero-g scaling)")):
@@ -1041,7 +1057,7 @@ class Report:
                 length = near.runs[pn[0]][0]["summary"]["geometry"]["length"]
                 b.errorbar([x[0] for x in en], [x[1] for x in en], yerr=[x[2] or 0 for x in en], marker="s", capsize=3,
                            color=COLORS[2], label=f"gravity, window {1e3 * (length - x_near):.0f} mm from the piston")
-        gammas = sorted({round(gamma(s_, p), 2) for s_, pts in ((st, zero), (stg, grav)) for p in pts})
+        gammas = sorted({round(gamma(s_, p), 2) for s_, pts in ((st, zero), (stg, grav), (sv, scaled)) for p in pts})
         for ax in (b, c):
             gamma_axis(ax, gammas)
         b.set_ylabel("steady $\\varepsilon$")
@@ -1109,6 +1125,7 @@ class Report:
             self.result(*claims[1], text, v, "" if v == AGREES else "; ".join(reasons), rule)
         if st:
             self.tau_split_row(st, zero, gamma)
+        self.initial_speed_row(st, zero, sv, scaled, gamma)
         ge = [(gamma(stg, p),) + stg.eps(p) + (stg.stat(p, "eps_raw_mean"), stg.stat(p, "eps_raw_stderr")) for p in grav]
         if ge:
             text = ", ".join(f"Γ = {g:.2g}: {eps_text(e, err, ev, raw, re_)} ({ev.flag()})" for g, e, err, ev, raw, re_ in ge)
@@ -1135,6 +1152,60 @@ class Report:
                     "then growth to the plateau (not in the paper)", text, INFO, "",
                     "reported, no claim to test: means over seeds ± s.e.; exponents from weighted fits of "
                     "ln(1/time) on ln Γ (zero-g scaling: 0.5)")
+
+    def initial_speed_row(self, st, zero, sv, scaled, gamma):
+        """granseg's check of Fig. 10 (no claim of the paper): the drives of fig10v, whose initial
+        speed scales with f, with fig10's drives at the same v0 / f (its lowest, by the study's
+        design): tau, its escape and growth (tau_split) per drive, their power laws in Gamma, and
+        how far tau's exponent lies from fig10's (fixed v0) and from the zero-g scaling's 0.5."""
+        claim = ("Fig. 10 (granseg, v0 ∝ f)", "zero g with the particles' initial speed scaled with the drive "
+                 "(fig10v): 1/tau, 1/escape and 1/growth against Gamma (not in the paper)")
+        if not sv:
+            self.result(*claim, "–", NOT_RUN)
+            return
+        def per_hz(s_, p):  # the point's initial speed per hertz of drive, or None
+            v0 = s_.initial_speed(p)
+            return v0 / s_.runs[p][0]["summary"]["drive"]["frequency"] if v0 else None
+
+        ratios = [per_hz(sv, p) for p in scaled if per_hz(sv, p)]
+        ratio = sum(ratios) / len(ratios) if ratios else None
+        shared = [p for p in zero if ratio and per_hz(st, p) and gamma(st, p) < gamma(sv, scaled[0])
+                  and abs(per_hz(st, p) / ratio - 1) < 0.01]
+        pts = [(st, p) for p in shared] + [(sv, p) for p in scaled]
+        cells, taus, splits = [], [], ([], [])
+        for s_, p in pts:
+            g = gamma(s_, p)
+            tau, tau_err, bound = s_.tau(p)
+            why = s_.evidence(p).unresolved_because()
+            esc, grow = tau_split([r["summary"] for r in s_.runs[p]])
+            src = " (fig10's)" if s_ is st else ""
+            if why or tau is None:
+                cells.append(f"Γ = {g:.2g}{src}: " + (why or (f"tau ≥ {fmt(bound)} s (censored)" if bound else "no tau")))
+                continue
+            cells.append(f"Γ = {g:.2g}{src}: tau {fmt(tau, tau_err)} s, escape {fmt(esc[0], esc[1])} s, "
+                         f"growth {fmt(grow[0], grow[1])} s")
+            taus.append((g, tau, tau_err))
+            splits[0].append((g, esc[0], esc[1]))
+            splits[1].append((g, grow[0], grow[1]))
+        text = "; ".join(cells)
+        fit = power_law_fit(taus) if len(taus) >= 3 else None
+        for name, points in (("tau", taus), ("escape", splits[0]), ("growth", splits[1])):
+            f_ = power_law_fit(points) if len(points) >= 3 else None
+            if f_ is not None:
+                text += f"; 1/{name} ∝ Γ^{fmt(f_[0], f_[1], 2)}"
+        fixed = power_law_fit([(gamma(st, p),) + st.tau(p)[:2] for p in zero if st.tau(p)[0]]) if st else None
+        if fit is not None:
+            text += f" ({len(taus)} drives; v0 = {ratio:.4g} m/s per Hz)"
+            if fixed is not None:
+                d, d_se = fit[0] - fixed[0], math.hypot(fit[1], fixed[1])
+                text += (f"; tau's exponent minus fig10's (v0 = 0.1 m/s at every drive, Γ^{fmt(fixed[0], fixed[1], 2)}): "
+                         f"{round(d, 2) + 0.0:+.2f} ± {d_se:.2f} ({abs(d) / d_se:.1f} combined s.e.)")
+            d = fit[0] - 0.5  # (+ 0.0: a difference rounding to -0 prints as +0.00)
+            text += (f"; minus the zero-g scaling's 0.5: {round(d, 2) + 0.0:+.2f} ± {fit[1]:.2f} "
+                     f"({abs(d) / fit[1]:.1f} s.e.)")
+        self.result(*claim, text, INFO, "",
+                    "reported, no claim to test: medians (tau) and means (escape, growth) over seeds ± s.e.; exponents "
+                    "from weighted fits of ln(1/time) on ln Γ over the drives resolved (at least three)")
 
     # -----------------------------------------------------------------------------------------
     def fig11_12(self):

@@ -93,8 +93,9 @@ calibration=(sj10_development wall tangential_damping sj10_wall cell_length driv
 # (scenarios/sj10_calibrated.toml's one change; the Fig. 7-8 row the brief's wall leaves not
 # resolved may be decided there); then fig9; then gravity (the brief's geometry,
 # fig10b and fig12, and granseg's variant with the window near the driven piston,
-# gravity_window_near_piston); last the extras: fig10 with the calibrated wall and the
-# sensitivity to k and dt.
+# gravity_window_near_piston); last the extras: fig10 with the initial speed scaled with the
+# drive (fig10v: why fig10's rate differs from the paper's), fig10 with the calibrated wall, and
+# the sensitivity to k and dt.
 # The calibrated reproduction also writes no VTK snapshots (sj10.toml's every 5 s; no table reads
 # them): a run that writes them cannot be saved unfinished at a stop (its snapshots would have
 # to travel). fig10 has none already, so its config is the same either way.
@@ -104,6 +105,7 @@ reproductions=("repro_full/out|fig4 fig6|"
                "repro_calibrated/out|fig8|$calibrated_wall"
                "repro_full/out|fig9|"
                "repro_full/out|fig10b fig12 gravity_window|"
+               "repro_full/out|fig10v|"
                "repro_calibrated/out|fig10_|$calibrated_wall"
                "repro_full/out|sensitivity|")
 

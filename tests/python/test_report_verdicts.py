@@ -316,33 +316,67 @@ def test_rate_rule_without_errors_says_why():
     assert parts["saturates"] == U and "no drive at or above" in parts["why"]["saturates"]
 
 
-def fig10_dir(tmp_path, taus):
+def fig10_dir(tmp_path, taus, scaled=None):
     """A synthetic fig10 study: {Gamma: (tau median, tau_stderr of the mean or "")}, three
-    segregated seeds each, eps 0.30."""
+    segregated seeds each, eps 0.30, A = 3 mm (f from Gamma), v0 = 0.1 m/s at every drive; with
+    `scaled` ({Gamma: (tau, tau_stderr)}) also fig10v, v0 = 0.1 m/s x f / 6.45 Hz. Each run
+    reaches |eps_1| = 0.1 at tau / 2 on average over its seeds (1, 2, 3: 2 % below, at, above)."""
     root = tmp_path / "reproduce"
-    st = root / "fig10_eps_tau_vs_gamma"
-    (root).mkdir(parents=True)
+    root.mkdir(parents=True)
+    studies = [("fig10_eps_tau_vs_gamma", taus, lambda f: 0.1)]
+    if scaled:
+        studies.append(("fig10v_initial_speed_scaled", scaled, lambda f: 0.1 * f / 6.45))
     (root / "reproduce.json").write_text(json.dumps({"mode": "full", "build": "test", "studies": [
-        {"name": st.name, "points": len(taus), "seeds": 3, "runs": 3 * len(taus)}]}))
-    points, stats, results = [], [], []
-    for k, (gamma, (tau, tau_se)) in enumerate(sorted(taus.items())):
-        p = f"p{k:03d}"
-        points.append({"point": p, "values": {"drive.frequency": str(gamma)}})
-        stats.append({"point": p, "runs": 3, "segregated_runs": 3, "not_segregated_runs": 0, "not_resolved_runs": 0,
-                      "still_changing_runs": 0, "eps_mean": 0.30, "eps_stderr": 0.002, "eps_raw_mean": 0.30,
-                      "eps_raw_stderr": 0.002, "tau_median": tau, "tau_stderr": tau_se, "tau_lower_bound": ""})
-        for seed in (1, 2, 3):
-            results.append({"point": p, "seed": seed})
-            run = st / "runs" / p / f"s{seed}"
-            run.mkdir(parents=True)
-            (run / "summary.json").write_text(json.dumps({
-                "N": 2400, "simulated_time": 600.0, "drive": {"Gamma": gamma, "amplitude": 0.003, "frequency": 10.0},
-                "segregation": {"verdict": "segregated", "eps_raw": 0.3}}))
-            (run / "timeseries.csv").write_text("t,eps_1\n0,0\n1,0.1\n2,0.3\n")
-    (st / "points.json").write_text(json.dumps(points))
-    write_csv(st / "points.csv", stats)
-    write_csv(st / "results.csv", results)
+        {"name": name, "points": len(t), "seeds": 3, "runs": 3 * len(t)} for name, t, _ in studies]}))
+    for name, table, v0 in studies:
+        st = root / name
+        points, stats, results = [], [], []
+        for k, (gamma, (tau, tau_se)) in enumerate(sorted(table.items())):
+            p = f"p{k:03d}"
+            f = 6.45 * math.sqrt(gamma / 0.5)
+            points.append({"point": p, "values": {"drive.frequency": str(f)}})
+            stats.append({"point": p, "runs": 3, "segregated_runs": 3, "not_segregated_runs": 0, "not_resolved_runs": 0,
+                          "still_changing_runs": 0, "eps_mean": 0.30, "eps_stderr": 0.002, "eps_raw_mean": 0.30,
+                          "eps_raw_stderr": 0.002, "tau_median": tau, "tau_stderr": tau_se, "tau_lower_bound": ""})
+            for seed in (1, 2, 3):
+                results.append({"point": p, "seed": seed})
+                run = st / "runs" / p / f"s{seed}"
+                run.mkdir(parents=True)
+                (run / "summary.json").write_text(json.dumps({
+                    "N": 2400, "simulated_time": 600.0, "drive": {"Gamma": gamma, "amplitude": 0.003, "frequency": f},
+                    "segregation": {"verdict": "segregated", "eps_raw": 0.3, "tau": tau,
+                                    "development": [{"level": 0.1, "time": tau / 2 * (1 + 0.02 * (seed - 2))}]}}))
+                (run / "config.toml").write_text(f"[particles]\ninitial_speed = {v0(f)!r}\n")
+                (run / "timeseries.csv").write_text("t,eps_1\n0,0\n1,0.1\n2,0.3\n")
+        (st / "points.json").write_text(json.dumps(points))
+        write_csv(st / "points.csv", stats)
+        write_csv(st / "results.csv", results)
     return str(root)
+
+
+def test_initial_speed_row(tmp_path):
+    # fig10 (fixed v0): tau = 150 s / Gamma^0.25; fig10v (v0 in proportion to f) from Gamma = 1
+    # on: fig10's tau at Gamma = 0.5 scaled by (Gamma / 0.5)^-0.5, the zero-g scaling. The row
+    # takes Gamma = 0.5 from fig10 (the same v0 per hertz there) and no other fig10 drive, and
+    # finds the exponents 0.5 (tau), 0.5 (escape and growth: each tau / 2) and 0.25 for fig10.
+    gammas = (0.5, 1.0, 2.0, 5.0, 10.0)
+    taus = {g: (150.0 * g ** -0.25, 0.02 * 150.0 * g ** -0.25) for g in gammas}
+    t05 = taus[0.5][0]
+    scaled = {g: (t05 * (g / 0.5) ** -0.5, 0.02 * t05 * (g / 0.5) ** -0.5) for g in gammas[1:]}
+    r = gr.Report(fig10_dir(tmp_path, taus, scaled))
+    r.fig10()
+    row = next(x for x in r.rows if x[0] == "Fig. 10 (granseg, v0 ∝ f)")
+    assert row[4] == gr.INFO
+    assert "Γ = 0.5 (fig10's): tau" in row[2] and "Γ = 1 (fig10's)" not in row[2]
+    assert row[2].count("Γ = ") == 5  # the five drives
+    for name in ("tau", "escape", "growth"):
+        assert f"1/{name} ∝ Γ^0.5 ± 0.0" in row[2]
+    assert "fig10's (v0 = 0.1 m/s at every drive, Γ^0.25 ± 0.0" in row[2] and "): +0.25 ± 0.01" in row[2]
+    assert "the zero-g scaling's 0.5: +0.00 ± 0.01 (0.0 s.e.)" in row[2]
+    # Without fig10v the row says so.
+    r = gr.Report(fig10_dir(tmp_path / "b", taus))
+    r.fig10()
+    assert next(x for x in r.rows if x[0] == "Fig. 10 (granseg, v0 ∝ f)")[4] == gr.NOT_RUN
 
 
 def test_fig10_rate_row_from_a_synthetic_table(tmp_path):
