@@ -48,6 +48,43 @@ TEST(VerletList, MatchesBruteForceAndHasNoDuplicates) {
   EXPECT_GT(expected, 100u);
 }
 
+// cell_order is a stable sort of the particles by cell: the grid has floor(extent / (cutoff +
+// skin)) equal cells per axis, a position outside the domain counts in the edge cell, and
+// particles of one cell keep their store order. The expected cells here count the cell
+// boundaries at or below each coordinate (no floor, no clamp); 9 x 5 x 3 = 135 cells, not a
+// multiple of the sort's groups of 8, and about 6 particles per cell, so that order within a
+// cell matters.
+TEST(VerletList, CellOrderIsAStableSortByCell) {
+  const Box box{{0, 0, 0}, {0.011, 0.006, 0.004}};
+  const double cutoff = 1e-3, skin = 2e-4;
+  const int nc[3] = {9, 5, 3};  // floor(11 / 1.2), floor(6 / 1.2), floor(4 / 1.2)
+  ParticleStore p = ParticleStore::spheres(0.5e-3, 4500);
+  Rng rng(11);
+  for (int i = 0; i < 800; ++i)
+    p.add({rng.uniform(-0.001, 0.012), rng.uniform(-0.001, 0.007), rng.uniform(-0.001, 0.005)}, {}, {});
+  p.add({-1e12, 1e12, 0.002}, {}, {});  // far stray: clamped, not converted out of range
+  p.add({1e12, -1e12, 0.002}, {}, {});
+  auto cell = [&](std::uint32_t i) {
+    const double c[3] = {p.x[i], p.y[i], p.z[i]};
+    int k[3];
+    for (int a = 0; a < 3; ++a) {
+      const double width = (box.hi[a] - box.lo[a]) / nc[a];
+      k[a] = 0;
+      for (int m = 1; m < nc[a]; ++m) k[a] += c[a] >= box.lo[a] + m * width ? 1 : 0;
+    }
+    return (k[2] * nc[1] + k[1]) * nc[0] + k[0];
+  };
+  std::vector<std::uint32_t> expected(p.size());
+  for (std::uint32_t i = 0; i < p.size(); ++i) expected[i] = i;
+  std::stable_sort(expected.begin(), expected.end(), [&](std::uint32_t a, std::uint32_t b) { return cell(a) < cell(b); });
+  VerletList list(cutoff, skin, box);
+  std::vector<std::uint32_t> order;
+  list.cell_order(p, order);
+  EXPECT_EQ(order, expected);
+  EXPECT_EQ(cell(expected.front()), 0);
+  EXPECT_EQ(cell(expected.back()), 9 * 5 * 3 - 1);
+}
+
 TEST(VerletList, RebuildOnlyAfterHalfSkinDisplacement) {
   VerletList list(1e-3, 2e-4, {{0, 0, 0}, {0.01, 0.01, 0.01}});
   const double half_skin = 1e-4;

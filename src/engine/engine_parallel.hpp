@@ -1,9 +1,12 @@
 #pragma once
 // What the engine's parts share: the blocks that split the particles (the unit of parallel
-// work), the OpenMP region of a step, and the kernel clones. Included by src/engine/*.cpp only.
+// work), the OpenMP region of a step, and the kernel clones (core/kernel_clones.hpp). Included by
+// src/engine/*.cpp only.
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+
+#include "core/kernel_clones.hpp"
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -16,16 +19,6 @@ inline void block_of(std::size_t count, int b, int nb, std::size_t& lo, std::siz
   lo = count * static_cast<std::size_t>(b) / static_cast<std::size_t>(nb);
   hi = count * static_cast<std::size_t>(b + 1) / static_cast<std::size_t>(nb);
 }
-
-// The drift and the contact kernels stream the particle arrays; with baseline SSE2 (two doubles per operation) such loops are bound by
-// instruction throughput: clones for wider vectors, picked at load time for the CPU at hand,
-// make them faster without tying the binary to one ISA. No contraction into FMAs
-// (-ffp-contract=off), so every clone computes bitwise the same numbers.
-#if defined(GRANSEG_KERNEL_CLONES) && !defined(__SANITIZE_ADDRESS__)
-#define GRANSEG_KERNEL __attribute__((target_clones("avx512f", "avx2", "default")))
-#else
-#define GRANSEG_KERNEL
-#endif
 
 // Kernels over the particle arrays take restrict-qualified pointer parameters because GCC
 // honours restrict there (not on local variables): without it the streams defeat its alias

@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
+
+#include "core/kernel_clones.hpp"
 
 namespace granseg {
 
@@ -19,29 +22,65 @@ VerletList::VerletList(double cutoff, double skin, const Box& domain)
   cell_start_.assign(static_cast<std::size_t>(nc_[0]) * nc_[1] * nc_[2] + 1, 0);
 }
 
-int VerletList::cell_of(double x, double y, double z) const {
-  const double c[3] = {x, y, z};
-  int idx[3];
-  for (int a = 0; a < 3; ++a) {
-    const int k = static_cast<int>(std::floor((c[a] - domain_.lo[a]) * inv_cell_[a]));
-    idx[a] = std::clamp(k, 0, nc_[a] - 1);
+namespace {
+
+// The cell of every particle (positions outside the domain clamped into the edge cells), as
+// one loop the compiler vectorizes. The index is clamped as a double, before the conversion,
+// so that no position, however stray, converts out of range.
+GRANSEG_KERNEL void cell_indices(std::size_t n, const double* __restrict x, const double* __restrict y,
+                                 const double* __restrict z, const double* lo, const double* inv, const int* nc,
+                                 std::uint32_t* __restrict cell) {
+  const double lx = lo[0], ly = lo[1], lz = lo[2], ix = inv[0], iy = inv[1], iz = inv[2];
+  const double hx = nc[0] - 1, hy = nc[1] - 1, hz = nc[2] - 1;
+  const int nx = nc[0], ny = nc[1];
+#pragma omp simd
+  for (std::size_t i = 0; i < n; ++i) {
+    const int kx = static_cast<int>(std::min(std::max(std::floor((x[i] - lx) * ix), 0.0), hx));
+    const int ky = static_cast<int>(std::min(std::max(std::floor((y[i] - ly) * iy), 0.0), hy));
+    const int kz = static_cast<int>(std::min(std::max(std::floor((z[i] - lz) * iz), 0.0), hz));
+    cell[i] = static_cast<std::uint32_t>((kz * ny + ky) * nx + kx);
   }
-  return (idx[2] * nc_[1] + idx[1]) * nc_[0] + idx[0];
 }
 
-// Counting sort of particles into cells.
+// a[k] = a[0] + ... + a[k] over m counts. The grid has many more cells than particles (about
+// 24 per particle in the SJ-10 cell), so this pass over every cell, one dependent add per cell
+// in a plain loop, was most of the sort; eight at a time (a log-step scan inside each group,
+// then the groups' carry) it takes about half as long. Integer sums: exact in any order.
+GRANSEG_KERNEL void inclusive_scan(std::uint32_t* a, std::size_t m) {
+  using Lanes = std::uint32_t __attribute__((vector_size(32)));
+  const Lanes zero = {0, 0, 0, 0, 0, 0, 0, 0};
+  Lanes carry = zero;
+  std::size_t c = 0;
+  for (; c + 8 <= m; c += 8) {
+    Lanes v;
+    std::memcpy(&v, a + c, sizeof v);
+    v += __builtin_shufflevector(zero, v, 0, 8, 9, 10, 11, 12, 13, 14);
+    v += __builtin_shufflevector(zero, v, 0, 1, 8, 9, 10, 11, 12, 13);
+    v += __builtin_shufflevector(zero, v, 0, 1, 2, 3, 8, 9, 10, 11);
+    const Lanes total = __builtin_shufflevector(v, v, 7, 7, 7, 7, 7, 7, 7, 7);
+    v += carry;
+    std::memcpy(a + c, &v, sizeof v);
+    carry += total;
+  }
+  for (std::uint32_t sum = carry[0]; c < m; ++c) a[c] = sum += a[c];
+}
+
+}  // namespace
+
+// Counting sort of particles into cells, stable (store order within a cell): the counts,
+// their running sum (each cell's end), then the particles placed from the last, each one slot
+// before the previous of its cell, which leaves cell_start_[c] at the cell's first slot.
 void VerletList::count_into_cells(const ParticleStore& p) {
   const std::size_t n = p.size();
   particle_cell_.resize(n);
+  const double lo[3] = {domain_.lo.x, domain_.lo.y, domain_.lo.z};
+  cell_indices(n, p.x.data(), p.y.data(), p.z.data(), lo, inv_cell_, nc_, particle_cell_.data());
   std::fill(cell_start_.begin(), cell_start_.end(), 0u);
-  for (std::size_t i = 0; i < n; ++i) {
-    particle_cell_[i] = static_cast<std::uint32_t>(cell_of(p.x[i], p.y[i], p.z[i]));
-    ++cell_start_[particle_cell_[i] + 1];
-  }
-  for (std::size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
+  for (std::size_t i = 0; i < n; ++i) ++cell_start_[particle_cell_[i]];
+  inclusive_scan(cell_start_.data(), cell_start_.size() - 1);
+  cell_start_.back() = static_cast<std::uint32_t>(n);
   cell_items_.resize(n);
-  cell_fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
-  for (std::size_t i = 0; i < n; ++i) cell_items_[cell_fill_[particle_cell_[i]]++] = static_cast<std::uint32_t>(i);
+  for (std::size_t i = n; i-- > 0;) cell_items_[--cell_start_[particle_cell_[i]]] = static_cast<std::uint32_t>(i);
 }
 
 void VerletList::cell_order(const ParticleStore& p, std::vector<std::uint32_t>& order) {

@@ -49,7 +49,6 @@ class VerletList {
   void checkpoint(StateArchive& archive);
 
  private:
-  int cell_of(double x, double y, double z) const;
   void count_into_cells(const ParticleStore& p);  // fills particle_cell_, cell_start_, cell_items_
   void build_pairs(const ParticleStore& p);       // from the cell sort and the current positions
 
@@ -57,7 +56,7 @@ class VerletList {
   Box domain_;
   int nc_[3];
   double inv_cell_[3];
-  std::vector<std::uint32_t> cell_start_, cell_fill_, cell_items_, particle_cell_, scratch_cell_;
+  std::vector<std::uint32_t> cell_start_, cell_items_, particle_cell_, scratch_cell_;
   std::vector<std::uint32_t> first_, second_;
   std::array<std::vector<double>, 3> ref_;
   std::uint64_t builds_ = 0;
