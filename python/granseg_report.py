@@ -81,7 +81,7 @@ class Study:
         results = os.path.join(self.dir, "results.csv")
         # A study with no finished run (an interim report's tables list none) counts as not run.
         self.ok = os.path.exists(results) and bool(read_rows(results))
-        self.points, self.stats, self.runs = [], {}, {}
+        self.points, self.stats, self.runs, self._initial_speed = [], {}, {}, {}
         if not self.ok:
             return
         with open(os.path.join(self.dir, "points.json")) as f:
@@ -105,11 +105,14 @@ class Study:
     def initial_speed(self, point):
         """particles.initial_speed of the point's runs [m/s], from its first run's config.toml
         (a value the study may not sweep), or None without one."""
-        path = os.path.join(self.runs[point][0]["dir"], "config.toml") if self.runs.get(point) else ""
-        if not os.path.exists(path):
-            return None
-        with open(path, "rb") as f:
-            return tomllib.load(f).get("particles", {}).get("initial_speed")
+        if point not in self._initial_speed:
+            path = os.path.join(self.runs[point][0]["dir"], "config.toml") if self.runs.get(point) else ""
+            v0 = None
+            if os.path.exists(path):
+                with open(path, "rb") as f:
+                    v0 = tomllib.load(f).get("particles", {}).get("initial_speed")
+            self._initial_speed[point] = v0
+        return self._initial_speed[point]
 
     def stat(self, point, key):
         """A number of points.csv (None when empty)."""
@@ -1004,21 +1007,22 @@ class Report:
         claims = [("Fig. 10", "zero g: eps does not depend on Gamma"),
                   ("Fig. 10", "zero g: 1/tau about linear in Gamma at low Gamma, saturating; tau ~ 100 s for Gamma < 1, never below ~10 s"),
                   ("Fig. 10b", "with gravity: eps zero at low Gamma, nonzero at intermediate Gamma, zero again at high Gamma")]
-        st, stg = self.study("fig10_"), self.study("fig10b")
-        if not st and not stg:
-            self.not_run(claims)
-            return
+        st, stg, sv = self.study("fig10_"), self.study("fig10b"), self.study("fig10v")
 
         def gamma(s, p):
             return s.runs[p][0]["summary"]["drive"]["Gamma"]
 
         zero = sorted(st.runs, key=lambda p: gamma(st, p)) if st else []
         grav = sorted(stg.runs, key=lambda p: gamma(stg, p)) if stg else []
+        scaled = sorted(sv.runs, key=lambda p: gamma(sv, p)) if sv else []
+        speed = self.initial_speed_data(st, zero, sv, scaled, gamma)
+        if not st and not stg:
+            self.not_run(claims)
+            self.initial_speed_row(speed)
+            return
         fig, (a, b, c) = plt.subplots(1, 3, figsize=(15, 4.5))
         if st:
             self.eps_panel(a, st, zero, lambda p: f"Γ = {gamma(st, p):.2g}", "(a) zero g: $|\\varepsilon_1(t)|$")
-        sv = self.study("fig10v")
-        scaled = sorted(sv.runs, key=lambda p: gamma(sv, p)) if sv else []
         for s_, pts, color, label in ((st, zero, COLORS[0], "zero g"), (stg, grav, COLORS[1], "gravity"),
                                       (sv, scaled, COLORS[3], "zero g, initial speed ∝ f")):
             if not pts:
@@ -1033,8 +1037,11 @@ class Report:
             if tg:
                 c.errorbar([x[0] for x in tg], [x[1] for x in tg], yerr=[x[2] for x in tg], marker="o", capsize=3,
                            color=color, label=label)
-            fit = power_law_fit([(gg, tt[0], tt[1]) for gg, tt in zip(g, t) if tt[0]]) if s_ in (st, sv) else None
+            # fig10v's fit is its row's (with fig10's shared drive, resolved drives only).
+            fit = (power_law_fit([(gg, tt[0], tt[1]) for gg, tt in zip(g, t) if tt[0]]) if s_ is st else
+                   speed["fits"]["tau"] if s_ is sv else None)
             if fit:
+                g = [x[0] for x in speed["taus"]] if s_ is sv else g
                 # The weighted fit; for fig10, the two slopes it is judged against, through the
                 # lowest drive.
                 lo, hi = min(g), max(g)
@@ -1125,7 +1132,7 @@ class Report:
             self.result(*claims[1], text, v, "" if v == AGREES else "; ".join(reasons), rule)
         if st:
             self.tau_split_row(st, zero, gamma)
-        self.initial_speed_row(st, zero, sv, scaled, gamma)
+        self.initial_speed_row(speed)
         ge = [(gamma(stg, p),) + stg.eps(p) + (stg.stat(p, "eps_raw_mean"), stg.stat(p, "eps_raw_stderr")) for p in grav]
         if ge:
             text = ", ".join(f"Γ = {g:.2g}: {eps_text(e, err, ev, raw, re_)} ({ev.flag()})" for g, e, err, ev, raw, re_ in ge)
@@ -1153,59 +1160,82 @@ class Report:
                     "reported, no claim to test: means over seeds ± s.e.; exponents from weighted fits of "
                     "ln(1/time) on ln Γ (zero-g scaling: 0.5)")
 
-    def initial_speed_row(self, st, zero, sv, scaled, gamma):
-        """granseg's check of Fig. 10 (no claim of the paper): the drives of fig10v, whose initial
-        speed scales with f, with fig10's drives at the same v0 / f (its lowest, by the study's
-        design): tau, its escape and growth (tau_split) per drive, their power laws in Gamma, and
-        how far tau's exponent lies from fig10's (fixed v0) and from the zero-g scaling's 0.5."""
-        claim = ("Fig. 10 (granseg, v0 ∝ f)", "zero g with the particles' initial speed scaled with the drive "
-                 "(fig10v): 1/tau, 1/escape and 1/growth against Gamma (not in the paper)")
+    @staticmethod
+    def initial_speed_data(st, zero, sv, scaled, gamma):
+        """What the row "Fig. 10 (granseg, v0 ∝ f)" and Fig. 10c's fig10v fit use: fig10v's drives,
+        whose initial speed scales with f, with fig10's drives below them at the same v0 / f (its
+        lowest, by the study's design). A dict: "cells" (the text per drive), "taus", "escape",
+        "growth" ([(Gamma, time, s.e.)] over the drives resolved with a tau error), "fits" (their
+        power_law_fit, None under 3 drives), "ratio" (v0 per hertz), "fixed" (fig10's own tau fit),
+        "notes" (what was left out and why); None without fig10v."""
         if not sv:
-            self.result(*claim, "–", NOT_RUN)
-            return
+            return None
+
         def per_hz(s_, p):  # the point's initial speed per hertz of drive, or None
             v0 = s_.initial_speed(p)
             return v0 / s_.runs[p][0]["summary"]["drive"]["frequency"] if v0 else None
 
-        ratios = [per_hz(sv, p) for p in scaled if per_hz(sv, p)]
-        ratio = sum(ratios) / len(ratios) if ratios else None
-        shared = [p for p in zero if ratio and per_hz(st, p) and gamma(st, p) < gamma(sv, scaled[0])
-                  and abs(per_hz(st, p) / ratio - 1) < 0.01]
-        pts = [(st, p) for p in shared] + [(sv, p) for p in scaled]
-        cells, taus, splits = [], [], ([], [])
-        for s_, p in pts:
+        ratios = [r for r in (per_hz(sv, p) for p in scaled) if r]
+        ratio = sum(ratios) / len(ratios) if len(ratios) == len(scaled) and ratios else None
+        notes = [] if ratio else ["fig10v's runs do not all record their initial speed (config.toml): no v0 per hertz"]
+        shared = [p for p in zero if ratio and gamma(st, p) < gamma(sv, scaled[0])
+                  and (per_hz(st, p) or 0.0) > 0.0 and abs(per_hz(st, p) / ratio - 1) < 0.01]
+        if ratio and st and not shared:
+            notes.append("no fig10 drive below fig10v's at its v0 per hertz")
+        out = {"cells": [], "taus": [], "escape": [], "growth": [], "ratio": ratio, "notes": notes, "fits": {},
+               "fixed": power_law_fit([(gamma(st, p),) + st.tau(p)[:2] for p in zero if st.tau(p)[0]]) if st else None}
+        for s_, p in [(st, p) for p in shared] + [(sv, p) for p in scaled]:
             g = gamma(s_, p)
             tau, tau_err, bound = s_.tau(p)
             why = s_.evidence(p).unresolved_because()
-            esc, grow = tau_split([r["summary"] for r in s_.runs[p]])
             src = " (fig10's)" if s_ is st else ""
             if why or tau is None:
-                cells.append(f"Γ = {g:.2g}{src}: " + (why or (f"tau ≥ {fmt(bound)} s (censored)" if bound else "no tau")))
+                out["cells"].append(f"Γ = {g:.2g}{src}: " + (why or (f"tau ≥ {fmt(bound)} s (censored)" if bound else "no tau")))
                 continue
-            cells.append(f"Γ = {g:.2g}{src}: tau {fmt(tau, tau_err)} s, escape {fmt(esc[0], esc[1])} s, "
-                         f"growth {fmt(grow[0], grow[1])} s")
-            taus.append((g, tau, tau_err))
-            splits[0].append((g, esc[0], esc[1]))
-            splits[1].append((g, grow[0], grow[1]))
-        text = "; ".join(cells)
-        fit = power_law_fit(taus) if len(taus) >= 3 else None
-        for name, points in (("tau", taus), ("escape", splits[0]), ("growth", splits[1])):
-            f_ = power_law_fit(points) if len(points) >= 3 else None
+            esc, grow = tau_split([r["summary"] for r in s_.runs[p]])
+            cell = f"Γ = {g:.2g}{src}: tau {fmt(tau, tau_err)} s, escape {fmt(esc[0], esc[1])} s, growth {fmt(grow[0], grow[1])} s"
+            if not tau_err:
+                out["cells"].append(cell + " (tau without an error: a seed censored; not fitted)")
+                continue
+            out["cells"].append(cell)
+            out["taus"].append((g, tau, tau_err))
+            for name, m in (("escape", esc), ("growth", grow)):
+                if m[1]:
+                    out[name].append((g, m[0], m[1]))
+        for name in ("taus", "escape", "growth"):
+            out["fits"]["tau" if name == "taus" else name] = power_law_fit(out[name]) if len(out[name]) >= 3 else None
+        return out
+
+    def initial_speed_row(self, d):
+        """granseg's check of Fig. 10 (no claim of the paper), from initial_speed_data: tau, its
+        escape and growth (tau_split) per drive, their power laws in Gamma, and how far tau's
+        exponent lies from fig10's (fixed v0) and from the zero-g scaling's 0.5."""
+        claim = ("Fig. 10 (granseg, v0 ∝ f)", "zero g with the particles' initial speed scaled with the drive "
+                 "(fig10v): 1/tau, 1/escape and 1/growth against Gamma (not in the paper)")
+        if d is None:
+            self.result(*claim, "–", NOT_RUN)
+            return
+        text = "; ".join(d["cells"])
+        for name in ("tau", "escape", "growth"):
+            f_ = d["fits"][name]
             if f_ is not None:
                 text += f"; 1/{name} ∝ Γ^{fmt(f_[0], f_[1], 2)}"
-        fixed = power_law_fit([(gamma(st, p),) + st.tau(p)[:2] for p in zero if st.tau(p)[0]]) if st else None
+        fit, fixed = d["fits"]["tau"], d["fixed"]
         if fit is not None:
-            text += f" ({len(taus)} drives; v0 = {ratio:.4g} m/s per Hz)"
+            text += f" ({len(d['taus'])} drives" + (f"; v0 = {d['ratio']:.4g} m/s per Hz)" if d["ratio"] else ")")
             if fixed is not None:
-                d, d_se = fit[0] - fixed[0], math.hypot(fit[1], fixed[1])
+                diff, diff_se = fit[0] - fixed[0], math.hypot(fit[1], fixed[1])
                 text += (f"; tau's exponent minus fig10's (v0 = 0.1 m/s at every drive, Γ^{fmt(fixed[0], fixed[1], 2)}): "
-                         f"{round(d, 2) + 0.0:+.2f} ± {d_se:.2f} ({abs(d) / d_se:.1f} combined s.e.)")
-            d = fit[0] - 0.5  # (+ 0.0: a difference rounding to -0 prints as +0.00)
-            text += (f"; minus the zero-g scaling's 0.5: {round(d, 2) + 0.0:+.2f} ± {fit[1]:.2f} "
-                     f"({abs(d) / fit[1]:.1f} s.e.)")
+                         f"{round(diff, 2) + 0.0:+.2f} ± {diff_se:.2f} ({abs(diff) / diff_se:.1f} combined s.e.)")
+            diff = fit[0] - 0.5  # (+ 0.0: a difference rounding to -0 prints as +0.00)
+            text += (f"; minus the zero-g scaling's 0.5: {round(diff, 2) + 0.0:+.2f} ± {fit[1]:.2f} "
+                     f"({abs(diff) / fit[1]:.1f} s.e.)")
+        if d["notes"]:
+            text += " (" + "; ".join(d["notes"]) + ")"
         self.result(*claim, text, INFO, "",
                     "reported, no claim to test: medians (tau) and means (escape, growth) over seeds ± s.e.; exponents "
-                    "from weighted fits of ln(1/time) on ln Γ over the drives resolved (at least three)")
+                    "from weighted fits of ln(1/time) on ln Γ over the drives resolved with an error (at least three); "
+                    "the two exponents' errors combined as if independent (they share fig10's drive: conservative)")
 
     # -----------------------------------------------------------------------------------------
     def fig11_12(self):

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <set>
 #include <utility>
 
@@ -12,15 +13,21 @@
 
 using namespace granseg;
 
-TEST(VerletList, MatchesBruteForceAndHasNoDuplicates) {
+// Two grids: 8 x 5 x 3 = 120 cells and 9 x 5 x 3 = 135, the second not a multiple of the cell
+// sort's groups of 8 (its running sum ends in a scalar tail).
+class VerletListBox : public ::testing::TestWithParam<double> {};
+INSTANTIATE_TEST_SUITE_P(Grids, VerletListBox, ::testing::Values(0.01, 0.011));
+
+TEST_P(VerletListBox, MatchesBruteForceAndHasNoDuplicates) {
   ParticleStore input = ParticleStore::spheres(0.5e-3, 4500);
   Rng rng(7);
-  const Box box{{0, 0, 0}, {0.01, 0.006, 0.004}};
+  const double lx = GetParam();
+  const Box box{{0, 0, 0}, {lx, 0.006, 0.004}};
   for (int i = 0; i < 800; ++i)
-    input.add({rng.uniform(0, 0.01), rng.uniform(0, 0.006), rng.uniform(0, 0.004)}, {}, {});
+    input.add({rng.uniform(0, lx), rng.uniform(0, 0.006), rng.uniform(0, 0.004)}, {}, {});
   // A few outside the domain must still be found (they are clamped into edge cells).
   input.add({-0.0002, 0.003, 0.002}, {}, {});
-  input.add({0.0101, 0.003, 0.002}, {}, {});
+  input.add({lx + 0.0001, 0.003, 0.002}, {}, {});
   const double cutoff = 1e-3, skin = 2e-4;
   VerletList list(cutoff, skin, box);
   std::vector<std::uint32_t> order;
@@ -51,9 +58,9 @@ TEST(VerletList, MatchesBruteForceAndHasNoDuplicates) {
 // cell_order is a stable sort of the particles by cell: the grid has floor(extent / (cutoff +
 // skin)) equal cells per axis, a position outside the domain counts in the edge cell, and
 // particles of one cell keep their store order. The expected cells here count the cell
-// boundaries at or below each coordinate (no floor, no clamp); 9 x 5 x 3 = 135 cells, not a
-// multiple of the sort's groups of 8, and about 6 particles per cell, so that order within a
-// cell matters.
+// boundaries at or below each coordinate (no floor, no clamp; a NaN is at or above none); 9 x 5
+// x 3 = 135 cells, not a multiple of the sort's groups of 8, and about 6 particles per cell, so
+// that order within a cell matters.
 TEST(VerletList, CellOrderIsAStableSortByCell) {
   const Box box{{0, 0, 0}, {0.011, 0.006, 0.004}};
   const double cutoff = 1e-3, skin = 2e-4;
@@ -64,6 +71,7 @@ TEST(VerletList, CellOrderIsAStableSortByCell) {
     p.add({rng.uniform(-0.001, 0.012), rng.uniform(-0.001, 0.007), rng.uniform(-0.001, 0.005)}, {}, {});
   p.add({-1e12, 1e12, 0.002}, {}, {});  // far stray: clamped, not converted out of range
   p.add({1e12, -1e12, 0.002}, {}, {});
+  p.add({std::nan(""), 0.003, std::nan("")}, {}, {});  // a NaN counts in cell 0 along its axis, no stray write
   auto cell = [&](std::uint32_t i) {
     const double c[3] = {p.x[i], p.y[i], p.z[i]};
     int k[3];

@@ -26,7 +26,9 @@ namespace {
 
 // The cell of every particle (positions outside the domain clamped into the edge cells), as
 // one loop the compiler vectorizes. The index is clamped as a double, before the conversion,
-// so that no position, however stray, converts out of range.
+// so that no position, however stray, converts out of range: std::max(0.0, v) returns 0 for a
+// NaN v (its first argument unless v compares greater), so a NaN lands in cell 0 too and the
+// containment guard, which checks less often than the list is rebuilt, reports it.
 GRANSEG_KERNEL void cell_indices(std::size_t n, const double* __restrict x, const double* __restrict y,
                                  const double* __restrict z, const double* lo, const double* inv, const int* nc,
                                  std::uint32_t* __restrict cell) {
@@ -35,9 +37,9 @@ GRANSEG_KERNEL void cell_indices(std::size_t n, const double* __restrict x, cons
   const int nx = nc[0], ny = nc[1];
 #pragma omp simd
   for (std::size_t i = 0; i < n; ++i) {
-    const int kx = static_cast<int>(std::min(std::max(std::floor((x[i] - lx) * ix), 0.0), hx));
-    const int ky = static_cast<int>(std::min(std::max(std::floor((y[i] - ly) * iy), 0.0), hy));
-    const int kz = static_cast<int>(std::min(std::max(std::floor((z[i] - lz) * iz), 0.0), hz));
+    const int kx = static_cast<int>(std::min(std::max(0.0, std::floor((x[i] - lx) * ix)), hx));
+    const int ky = static_cast<int>(std::min(std::max(0.0, std::floor((y[i] - ly) * iy)), hy));
+    const int kz = static_cast<int>(std::min(std::max(0.0, std::floor((z[i] - lz) * iz)), hz));
     cell[i] = static_cast<std::uint32_t>((kz * ny + ky) * nx + kx);
   }
 }

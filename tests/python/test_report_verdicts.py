@@ -316,14 +316,15 @@ def test_rate_rule_without_errors_says_why():
     assert parts["saturates"] == U and "no drive at or above" in parts["why"]["saturates"]
 
 
-def fig10_dir(tmp_path, taus, scaled=None):
+def fig10_dir(tmp_path, taus, scaled=None, configs=True):
     """A synthetic fig10 study: {Gamma: (tau median, tau_stderr of the mean or "")}, three
     segregated seeds each, eps 0.30, A = 3 mm (f from Gamma), v0 = 0.1 m/s at every drive; with
-    `scaled` ({Gamma: (tau, tau_stderr)}) also fig10v, v0 = 0.1 m/s x f / 6.45 Hz. Each run
-    reaches |eps_1| = 0.1 at tau / 2 on average over its seeds (1, 2, 3: 2 % below, at, above)."""
+    `scaled` ({Gamma: (tau, tau_stderr)}) also fig10v, v0 = 0.1 m/s x f / 6.45 Hz (taus None:
+    fig10v alone). Each run reaches |eps_1| = 0.1 at tau / 2 on average over its seeds (1, 2, 3:
+    2 % below, at, above). configs False: no run has a config.toml."""
     root = tmp_path / "reproduce"
     root.mkdir(parents=True)
-    studies = [("fig10_eps_tau_vs_gamma", taus, lambda f: 0.1)]
+    studies = [("fig10_eps_tau_vs_gamma", taus, lambda f: 0.1)] if taus else []
     if scaled:
         studies.append(("fig10v_initial_speed_scaled", scaled, lambda f: 0.1 * f / 6.45))
     (root / "reproduce.json").write_text(json.dumps({"mode": "full", "build": "test", "studies": [
@@ -346,7 +347,8 @@ def fig10_dir(tmp_path, taus, scaled=None):
                     "N": 2400, "simulated_time": 600.0, "drive": {"Gamma": gamma, "amplitude": 0.003, "frequency": f},
                     "segregation": {"verdict": "segregated", "eps_raw": 0.3, "tau": tau,
                                     "development": [{"level": 0.1, "time": tau / 2 * (1 + 0.02 * (seed - 2))}]}}))
-                (run / "config.toml").write_text(f"[particles]\ninitial_speed = {v0(f)!r}\n")
+                if configs:
+                    (run / "config.toml").write_text(f"[particles]\ninitial_speed = {v0(f)!r}\n")
                 (run / "timeseries.csv").write_text("t,eps_1\n0,0\n1,0.1\n2,0.3\n")
         (st / "points.json").write_text(json.dumps(points))
         write_csv(st / "points.csv", stats)
@@ -377,6 +379,23 @@ def test_initial_speed_row(tmp_path):
     r = gr.Report(fig10_dir(tmp_path / "b", taus))
     r.fig10()
     assert next(x for x in r.rows if x[0] == "Fig. 10 (granseg, v0 ∝ f)")[4] == gr.NOT_RUN
+
+    def row_of(report):
+        report.fig10()
+        return next(x for x in report.rows if x[0] == "Fig. 10 (granseg, v0 ∝ f)")[2]
+
+    # A drive with a censored seed (a tau, no error) is shown and left out of the fits, which
+    # keep the other four drives.
+    censored = dict(scaled)
+    censored[2.0] = (censored[2.0][0], "")
+    text = row_of(gr.Report(fig10_dir(tmp_path / "c", taus, censored)))
+    assert "a seed censored; not fitted" in text and "1/tau ∝ Γ^0.5 ± 0.0" in text and "(4 drives;" in text
+    # No config.toml: no v0 per hertz, so no shared drive; the row says why, and does not crash.
+    text = row_of(gr.Report(fig10_dir(tmp_path / "d", taus, scaled, configs=False)))
+    assert "do not all record their initial speed" in text and "(fig10's)" not in text and "(4 drives)" in text
+    # fig10v alone (neither fig10 nor fig10b run): the row is still written.
+    text = row_of(gr.Report(fig10_dir(tmp_path / "e", None, scaled)))
+    assert "1/tau ∝ Γ^0.5 ± 0.0" in text and "fig10's" not in text
 
 
 def test_fig10_rate_row_from_a_synthetic_table(tmp_path):
