@@ -232,17 +232,17 @@ def rule_exceeds(a, ea, b, eb, what="a exceeds b"):
     return UNRESOLVED, rule
 
 
-def seeds_to_place(value, err, seeds, bounds):
-    """How many seeds would put value's ±2 s.e. interval clear of the nearest bound, its
-    standard error falling as 1/sqrt(seeds) from err at these seeds (None when it sits on a
-    bound or err is unknown)."""
+def seeds_to_place(value, err, seeds, bounds, k=K_INTERVAL):
+    """How many seeds would put value's ±k s.e. interval (k: 2, a range's rule; 3, a
+    significance's) clear of the nearest bound, its standard error falling as 1/sqrt(seeds)
+    from err at these seeds (None when it sits on a bound or err is unknown)."""
     if err is None or not err > 0 or seeds < 2:
         return None
     d = min(abs(value - b) for b in bounds)
     if d == 0:
         return None
     sd = err * math.sqrt(seeds)
-    return max(seeds + 1, math.ceil((K_INTERVAL * sd / d) ** 2))
+    return max(seeds + 1, math.ceil((k * sd / d) ** 2))
 
 
 def rule_non_monotonic(points):
@@ -1237,6 +1237,22 @@ class Report:
                     "from weighted fits of ln(1/time) on ln Γ over the drives resolved with an error (at least three); "
                     "the two exponents' errors combined as if independent (they share fig10's drive: conservative)")
 
+    @staticmethod
+    def seeds_for_slope(st, slope, slope_se):
+        """What would resolve a trend rule's slope: the seeds per point that put it 3 s.e. from
+        0, its s.e. falling as 1/sqrt(seeds) (the median's errors do), and their cost at the
+        study's mean wall time per run; "" when no number of seeds would (a slope of 0)."""
+        seeds = min(len(r) for r in st.runs.values())
+        need = seeds_to_place(slope, slope_se, seeds, (0.0,), K_SIGNIFICANT)
+        if need is None:
+            return ""
+        runs = [r for rs in st.runs.values() for r in rs]
+        hours = sum(r["summary"].get("wall_time_s", 0.0) for r in runs) / len(runs) / 3600.0
+        more = (need - seeds) * len(st.runs)
+        return (f": a slope of this size would take about {need} seeds per position (s.e. falling as "
+                f"1/sqrt(seeds)), {more} runs more, about {more * hours:.0f} core-hours at this study's "
+                f"{hours:.2g} per run")
+
     # -----------------------------------------------------------------------------------------
     def fig11_12(self):
         claims = [("Fig. 11", "f = 20 Hz, A = 3 mm: eps falls from 0.44 to 0.36 as x_l goes from 10 to 35 mm"),
@@ -1322,9 +1338,11 @@ class Report:
             else:
                 if slope is not None:
                     text += f"; slope {fmt(slope, slope_se, 2)} s per mm"
-                self.result(*claims[1], text, v, "" if v == AGREES else (
-                    "tau grows as the window moves away from the cool end" if v == DIFFERS else
-                    "the slope within the errors" if slope is not None else "no slope: the positions coincide"), rule)
+                why = ("" if v == AGREES else "tau grows as the window moves away from the cool end" if v == DIFFERS else
+                       "the slope within the errors" if slope is not None else "no slope: the positions coincide")
+                if v == UNRESOLVED and slope is not None:
+                    why += self.seeds_for_slope(zero, slope, slope_se)
+                self.result(*claims[1], text, v, why, rule)
         if zero and grav:
             cz, cg = curve(zero), curve(grav)
             blocked = blocked_by(cz) + blocked_by(cg)

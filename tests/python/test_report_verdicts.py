@@ -11,6 +11,7 @@ import math
 import os
 import statistics
 import sys
+import types
 
 import pytest
 
@@ -282,6 +283,17 @@ def test_trend():
     assert gr.rule_trend([(x, t, 10.0) for x, t, _ in falling], -1)[0] == U
     assert gr.rule_trend(falling[:2], -1)[0] == U                        # two points
     assert gr.rule_trend(falling[:2] + [(30.0, 40.0, None)], -1)[0] == U  # one seed: no error
+
+
+def test_seeds_for_a_trend():
+    # Slope 1.9 +- 1.2 at 3 seeds: a seed's sd 1.2 sqrt(3) = 2.08; 3 s.e. below 1.9 needs
+    # n > (3 x 2.08 / 1.9)^2 = 10.8: 11 seeds per position, 8 more at each of 6 positions (48
+    # runs), at 0.5 core-hours a run 24 core-hours.
+    assert gr.seeds_to_place(1.9, 1.2, 3, (0.0,), gr.K_SIGNIFICANT) == 11
+    st = types.SimpleNamespace(runs={f"p{k}": [{"summary": {"wall_time_s": 1800.0}}] * 3 for k in range(6)})
+    why = gr.Report.seeds_for_slope(st, 1.9, 1.2)
+    assert "about 11 seeds per position" in why and "48 runs more" in why and "about 24 core-hours" in why
+    assert gr.Report.seeds_for_slope(st, 0.0, 1.2) == ""  # a flat slope: no number of seeds
 
 
 def test_weighted_line_weights_by_the_errors():
