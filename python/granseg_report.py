@@ -245,6 +245,11 @@ def seeds_to_place(value, err, seeds, bounds, k=K_INTERVAL):
     return max(seeds + 1, math.ceil((k * sd / d) ** 2))
 
 
+def hours_per_run(runs):
+    """The mean wall time of the runs (Study.runs entries) in hours: one run's cost on one core."""
+    return sum(r["summary"].get("wall_time_s", 0.0) for r in runs) / len(runs) / 3600.0
+
+
 def rule_non_monotonic(points):
     """ "F is non-monotonic": points (N, F, s.e.); the highest F exceeds F at the largest N by
     more than 3 combined standard errors (agrees); the highest F at the largest N (differs);
@@ -997,7 +1002,7 @@ class Report:
             runs_of_p = st.runs[p]
             seeds = seeds_to_place(tau, tau_err, len(runs_of_p), (100, 300)) if v == UNRESOLVED else None
             if seeds:
-                hours = sum(r["summary"].get("wall_time_s", 0.0) for r in runs_of_p) / len(runs_of_p) / 3600.0
+                hours = hours_per_run(runs_of_p)
                 why += (f": the median's standard error falling as 1/sqrt(seeds), about {seeds} seeds would place it, "
                         f"about {seeds * hours:.0f} core-hours at this study's {hours:.2g} per run")
             self.result(*claim, text, v, why, rule)
@@ -1246,8 +1251,7 @@ class Report:
         need = seeds_to_place(slope, slope_se, seeds, (0.0,), K_SIGNIFICANT)
         if need is None:
             return ""
-        runs = [r for rs in st.runs.values() for r in rs]
-        hours = sum(r["summary"].get("wall_time_s", 0.0) for r in runs) / len(runs) / 3600.0
+        hours = hours_per_run([r for rs in st.runs.values() for r in rs])
         more = (need - seeds) * len(st.runs)
         return (f": a slope of this size would take about {need} seeds per position (s.e. falling as "
                 f"1/sqrt(seeds)), {more} runs more, about {more * hours:.0f} core-hours at this study's "
