@@ -19,6 +19,7 @@ struct SystemTestAccess {
   static std::vector<std::uint8_t>& contact_flags(System& s) { return s.in_contact_; }
   static std::vector<std::uint32_t>& plate_side_bits(System& s) { return s.plate_side_bits_; }
   static std::size_t& touched_count(System& s, int block) { return s.scan_[static_cast<std::size_t>(block)].touched_count; }
+  static std::vector<double>& pair_due(System& s) { return s.pair_due_; }
 };
 }  // namespace granseg
 
@@ -188,5 +189,26 @@ TEST(EngineInvariants, HoldAfterStepsAndTripOnEachCorruption) {
     System s = small_gas();
     SystemTestAccess::store(s).x[5] += 0.6 * s.neighbor_list().skin();
     expect_broken(s, "moved more than skin/2");
+  }
+  {
+    // A listed pair put in contact, with a due travel that would keep the filter off it: in
+    // a single cell dense enough for listed pairs, few enough for the gas's filter.
+    Config c = base(600);
+    c.cell.length = 0.03;
+    c.virtual_windows = {{"middle", 0.015, 0.012, 0.0, std::nullopt}};
+    Scenario sc = build_scenario(c);
+    System& s = *sc.system;
+    for (int step = 0; step < 200; ++step) s.step();
+    ASSERT_NO_THROW(s.check_invariants());
+    ASSERT_GT(s.neighbor_list().pairs(), 0u) << "the test needs a listed pair";
+    ASSERT_LT(s.neighbor_list().pairs(), s.size()) << "the test needs the due travels (a gas)";
+    const std::size_t k = s.neighbor_list().pairs() / 2;
+    const std::uint32_t i = s.neighbor_list().first()[k], j = s.neighbor_list().second()[k];
+    ParticleStore& p = SystemTestAccess::store(s);
+    p.x[j] = p.x[i] + s.radius();
+    p.y[j] = p.y[i];
+    p.z[j] = p.z[i];
+    SystemTestAccess::pair_due(s)[k] = 1.0;
+    expect_broken(s, "touches but the pair filter would skip it");
   }
 }

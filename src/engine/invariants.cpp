@@ -69,6 +69,20 @@ void System::check_invariants() const {
            std::to_string(second[k]));
     if (k > 0 && first[k] < first[k - 1]) fail("the neighbour list is not sorted by first at pair " + std::to_string(k));
   }
+  // The pair filter skips a listed pair until the travel reaches its due travel; a pair it
+  // would skip now must be apart (in the dense mode every pair is tested).
+  if (!packs_positions()) {
+    if (pair_due_.size() != first.size()) fail("due travels and listed pairs of different lengths");
+    const double d0 = 2.0 * p_.radius;
+    for (std::size_t k = 0; k < first.size(); ++k) {
+      if (pair_due_[k] <= travel_) continue;
+      const std::uint32_t i = first[k], j = second[k];
+      const double dx = p_.x[i] - p_.x[j], dy = p_.y[i] - p_.y[j], dz = p_.z[i] - p_.z[j];
+      if (dx * dx + dy * dy + dz * dz < d0 * d0)
+        fail("listed pair " + std::to_string(k) + " touches but the pair filter would skip it (due travel " +
+             std::to_string(pair_due_[k]) + " m above " + std::to_string(travel_) + " m)");
+    }
+  }
   const auto& ref = list_.reference_positions();
   const double half_skin2 = 0.25 * list_.skin() * list_.skin();
   for (std::size_t i = 0; i < n; ++i) {

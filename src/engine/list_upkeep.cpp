@@ -45,12 +45,16 @@ void System::sort_by_cell() {
   touched_lists_from_flags();
 }
 
-// The filters of the scans write a slot for every entry they look at.
+// The filters of the scans write a slot for every entry they look at. Every listed pair is
+// due at the next evaluation (a new list, or a restored one whose travel was not saved).
 void System::size_scan_scratch() {
   for (BlockBuffers& b : scan_) {
     b.wall_hits.resize(wall_entry_particle_.size());
     b.pair_hits.resize(list_.pairs());
+    b.pair_due.resize(list_.pairs());
   }
+  travel_ = 0.0;
+  pair_due_.assign(list_.pairs(), 0.0);
 }
 
 void System::rebuild_lists() {

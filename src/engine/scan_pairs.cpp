@@ -10,6 +10,7 @@ namespace granseg {
 
 using engine_detail::block_of;
 using engine_detail::compact_passing;
+using engine_detail::compact_passing_dense;
 
 namespace {
 
@@ -62,15 +63,36 @@ GRANSEG_KERNEL void pair_contact_kernel(
   }
 }
 
-// The listed pairs [begin, end) closer than d0 (d02 = d0^2), compacted into hits.
-std::size_t touching_pairs(std::size_t begin, std::size_t end, const std::uint32_t* __restrict first,
-                           const std::uint32_t* __restrict second, const double* __restrict x,
-                           const double* __restrict y, const double* __restrict z, double d02,
-                           std::uint32_t* __restrict hits) {
-  return compact_passing(begin, end, [&](std::size_t k) {
+// The listed pairs [begin, end) that may touch: those whose due travel has been reached,
+// compacted into due_list. A stream over one double per pair: in the gas most pairs are far
+// from touching for many steps, and this is all the filter spends on them.
+GRANSEG_KERNEL std::size_t due_pairs(std::size_t begin, std::size_t end, const double* __restrict due, double travel,
+                                     std::uint32_t* __restrict due_list) {
+  return compact_passing(begin, end, [&](std::size_t k) { return due[k] <= travel; }, due_list);
+}
+
+// A pair at distance r now cannot touch before each of its particles has moved (r - d0)/2:
+// before travel + (r - d0)/2. The margin (a millionth of a micrometre per millimetre of d0)
+// covers the rounding of r and of the positions, far below it for positions under 1 m. A
+// pair that touches gets a due travel below the present one: it is tested again next time.
+inline double due_travel(double r2, double d0, double travel) {
+  return travel + 0.5 * (std::sqrt(r2) - d0) - 1e-9 * d0;
+}
+
+// Of the due pairs due_list[0, ndue), those closer than d0 (d02 = d0^2), compacted into hits
+// (as positions in due_list, in order); each one's due travel renewed.
+GRANSEG_KERNEL std::size_t touching_pairs(std::size_t ndue, const std::uint32_t* __restrict due_list,
+                           const std::uint32_t* __restrict first, const std::uint32_t* __restrict second,
+                           const double* __restrict x, const double* __restrict y, const double* __restrict z,
+                           double d0, double travel, double* __restrict due, std::uint32_t* __restrict hits) {
+  const double d02 = d0 * d0;
+  return compact_passing(0, ndue, [&](std::size_t h) {
+    const std::uint32_t k = due_list[h];
     const std::uint32_t i = first[k], j = second[k];
     const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
-    return dx * dx + dy * dy + dz * dz < d02;
+    const double r2 = dx * dx + dy * dy + dz * dz;
+    due[k] = due_travel(r2, d0, travel);
+    return r2 < d02;
   }, hits);
 }
 
@@ -88,14 +110,16 @@ GRANSEG_KERNEL void pack_rows(std::size_t lo, std::size_t hi, const double* __re
   }
 }
 
-// touching_pairs on the packed rows: the same differences, products and sums in the same
-// order ((dx dx + dy dy) + dz dz), so the same pairs.
+// The listed pairs [begin, end) closer than d0 (d02 = d0^2), from the packed rows, compacted
+// into hits: the dense states' filter, every pair tested (most are due in a bed, and the due
+// travels would cost more than they save). The same differences, products and sums in the
+// same order ((dx dx + dy dy) + dz dz) as touching_pairs, so the same pairs.
 GRANSEG_KERNEL std::size_t touching_pairs_packed(std::size_t begin, std::size_t end,
                                                  const std::uint32_t* __restrict first,
                                                  const std::uint32_t* __restrict second,
                                                  const double* __restrict rows, double d02,
                                                  std::uint32_t* __restrict hits) {
-  return compact_passing(begin, end, [&](std::size_t k) {
+  return compact_passing_dense(begin, end, [&](std::size_t k) {
     const Row4 d = *reinterpret_cast<const Row4*>(rows + 4 * std::size_t{first[k]}) -
                    *reinterpret_cast<const Row4*>(rows + 4 * std::size_t{second[k]});
     const Row4 q = d * d;
@@ -111,21 +135,34 @@ void System::pack_positions(int b) {
   pack_rows(lo, hi, p_.x.data(), p_.y.data(), p_.z.data(), rows4());
 }
 
-// Two passes, as the wall scan: a branch-free filter compacts the pairs that touch, then the
-// contacts are evaluated in a loop without a data-dependent branch. In a dense bed about two
-// thirds of the listed pairs touch, and a branch taken at random would flush the long
-// sqrt/div chains of the contacts in flight.
-void System::scan_pairs(std::size_t begin, std::size_t end, std::uint32_t particle_end, bool packed,
-                        BlockBuffers& out) const {
-  const double d0 = 2.0 * p_.radius, d02 = d0 * d0;
+// As the wall scan: filters compact the pairs that touch, then the contacts are evaluated in
+// a loop without a data-dependent branch (in a dense bed about two thirds of the listed pairs
+// touch, and a branch taken at random would flush the long sqrt/div chains of the contacts in
+// flight). The gas's filter tests only the pairs that are due (due_pairs, touching_pairs):
+// about one in five per step in the zero-g double cell, where the list, rebuilt every 40-60
+// steps for its fastest particle, holds mostly slow pairs far from touching. The dense
+// states' filter tests every pair (touching_pairs_packed). Both find exactly the pairs closer
+// than 2R, in list order.
+void System::scan_pairs(std::size_t begin, std::size_t end, std::uint32_t particle_end, bool packed, double travel,
+                        BlockBuffers& out) {
+  const double d0 = 2.0 * p_.radius;
   const std::uint32_t* __restrict first = list_.first().data();
   const std::uint32_t* __restrict second = list_.second().data();
   const double* __restrict x = p_.x.data();
   const double* __restrict y = p_.y.data();
   const double* __restrict z = p_.z.data();
+  std::uint32_t* __restrict due_list = out.pair_due.data();
   std::uint32_t* __restrict hits = out.pair_hits.data();
-  std::size_t nhits = packed ? touching_pairs_packed(begin, end, first, second, rows4(), d02, hits)
-                             : touching_pairs(begin, end, first, second, x, y, z, d02, hits);
+  std::size_t nhits = 0;
+  if (packed) {
+    nhits = touching_pairs_packed(begin, end, first, second, rows4(), d0 * d0, hits);
+  } else {
+    // The mode holds for a list's lifetime (it depends on the number of pairs only), so the
+    // due travels are never stale: they were all 0 when the list was built.
+    const std::size_t ndue = due_pairs(begin, end, pair_due_.data(), travel, due_list);
+    nhits = touching_pairs(ndue, due_list, first, second, x, y, z, d0, travel, pair_due_.data(), hits);
+    for (std::size_t h = 0; h < nhits; ++h) hits[h] = due_list[hits[h]];  // positions -> pairs
+  }
   // Spheres on opposite faces of a divider plate overlap each other when both press on it;
   // the plate is between them, so they do not touch. Tested on the touching pairs only.
   if (!plates_.empty()) {

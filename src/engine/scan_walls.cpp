@@ -9,6 +9,7 @@
 namespace granseg {
 
 using engine_detail::compact_passing;
+using engine_detail::compact_passing_dense;
 
 namespace {
 
@@ -106,7 +107,8 @@ void System::scan_walls(std::size_t particle_begin, std::size_t particle_end, Bl
       const PlaneWallAt now = wall.at(t);
       const int a = wall.axis;
       const double* __restrict pa = pos[a];
-      nhits = compact_passing(lo, hi_e, [&](std::size_t e) {
+      // Dense in a bed (the piston's candidates rest on it), no faster sparse in the gas.
+      nhits = compact_passing_dense(lo, hi_e, [&](std::size_t e) {
         const std::uint32_t i = entry[e];
         return (now.distance(pa[i]) < R) | ((bits[i] & bit) != 0);
       }, hits);

@@ -86,7 +86,8 @@ void System::step() {
   kick_pending_ = false;
   ++step_;  // the forces are evaluated at the new time (moving walls)
   on_threads(threads_, [&](int t, int nt) {
-    const double bound = displacement_bound_;  // read by all before thread 0 updates it
+    const double bound = displacement_bound_;  // read by all before thread 0 updates them
+    const double travel_before = travel_;
     for (int b = t; b < blocks_; b += nt) block_max_[static_cast<std::size_t>(b)] = kick_drift(b, pending);
 #pragma omp barrier
     // The neighbour list stays valid while no particle has moved more than skin/2 since it was
@@ -97,7 +98,8 @@ void System::step() {
     // every step would choose. The margin covers the rounding of x += dt v (below 1e-17 m per
     // step for positions under 1 m) with room to spare. Every thread decides the same.
     const double vmax = std::sqrt(*std::max_element(block_max_.begin(), block_max_.end()));
-    double next_bound = bound + dt_ * vmax * (1.0 + 1e-12) + 1e-14;
+    const double moved = dt_ * vmax * (1.0 + 1e-12) + 1e-14;
+    double next_bound = bound + moved;
     bool rebuild = false;
     if (next_bound > 0.5 * list_.skin()) {
       for (int b = t; b < blocks_; b += nt) block_disp_[static_cast<std::size_t>(b)] = largest_displacement2(b);
@@ -106,7 +108,11 @@ void System::step() {
       rebuild = list_.needs_rebuild(max2);
       next_bound = rebuild ? 0.0 : std::sqrt(max2) * (1.0 + 1e-12) + 1e-14;
     }
-    if (t == 0) displacement_bound_ = next_bound;
+    const double travel = rebuild ? 0.0 : travel_before + moved;
+    if (t == 0) {
+      displacement_bound_ = next_bound;
+      travel_ = travel;
+    }
     if (rebuild) {
       if (t == 0) rebuild_lists();
 #pragma omp barrier
@@ -116,7 +122,7 @@ void System::step() {
       for (int b = t; b < blocks_; b += nt) pack_positions(b);
 #pragma omp barrier
     }
-    for (int b = t; b < blocks_; b += nt) scan_contacts(b, packed);
+    for (int b = t; b < blocks_; b += nt) scan_contacts(b, packed, travel);
 #pragma omp barrier
     for (int b = t; b < blocks_; b += nt) apply_contacts(b);
     if (t == 0) keep_contact_books();  // no particle arrays: may overlap the other threads' apply
@@ -163,14 +169,15 @@ void System::compute_forces() {
   const bool packed = packs_positions();
   if (packed)
     for (int b = 0; b < blocks_; ++b) pack_positions(b);
-  for (int b = 0; b < blocks_; ++b) scan_contacts(b, packed);
+  for (int b = 0; b < blocks_; ++b) scan_contacts(b, packed, travel_);
   for (int b = 0; b < blocks_; ++b) apply_contacts(b);
   keep_contact_books();
 }
 
-// Read-only on the shared state: the contacts of block b's particles (its pairs are those whose
-// first particle is one of them: the list is sorted by first).
-void System::scan_contacts(int b, bool packed) {
+// The contacts of block b's particles (its pairs are those whose first particle is one of
+// them: the list is sorted by first). Read-only on the shared state but for the block's own
+// stretch of pair_due_.
+void System::scan_contacts(int b, bool packed, double travel) {
   BlockBuffers& out = scan_[static_cast<std::size_t>(b)];
   out.onsets.clear();
   out.releases.clear();
@@ -181,7 +188,7 @@ void System::scan_contacts(int b, bool packed) {
   const auto pair_of = [&](std::size_t particle) {
     return static_cast<std::size_t>(std::lower_bound(first.begin(), first.end(), particle) - first.begin());
   };
-  scan_pairs(pair_of(lo), pair_of(hi), static_cast<std::uint32_t>(hi), packed, out);
+  scan_pairs(pair_of(lo), pair_of(hi), static_cast<std::uint32_t>(hi), packed, travel, out);
   scan_walls(lo, hi, out);
 }
 

@@ -180,7 +180,7 @@ class System {
   // per particle instead of three gathers. A dilute gas, with few pairs, skips the packing.
   bool packs_positions() const { return list_.pairs() > p_.size(); }
   void pack_positions(int b);  // block b's rows of pos4_
-  void scan_contacts(int b, bool packed);
+  void scan_contacts(int b, bool packed, double travel);
   // The contacts found by the force scan of one block, one array per value: the vector
   // kernels write them in place, apply and the books read them in order. Force and torque
   // act on i (a pair's j gets -F and the same torque). Onsets (rare) and releases of wall
@@ -218,6 +218,7 @@ class System {
     std::vector<PlateCrossing> crossings;  // id holds the store index until the books
     std::vector<std::uint32_t> wall_hits;  // scratch of scan_walls: the entries that pass its filter
     std::vector<std::uint32_t> pair_hits;  // scratch of scan_pairs: the listed pairs that touch
+    std::vector<std::uint32_t> pair_due;   // scratch of scan_pairs: the listed pairs it tests
     ContactColumns wall_scratch;           // scratch of scan_walls: one plane's filtered entries
     std::vector<std::uint8_t> touching;    // with it: whether the entry touches
     // The particles of the block with a contact in the last evaluation (touched) and
@@ -226,9 +227,10 @@ class System {
     std::size_t touched_count = 0, touched_prev_count = 0;
   };
   // The block's pairs are the listed pairs [begin, end); particle_end: the end of its particles;
-  // packed: pos4_ holds the current positions.
-  void scan_pairs(std::size_t begin, std::size_t end, std::uint32_t particle_end, bool packed,
-                  BlockBuffers& out) const;
+  // packed: pos4_ holds the current positions; travel: travel_ at this evaluation. Writes the
+  // block's stretch of pair_due_.
+  void scan_pairs(std::size_t begin, std::size_t end, std::uint32_t particle_end, bool packed, double travel,
+                  BlockBuffers& out);
   void scan_walls(std::size_t particle_begin, std::size_t particle_end, BlockBuffers& out) const;
   void apply_contacts(int b);
   void keep_contact_books();
@@ -269,6 +271,13 @@ class System {
   // An upper bound on every particle's displacement since the list was built [m]; unknown
   // (infinite) after a restore, so the first step measures.
   double displacement_bound_ = 0.0;
+  // The same per-step bound dt vmax summed since the list was built, never reset to a
+  // measurement: no particle moved more than travel_(t') - travel_(t) between two evaluations.
+  double travel_ = 0.0;
+  // Per listed pair, the travel_ below which it cannot touch: the pair filter skips it until
+  // then (each of the two moved less than half its gap at its last test). 0 after a rebuild:
+  // every pair is tested. The pairs touching are exactly those the full test finds.
+  std::vector<double> pair_due_;
   std::vector<std::uint32_t> order_, sort_scratch_u32_;  // scratch of sort_by_cell
   std::vector<double> sort_scratch_;
   std::vector<std::uint8_t> sort_scratch_u8_;
