@@ -219,6 +219,10 @@ TEST(CliTable, EveryUsageErrorExitsTwoAndCreatesNothing) {
   std::ofstream(dir / "columns.csv") << "x,y,z\n0.01,0.01,0.01\n";
   std::ofstream(dir / "three.csv") << csv_header << "0.01,0.01,0.01,0,0,0,0,0,0\n0.02,0.01,0.01,0,0,0,0,0,0\n"
                                    << "0.03,0.01,0.01,0,0,0,0,0,0\n";
+  // R = 0.5 mm: centres 0.8 mm apart overlap by 0.4 R; a centre 0.3 mm from the wall z = 0 too
+  // (the guard's limit, run.max_overlap_fraction, is 0.2 R).
+  std::ofstream(dir / "overlap.csv") << csv_header << "0.01,0.01,0.01,0,0,0,0,0,0\n0.0108,0.01,0.01,0,0,0,0,0,0\n";
+  std::ofstream(dir / "in_wall.csv") << csv_header << "0.01,0.01,0.0003,0,0,0,0,0,0\n0.02,0.01,0.01,0,0,0,0,0,0\n";
   const std::vector<UsageCase> cases{
       {"nothing to run", "run", "needs a config file and --out DIR"},
       {"a config that does not exist (CLI11: 105)", "run /no/such/file.toml --out OUT", "/no/such/file.toml"},
@@ -237,6 +241,14 @@ TEST(CliTable, EveryUsageErrorExitsTwoAndCreatesNothing) {
       {"an initial state with another particle count",
        "run " + kScenario + " --out OUT --set particles.initial_state=" + (dir / "three.csv").string(),
        "holds 3 particles"},
+      {"an initial state with two particles overlapping",
+       "run " + kScenario + " --out OUT --set particles.count=2 --set particles.initial_state=" +
+           (dir / "overlap.csv").string(),
+       "particles 0 and 1 at (0.01, 0.01, 0.01) and (0.0108, 0.01, 0.01) m overlap by 0.4 R"},
+      {"an initial state with a particle in a wall",
+       "run " + kScenario + " --out OUT --set particles.count=2 --set particles.initial_state=" +
+           (dir / "in_wall.csv").string(),
+       "particle 0 at (0.01, 0.01, 0.0003) m overlaps wall 'bottom_z0' by 0.4 R"},
       {"virtual windows in a double cell", "run " + kScenario + " --out OUT --set cell.kind=double", "virtual_windows"},
       {"a model total beyond the flux table",
        "model --flux " + flux + " --smooth pchip --total 5000 --duration 1 --out OUT", "exceeds the flux table"},

@@ -94,6 +94,13 @@ int run_command(const RunCommandOptions& o) {
              summary["steps"].get<std::uint64_t>(), summary["wall_time_s"].get<double>(),
              segments > 1 ? fmt::format(" over {} segments", segments) : std::string(),
              summary["particle_steps_per_second"].get<double>());
+  if (summary.contains("profile") && summary["profile"].value("blocks_with_samples", std::size_t{2}) < 2)
+    fmt::print(stderr,
+               "granseg: warning: the density profile has {} samples in {} of its blocks: its errors "
+               "(profile.csv fraction_stderr) are not estimated; sample more often "
+               "(measure.sample_interval), or run longer\n",
+               summary["profile"].value("samples", std::uint64_t{0}),
+               summary["profile"]["blocks_with_samples"].get<std::size_t>());
   return 0;
 }
 

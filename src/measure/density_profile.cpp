@@ -74,31 +74,44 @@ std::uint64_t DensityProfile::samples() const {
 }
 
 std::vector<MeanWithError> DensityProfile::fractions() const {
-  const auto groups = blocks();
-  std::vector<MeanWithError> out(slabs_);
-  // Blocks without samples (a steady interval shorter than blocks x sample interval) are skipped.
-  for (std::size_t k = 0; k < slabs_; ++k) {
-    std::vector<double> per_block;
-    for (const auto& [lo, hi] : groups) {
-      double n = 0.0, in_slab = 0.0;
-      std::uint64_t samples = 0;
-      for (std::size_t c = lo; c < hi; ++c) {
-        samples += cell_samples_[c];
-        for (std::size_t j = 0; j < slabs_; ++j) n += cell_counts_[c * slabs_ + j];
-        in_slab += cell_counts_[c * slabs_ + k];
-      }
-      if (samples == 0) continue;
-      per_block.push_back(in_slab / n);
+  // Each block's slab counts and total, summed once over its chunks; blocks without samples (a
+  // steady interval shorter than blocks x sample interval) are skipped.
+  std::vector<std::vector<double>> per_slab(slabs_);
+  std::vector<double> in_block(slabs_);
+  for (const auto& [lo, hi] : blocks()) {
+    std::fill(in_block.begin(), in_block.end(), 0.0);
+    std::uint64_t samples = 0;
+    for (std::size_t c = lo; c < hi; ++c) {
+      samples += cell_samples_[c];
+      for (std::size_t k = 0; k < slabs_; ++k) in_block[k] += cell_counts_[c * slabs_ + k];
     }
-    out[k] = block_mean(per_block);
+    if (samples == 0) continue;
+    double n = 0.0;
+    for (std::size_t k = 0; k < slabs_; ++k) n += in_block[k];
+    for (std::size_t k = 0; k < slabs_; ++k) per_slab[k].push_back(in_block[k] / n);
   }
+  std::vector<MeanWithError> out(slabs_);
+  for (std::size_t k = 0; k < slabs_; ++k) out[k] = block_mean(per_slab[k]);
   return out;
+}
+
+std::size_t DensityProfile::blocks_with_samples() const {
+  std::size_t n = 0;
+  for (const auto& [lo, hi] : blocks()) {
+    std::uint64_t samples = 0;
+    for (std::size_t c = lo; c < hi; ++c) samples += cell_samples_[c];
+    n += samples > 0;
+  }
+  return n;
 }
 
 void DensityProfile::write_summary(nlohmann::json& summary) const {
   nlohmann::json p;
   p["slabs"] = slabs_;
   p["samples"] = samples();
+  // The errors are the spread between blocks: with fewer than two sampled blocks they are not
+  // estimated (written as 0); the run says so.
+  p["blocks_with_samples"] = blocks_with_samples();
   p["slab_width"] = length_ / static_cast<double>(slabs_);
   std::vector<double> f, e;
   for (const auto& m : fractions()) {

@@ -32,6 +32,7 @@ class DensityProfile : public Observer {
   std::uint64_t samples() const;
   // Time-averaged fraction of particles in each slab, with block standard errors.
   std::vector<MeanWithError> fractions() const;
+  std::size_t blocks_with_samples() const;  // the blocks the fractions' errors come from
 
   void checkpoint(StateArchive& archive) override;
 

@@ -1,5 +1,11 @@
 #include "scenario/scenario_parts.hpp"
 
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <utility>
+
 #include <fmt/format.h>
 
 #include "measure/containment_guard.hpp"
@@ -73,8 +79,65 @@ void check_inside(const std::vector<ParticleState>& state, const std::vector<Pla
   }
 }
 
+namespace {
+
+// An initial state with an overlap the containment guard would stop at (run.max_overlap_fraction
+// of R, pair or wall) is refused before the run, naming the particles: read from a file, it is
+// input. Pairs through a grid of 2R cells, sorted by cell.
+void check_overlaps(const std::vector<ParticleState>& state, const std::vector<PlaneWall>& walls, double radius,
+                    double max_overlap_fraction) {
+  const double limit = max_overlap_fraction * radius, d0 = 2.0 * radius;
+  for (std::size_t i = 0; i < state.size(); ++i) {
+    const Vec3& r = state[i].position;
+    for (const PlaneWall& w : walls) {
+      const PlaneWallAt at_start = w.at(0.0);
+      if (!at_start.covers(r[w.tangent_axis(0)], r[w.tangent_axis(1)])) continue;
+      const double overlap = radius - at_start.distance(r[w.axis]);
+      if (overlap > limit)
+        throw ConfigError("particles.initial_state",
+                          fmt::format("particle {} at ({:g}, {:g}, {:g}) m overlaps wall '{}' by {:.3g} R, more than "
+                                      "run.max_overlap_fraction = {:g}",
+                                      i, r.x, r.y, r.z, w.name, overlap / radius, max_overlap_fraction));
+    }
+  }
+  using Key = std::array<std::int64_t, 3>;
+  const auto key_of = [&](const Vec3& r) {
+    return Key{static_cast<std::int64_t>(std::floor(r.x / d0)), static_cast<std::int64_t>(std::floor(r.y / d0)),
+               static_cast<std::int64_t>(std::floor(r.z / d0))};
+  };
+  std::vector<std::pair<Key, std::size_t>> cells(state.size());
+  for (std::size_t i = 0; i < state.size(); ++i) cells[i] = {key_of(state[i].position), i};
+  std::sort(cells.begin(), cells.end());
+  for (std::size_t i = 0; i < state.size(); ++i) {
+    const Vec3& a = state[i].position;
+    const Key k = key_of(a);
+    for (std::int64_t dx = -1; dx <= 1; ++dx)
+      for (std::int64_t dy = -1; dy <= 1; ++dy)
+        for (std::int64_t dz = -1; dz <= 1; ++dz) {
+          const Key n{k[0] + dx, k[1] + dy, k[2] + dz};
+          auto it = std::lower_bound(cells.begin(), cells.end(), std::pair<Key, std::size_t>{n, 0});
+          for (; it != cells.end() && it->first == n; ++it) {
+            const std::size_t j = it->second;
+            if (j <= i) continue;
+            const Vec3& b = state[j].position;
+            const double ex = a.x - b.x, ey = a.y - b.y, ez = a.z - b.z;
+            const double overlap = d0 - std::sqrt(ex * ex + ey * ey + ez * ez);
+            if (overlap > limit)
+              throw ConfigError("particles.initial_state",
+                                fmt::format("particles {} and {} at ({:g}, {:g}, {:g}) and ({:g}, {:g}, {:g}) m overlap "
+                                            "by {:.3g} R, more than run.max_overlap_fraction = {:g}",
+                                            i, j, a.x, a.y, a.z, b.x, b.y, b.z, overlap / radius,
+                                            max_overlap_fraction));
+          }
+        }
+  }
+}
+
+}  // namespace
+
 Scenario make_scenario(const Config& c, SystemSetup setup, const std::vector<ParticleState>& state) {
   check_inside(state, setup.walls, setup.plates);
+  check_overlaps(state, setup.walls, c.particles.radius, c.run.max_overlap_fraction);
   for (const auto& s : state) setup.particles.add(s.position, s.velocity, s.angular_velocity);
   Scenario sc;
   sc.config = c;

@@ -19,7 +19,8 @@ SystemSetup base_setup(const Config& c);
 std::vector<ParticleState> initial_state(const Config& c, const std::vector<Box>& regions,
                                          const std::vector<std::size_t>& counts);
 
-// The scenario with its system: the state checked against the walls (check_inside) and put
+// The scenario with its system: the state checked against the walls (check_inside) and for
+// overlaps the containment guard would stop at (pairs and walls), and put
 // into the setup's particles, run length and steady interval from the config. The cell then
 // adds its own observers and calls add_standard_observers.
 Scenario make_scenario(const Config& c, SystemSetup setup, const std::vector<ParticleState>& state);
