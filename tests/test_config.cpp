@@ -104,6 +104,37 @@ TEST(Config, OverrideCreatesAndReplacesKeys) {
   EXPECT_THROW(load_config_string("", {"noequals"}), ConfigError);
 }
 
+TEST(Config, OverrideAllowsSpacesAroundKeyAndValue) {
+  const Config c = load_config_string("", {" run.duration = 5 ", "cell.kind =single"});
+  EXPECT_EQ(c.run.duration, 5.0);
+  EXPECT_EQ(c.cell.kind, "single");
+  EXPECT_THROW(load_config_string("", {" = 5"}), ConfigError);
+}
+
+TEST(Config, AnErrorSaysWhetherTheValueCameFromSetOrTheFile) {
+  const std::filesystem::path file = std::filesystem::temp_directory_path() / "granseg_config_source.toml";
+  std::ofstream(file) << "[particles]\ncount = -3\n";
+  const auto message = [&](const std::vector<std::string>& overrides) {
+    try {
+      load_config(file, overrides);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message({}).find("(in " + file.string() + ")"), std::string::npos) << message({});
+  const std::string from_set = message({"particles.count=10", "run.duration = -1"});
+  EXPECT_NE(from_set.find("run.duration"), std::string::npos) << from_set;
+  EXPECT_NE(from_set.find("(from --set run.duration)"), std::string::npos) << from_set;
+  std::filesystem::remove(file);
+}
+
+TEST(Config, ARelativeInitialStateIsResolvedAgainstTheWorkingDirectory) {
+  const Config c = load_config_string("", {"particles.initial_state=some/dir/../state.csv"});
+  EXPECT_EQ(c.particles.initial_state, (std::filesystem::current_path() / "some/state.csv").string());
+  EXPECT_TRUE(load_config_string("").particles.initial_state.empty());
+}
+
 TEST(Config, DocsListEveryKeyAsTheCodeDoes) {
   std::ifstream in(std::string(GRANSEG_TEST_SOURCE_DIR) + "/docs/config.md");
   ASSERT_TRUE(in) << "docs/config.md missing";

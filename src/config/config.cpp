@@ -326,7 +326,12 @@ Config load_config_string(std::string_view text, const std::vector<std::string>&
                                       e.source().begin.column, e.description()));
   }
   for (const auto& o : overrides) apply_override(table, o);
-  return config_from_toml(table);
+  Config c = config_from_toml(table);
+  // A relative path is read from the working directory; the resolved config (config.toml of
+  // the run) holds it absolute, so that rerunning that file works from anywhere.
+  if (!c.particles.initial_state.empty())
+    c.particles.initial_state = std::filesystem::absolute(c.particles.initial_state).lexically_normal().string();
+  return c;
 }
 
 Config load_config(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
@@ -343,7 +348,12 @@ Config load_config(const std::filesystem::path& file, const std::vector<std::str
     }
     return c;
   } catch (const ConfigError& e) {
-    throw ConfigError(e.key(), fmt::format("{} (in {})", e.message(), file.string()));
+    // Say where the value came from: a --set of that key, or the file.
+    const bool from_set = !e.key().empty() && std::any_of(overrides.begin(), overrides.end(), [&](const std::string& o) {
+      return override_key(o) == e.key();
+    });
+    throw ConfigError(e.key(), fmt::format("{} ({})", e.message(),
+                                           from_set ? "from --set " + e.key() : "in " + file.string()));
   }
 }
 

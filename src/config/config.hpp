@@ -136,6 +136,8 @@ Config load_config_string(std::string_view text, const std::vector<std::string>&
 // Apply one `section.key=value` override to a parsed table. The value is read as a TOML
 // value (number, string, array, inline table); anything that does not parse is a string.
 void apply_override(toml::table& table, const std::string& assignment);
+// The key of a --set assignment, without the spaces around it ('run.duration ' -> run.duration).
+std::string override_key(const std::string& assignment);
 // Sets the value at a dotted path (creating the tables on the way); a path through a
 // non-table throws ConfigError, its message prefixed by context.
 void set_at_path(toml::table& table, const std::string& path, toml::node&& value, const std::string& context = "");

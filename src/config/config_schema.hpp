@@ -80,7 +80,8 @@ void visit_config(V& v, Config& c) {
   v.value("particles.initial_speed", c.particles.initial_speed,
           "speed of every particle in the random initial state, random directions [m/s]", Rule::non_negative());
   v.value("particles.initial_state", c.particles.initial_state,
-          "CSV with columns x,y,z,vx,vy,vz,wx,wy,wz (e.g. a final_state.csv); empty: random placement",
+          "CSV with columns x,y,z,vx,vy,vz,wx,wy,wz (e.g. a final_state.csv), a relative path from the working "
+          "directory (the resolved config holds it absolute); empty: random placement",
           Rule::any());
 
   visit_contact(v, "contact.particle", c.contact.particle, "particle-particle");

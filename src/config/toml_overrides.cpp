@@ -6,12 +6,23 @@
 
 namespace granseg {
 
+namespace {
+// Spaces around the key and the value, as in a TOML file ('run.duration = 5'), are allowed.
+std::string trimmed(const std::string& v) {
+  const auto b = v.find_first_not_of(" \t"), e = v.find_last_not_of(" \t");
+  return b == std::string::npos ? std::string() : v.substr(b, e - b + 1);
+}
+}  // namespace
+
+std::string override_key(const std::string& assignment) { return trimmed(assignment.substr(0, assignment.find('='))); }
+
 void apply_override(toml::table& table, const std::string& assignment) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
     throw ConfigError("", fmt::format("--set '{}': expected section.key=value", assignment));
-  const std::string path = assignment.substr(0, eq);
-  const std::string text = assignment.substr(eq + 1);
+  const std::string path = override_key(assignment);
+  const std::string text = trimmed(assignment.substr(eq + 1));
+  if (path.empty()) throw ConfigError("", fmt::format("--set '{}': expected section.key=value", assignment));
 
   // Read the value as TOML; a bare word (--set cell.kind=single) is taken as a string.
   toml::table holder;
