@@ -1,8 +1,8 @@
 #!/bin/bash
 # Two granseg binaries on the engine's regimes: are the trajectories bitwise the same, and what
 # does each cost? For an engine change meant to leave the results alone (a faster kernel): run
-# it with the binary before the change and the one after. Each case runs once per binary
-# (alternately), into WORKDIR/<case>_<a|b>; timeseries.csv and final_state.csv are compared
+# it with the binary before the change and the one after. Each case runs once per binary (the
+# old, then the new: run the script twice for a second round), into WORKDIR/<case>_<a|b>; timeseries.csv and final_state.csv are compared
 # byte for byte, and the cost is printed as nanoseconds per particle-step of user CPU time
 # (less disturbed by other jobs on the machine than the wall time summary.json reports).
 #
@@ -12,6 +12,7 @@
 # a long zero-g run's segregated cluster, the state most of a double-cell run is spent in).
 # Exit status 1 if any case differs or fails.
 set -u
+set -f  # the --set values below hold brackets: no globbing of the unquoted argument lists
 if [ $# -lt 2 ]; then
   echo "usage: $0 OLD_BINARY NEW_BINARY [WORKDIR]" >&2
   exit 2

@@ -19,7 +19,7 @@ struct SystemTestAccess {
   static std::vector<std::uint8_t>& contact_flags(System& s) { return s.in_contact_; }
   static std::vector<std::uint32_t>& plate_side_bits(System& s) { return s.plate_side_bits_; }
   static std::size_t& touched_count(System& s, int block) { return s.scan_[static_cast<std::size_t>(block)].touched_count; }
-  static std::vector<double>& pair_due(System& s) { return s.pair_due_; }
+  static std::vector<double>& due_travels(System& s) { return s.pair_due_; }
 };
 }  // namespace granseg
 
@@ -208,7 +208,7 @@ TEST(EngineInvariants, HoldAfterStepsAndTripOnEachCorruption) {
     p.x[j] = p.x[i] + s.radius();
     p.y[j] = p.y[i];
     p.z[j] = p.z[i];
-    SystemTestAccess::pair_due(s)[k] = 1.0;
+    SystemTestAccess::due_travels(s)[k] = 1.0;
     expect_broken(s, "touches but the pair filter would skip it");
   }
 }

@@ -34,9 +34,10 @@ inline constexpr std::size_t kFilterChunk = 256;
 
 // The compaction turns each 64 test results into a bit mask (eight bytes of 0 or 1 into eight
 // bits with one multiply: the products land on distinct bits, so nothing carries) and writes
-// only the items whose bit is set. The tests of the gas pass rarely (a listed pair due for a
-// test: about one in five; a wall candidate touching: fewer), and a branch-free compaction
-// spent one dependent add per item, more than the tests.
+// only the items whose bit is set. For the tests that pass rarely (the gas's pair filter: a
+// listed pair due for a test, about one in five, and one of those touching; a divider plate's
+// candidate touching): a branch-free compaction spent one dependent add per item, more than
+// the tests.
 template <class Passes>
 [[gnu::always_inline]] inline std::size_t compact_passing(std::size_t begin, std::size_t end, Passes passes,
                                                           std::uint32_t* __restrict hits) {

@@ -51,7 +51,7 @@ void System::size_scan_scratch() {
   for (BlockBuffers& b : scan_) {
     b.wall_hits.resize(wall_entry_particle_.size());
     b.pair_hits.resize(list_.pairs());
-    b.pair_due.resize(list_.pairs());
+    b.pair_due_list.resize(list_.pairs());
   }
   travel_ = 0.0;
   pair_due_.assign(list_.pairs(), 0.0);

@@ -151,7 +151,7 @@ void System::scan_pairs(std::size_t begin, std::size_t end, std::uint32_t partic
   const double* __restrict x = p_.x.data();
   const double* __restrict y = p_.y.data();
   const double* __restrict z = p_.z.data();
-  std::uint32_t* __restrict due_list = out.pair_due.data();
+  std::uint32_t* __restrict due_list = out.pair_due_list.data();
   std::uint32_t* __restrict hits = out.pair_hits.data();
   std::size_t nhits = 0;
   if (packed) {

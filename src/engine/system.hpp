@@ -135,6 +135,8 @@ class System {
   //     a stale entry would be kicked into a particle without a contact);
   //   - every particle's plate side flags say which side of each plate its centre is on;
   //   - the neighbour list is sorted by its first particle, and first < second in each pair;
+  //   - no listed pair that the gas's pair filter would skip (its due travel above travel_)
+  //     touches;
   //   - no particle has moved more than skin/2 since the neighbour list was built.
   // Built with GRANSEG_CHECK_INVARIANTS (the sanitizer build), step() calls it every step.
   void check_invariants() const;
@@ -218,7 +220,7 @@ class System {
     std::vector<PlateCrossing> crossings;  // id holds the store index until the books
     std::vector<std::uint32_t> wall_hits;  // scratch of scan_walls: the entries that pass its filter
     std::vector<std::uint32_t> pair_hits;  // scratch of scan_pairs: the listed pairs that touch
-    std::vector<std::uint32_t> pair_due;   // scratch of scan_pairs: the listed pairs it tests
+    std::vector<std::uint32_t> pair_due_list;  // scratch of scan_pairs: the listed pairs it tests
     ContactColumns wall_scratch;           // scratch of scan_walls: one plane's filtered entries
     std::vector<std::uint8_t> touching;    // with it: whether the entry touches
     // The particles of the block with a contact in the last evaluation (touched) and
