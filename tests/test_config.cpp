@@ -215,7 +215,13 @@ TEST(Config, ARunsConfigWithoutAKeyAddedSinceIsTheSameRunAtThatKeysDefault) {
   ASSERT_NE(wider.find(width_line), std::string::npos) << wider;
   wider.replace(wider.find(width_line), width_line.size(), "width = 0.026\n");
   EXPECT_FALSE(same_config(wider, resolved));
+  // What a replaced run's notice names: the first key that differs, old -> new.
+  EXPECT_EQ(first_config_difference(wider, resolved), "cell.width: 0.026 -> 0.025");
+  // (the older file read as this build reads it: the key it lacks at its default)
+  EXPECT_EQ(first_config_difference(older, resolve_config(thick)), "cell.divider_thickness: 0 -> 0.001");
+  EXPECT_EQ(first_config_difference(text, resolved), "");
   EXPECT_FALSE(same_config(older + "\n[retired]\nkey = 1\n", resolved));  // unknown to this build
+  EXPECT_EQ(first_config_difference(text + "\n[retired]\nkey = 1\n", resolved), "retired.key: 1 -> (absent)");
   // A derived value recorded otherwise than this build derives it (a changed formula): another
   // run, although reading the file back would derive the same value again.
   std::string other_dt = older;

@@ -141,6 +141,14 @@ std::vector<EnsembleOutcome> run_ensemble(const std::vector<EnsembleRun>& runs, 
         } else if (options.reuse_only) {
           out.error = "not finished (its rank failed or was stopped)";
         } else {
+          // A finished run of another config is replaced: say so, and how it differs.
+          if (const auto old = read_whole_file(run.dir / "config.toml");
+              old && std::filesystem::exists(run.dir / "summary.json")) {
+            const std::string diff = first_config_difference(*old, resolve_config(run.config));
+            std::fprintf(stderr, "granseg: %s: replacing the finished run in %s, of another config (%s)\n",
+                         run.label.c_str(), run.dir.string().c_str(),
+                         diff.empty() ? "a derived value or a key this build no longer reads" : diff.c_str());
+          }
           RunOptions ro;
           ro.resume = true;  // an interrupted run goes on from its checkpoint
           try {

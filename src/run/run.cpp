@@ -5,6 +5,7 @@
 #include <cmath>
 #include <csignal>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -53,6 +54,50 @@ bool same_config(const std::string& file_text, const Config& resolved) {
   } catch (const std::exception&) {
     return false;  // a file this build cannot read (a key since removed or renamed): another run
   }
+}
+
+namespace {
+// Every value of a table by its dotted key, [derived] left out, printed as TOML (numbers in
+// their shortest form).
+void flatten(const toml::table& t, const std::string& prefix, std::map<std::string, std::string>& out) {
+  for (const auto& [k, v] : t) {
+    const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    if (key == "derived") continue;
+    if (const toml::table* sub = v.as_table()) {
+      flatten(*sub, key, out);
+    } else if (const auto* d = v.as_floating_point()) {
+      out[key] = fmt::format("{}", d->get());  // the shortest text that reads back the same
+    } else {
+      std::ostringstream text;
+      v.visit([&](const auto& node) { text << node; });
+      out[key] = text.str();
+    }
+  }
+}
+}  // namespace
+
+std::string first_config_difference(const std::string& file_text, const Config& resolved) {
+  // The file as this build reads it (a key added since takes its default, as same_config has
+  // it), or as written if this build cannot read it.
+  std::map<std::string, std::string> had, has;
+  try {
+    flatten(toml::parse(config_to_string(resolve_config(load_config_string(file_text)))), "", had);
+  } catch (const std::exception&) {
+    try {
+      flatten(toml::parse(file_text), "", had);
+    } catch (const std::exception&) {
+      return "";
+    }
+  }
+  flatten(toml::parse(config_to_string(resolved)), "", has);
+  for (const auto& [key, value] : has) {
+    const auto it = had.find(key);
+    if (it == had.end()) return fmt::format("{}: (absent) -> {}", key, value);
+    if (it->second != value) return fmt::format("{}: {} -> {}", key, it->second, value);
+  }
+  for (const auto& [key, value] : had)
+    if (!has.count(key)) return fmt::format("{}: {} -> (absent)", key, value);
+  return "";
 }
 
 namespace {

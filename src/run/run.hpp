@@ -64,5 +64,9 @@ ResumeOutcome resume_directory(const std::filesystem::path& dir);
 
 // Whether a config.toml's text holds this resolved config (whatever build wrote it).
 bool same_config(const std::string& file_text, const Config& resolved);
+// For a config.toml that is not the same config: the first key whose value differs (or that
+// one of the two lacks), as "key: old -> new"; empty when no key differs (a [derived] value,
+// or a file this build cannot read).
+std::string first_config_difference(const std::string& file_text, const Config& resolved);
 
 }  // namespace granseg
