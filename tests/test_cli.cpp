@@ -138,6 +138,36 @@ TEST(Cli, ModelReportsCriticalNAndRejectsABadTableNamingTheLine) {
   EXPECT_TRUE(nlohmann::json::parse(rs)["critical_total_N"].is_null());
 }
 
+// model --dem compares a DEM run with the flux model of the table's conditions: a run of
+// another drive or window position is refused, naming what differs.
+TEST(Cli, ModelRefusesADemRunOfOtherConditionsThanTheFluxTable) {
+  const auto dir = std::filesystem::temp_directory_path() / "granseg_cli_model_dem";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir / "flux");
+  {
+    std::ofstream f(dir / "flux" / "flux.csv");
+    f << "N,window,rate,rate_stderr\n";
+    for (int n = 50; n < 1000; n += 50) f << n << ",x20mm," << n * (1000 - n) << ",1\n";
+    // As granseg flux writes it: the single cell's drive and virtual windows.
+    std::ofstream(dir / "flux" / "base_config.toml")
+        << "[drive]\nfrequency = 10.0\namplitude = 3.0e-3\n\n[[virtual_windows]]\nname = 'x20mm'\ncenter = 0.02\n";
+  }
+  const std::string dem_run = "run " + std::string(GRANSEG_TEST_SOURCE_DIR) +
+                              "/scenarios/double_cell_10hz.toml --set particles.count=400 --set run.duration=0.02 "
+                              "--set run.progress_interval=0 --out ";
+  ASSERT_EQ(run(dem_run + (dir / "same").string()).exit_code, 0);
+  ASSERT_EQ(run(dem_run + (dir / "other").string() + " --set drive.frequency=7 --set window.center=0.025").exit_code, 0);
+  const std::string model =
+      "model --flux " + (dir / "flux" / "flux.csv").string() + " --smooth pchip --sample-interval 0.001 --dem ";
+  const Result same = run(model + (dir / "same").string() + " --out " + (dir / "m_same").string());
+  EXPECT_EQ(same.exit_code, 0) << same.output;
+  const Result other = run(model + (dir / "other").string() + " --out " + (dir / "m_other").string());
+  EXPECT_EQ(other.exit_code, 2) << other.output;
+  EXPECT_NE(other.output.find("drive.frequency 10 (flux table) against 7 (DEM run)"), std::string::npos) << other.output;
+  EXPECT_NE(other.output.find("0.02 (flux table) against 0.025 (DEM run)"), std::string::npos) << other.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "m_other"));
+}
+
 // Bad input files as users produce them: each exits non-zero with a message naming the problem,
 // never a crash (exit codes above 128 would be a signal).
 TEST(Cli, BadInputFilesGiveAClearErrorAndNoCrash) {

@@ -136,6 +136,31 @@ void write_bifurcation(const std::filesystem::path& out, const FluxFunction& f, 
   summary["bifurcation"]["uncertainty_file"] = "bifurcation_uncertainty.csv";
 }
 
+// The DEM run must be of the conditions F(N) was measured in: the same drive, gravity and
+// window position (the single cell's virtual window standing for the divider's window).
+// Checked when the flux table has the base_config.toml that granseg flux writes beside it.
+void check_dem_conditions(const std::string& flux_file, const std::string& window, const std::string& dem_dir) {
+  const auto flux_config = std::filesystem::path(flux_file).parent_path() / "base_config.toml";
+  const auto dem_config = std::filesystem::path(dem_dir) / "config.toml";
+  if (!std::filesystem::exists(flux_config) || !std::filesystem::exists(dem_config)) return;
+  const Config f = load_config(flux_config), d = load_config(dem_config);
+  std::vector<std::string> differ;
+  const auto compare = [&](const char* what, double a, double b) {
+    if (std::abs(a - b) > 1e-9 * std::max(std::abs(a), std::abs(b)))
+      differ.push_back(fmt::format("{} {:g} (flux table) against {:g} (DEM run)", what, a, b));
+  };
+  compare("drive.frequency", f.drive.frequency, d.drive.frequency);
+  compare("drive.amplitude", f.drive.amplitude, d.drive.amplitude);
+  for (int k = 0; k < 3; ++k) compare("gravity.vector", f.gravity.vector[k], d.gravity.vector[k]);
+  for (const auto& w : f.virtual_windows)
+    if (w.name == window) compare("the window centre (virtual window x, DEM window.center)", w.center, d.window.center);
+  if (differ.empty()) return;
+  std::string list;
+  for (const auto& s : differ) list += (list.empty() ? "" : "; ") + s;
+  throw ConfigError("--dem", fmt::format("{} was not run in the conditions of {}'s window {}: {}", dem_dir, flux_file,
+                                         window, list));
+}
+
 void run_model(const ModelCommandOptions& o) {
   const FluxTable table = read_flux_csv(o.flux_file);
   std::string window = o.window;
@@ -162,6 +187,7 @@ void run_model(const ModelCommandOptions& o) {
     if (dem.value("cell", "") != "double" || !dem.contains("segregation")) {
       throw ConfigError("--dem", o.dem_dir + " is not a finished double-cell run (its summary.json has no segregation)");
     }
+    check_dem_conditions(o.flux_file, window, o.dem_dir);
     const double n_dem = dem.at("N").get<double>();
     if (total && *total != n_dem) {
       throw ConfigError("--total", fmt::format("{} differs from the DEM run's N = {}", *total, n_dem));
