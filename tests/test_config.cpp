@@ -66,7 +66,12 @@ INSTANTIATE_TEST_SUITE_P(
                       BadInput{"drive.amplitude=0.0796", "drive.amplitude", "0.0796"},
                       BadInput{"measure.steady_start=100", "measure.steady_start", "100"},
                       BadInput{"particles.initial_state=/nonexistent/file.csv", "particles.initial_state",
-                               "/nonexistent/file.csv"}),
+                               "/nonexistent/file.csv"},
+                      // double-cell keys in the (default) single cell, which would ignore them
+                      BadInput{"window.center=0.03", "window.center", "the single cell would ignore"},
+                      BadInput{"window.height=0.01", "window.height", "the single cell would ignore"},
+                      BadInput{"pistons.left_1.frequency=30", "pistons.left_1.frequency",
+                               "the single cell would ignore"}),
     [](const ::testing::TestParamInfo<BadInput>& p) {
       std::string name = std::to_string(p.index) + "_";
       for (char ch : p.param.key) name += std::isalnum(static_cast<unsigned char>(ch)) ? ch : '_';

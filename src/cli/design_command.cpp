@@ -324,7 +324,9 @@ void run_design(const DesignOptions& o) {
       for (const auto seed : spec.flux_seeds) {
         Config c = run_config(base, n, s.drive, s.gravity, spec.flux_duration, seed);
         c.cell.kind = "single";
-        c.cell.divider_thickness = 0.0;  // the single cell has no divider
+        c.cell.divider_thickness = 0.0;  // the single cell has no divider, window or left pistons
+        c.window = Config{}.window;
+        c.pistons = Config{}.pistons;
         c.virtual_windows = windows;
         c.run.snapshot_interval = 0.0;
         try {

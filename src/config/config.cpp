@@ -305,6 +305,27 @@ Config config_from_toml(const toml::table& table) {
     throw ConfigError(kDerivedTable, fmt::format("expected a table (granseg writes the values it derived there), got {}",
                                                  type_name(*derived)));
   }
+  // The single cell has no divider window and one piston, driven by drive.*: a window.* or
+  // pistons.* value given for it would be silently ignored, so it is refused. (Its resolved
+  // config writes window.* at the defaults and empty piston tables, which pass.)
+  if (c.cell.kind == "single") {
+    const Config defaults;
+    const auto refuse = [](const std::string& key) {
+      throw ConfigError(key, "a double-cell key (cell.kind = \"double\"), which the single cell would ignore: it has no divider window "
+                             "(its windows are [[virtual_windows]]) and one piston, driven by drive.*; remove it");
+    };
+    if (c.window.center != defaults.window.center) refuse("window.center");
+    if (c.window.width != defaults.window.width) refuse("window.width");
+    if (c.window.bottom != defaults.window.bottom) refuse("window.bottom");
+    if (c.window.height) refuse("window.height");
+    for (auto [name, piston] : {std::pair{"left_1", &c.pistons.left_1}, std::pair{"left_2", &c.pistons.left_2},
+                                std::pair{"right_1", &c.pistons.right_1}, std::pair{"right_2", &c.pistons.right_2}}) {
+      const std::string key = std::string("pistons.") + name;
+      if (piston->amplitude) refuse(key + ".amplitude");
+      if (piston->frequency) refuse(key + ".frequency");
+      if (piston->phase) refuse(key + ".phase");
+    }
+  }
   // The double cell counts crossings of its divider window, not collisions with virtual
   // windows: windows given for it would be silently ignored, so they are refused.
   if (c.cell.kind == "double") {
