@@ -217,9 +217,11 @@ TEST(Guards, AnOverlapBeyondTheLimitStopsTheRunWithTheStateSaved) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   {
-    // Two particles (R = 0.5 mm) 0.6 mm apart: an overlap of 0.8 R.
+    // Two particles (R = 0.5 mm, m = 2.36e-6 kg, k = 1e4 N/m) meeting head-on at 16 m/s: the
+    // undamped overlap would peak at v sqrt(m / 2k) = 0.17 mm = 0.35 R, beyond the limit 0.2 R.
+    // (An initial state that already overlaps so is refused before the run.)
     std::ofstream csv(dir / "start.csv");
-    csv << "x,y,z,vx,vy,vz,wx,wy,wz\n0.0400,0.0125,0.0125,0,0,0,0,0,0\n0.0406,0.0125,0.0125,0,0,0,0,0,0\n";
+    csv << "x,y,z,vx,vy,vz,wx,wy,wz\n0.0390,0.0125,0.0125,8,0,0,0,0,0\n0.0410,0.0125,0.0125,-8,0,0,0,0,0\n";
   }
   const fs::path out = dir / "run", log = dir / "log";
   const int rc = run_to_end({"run", std::string(GRANSEG_TEST_SOURCE_DIR) + "/scenarios/single_cell.toml", "--out",
