@@ -109,7 +109,8 @@ void add_run_command(CLI::App& app, RunCommandOptions& o) {
   run->add_option("config", o.config_file, "scenario TOML file (scenarios/ has some; the keys: docs/config.md)")
       ->check(CLI::ExistingFile);
   run->add_option("--out,-o", o.out_dir,
-                  "output directory, created; it must not hold a run already (see --overwrite, --resume)");
+                  "output directory, created; it must not hold a run already (see --overwrite, --resume)")
+      ->check(granseg::cli::out_directory());
   run->add_option("--set", o.overrides, "override a config key: --set section.key=value (repeatable)");
   run->add_flag("--overwrite", o.overwrite, "replace the run that --out DIR holds (its outputs are removed first)");
   run->add_option("--resume", o.resume_dir,

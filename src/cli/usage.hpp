@@ -5,8 +5,12 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <system_error>
+
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 
@@ -50,6 +54,24 @@ inline CLI::Validator positive_number() {
 // A finite number >= 0.
 inline CLI::Validator non_negative_number() {
   return detail::number_check("NON-NEGATIVE", [](double v) { return v >= 0.0; }, ">= 0");
+}
+
+// --out DIR of every command: a directory, or a path one can create (its nearest existing
+// ancestor a writable directory), checked before anything runs or is written.
+inline CLI::Validator out_directory() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        namespace fs = std::filesystem;
+        std::error_code ec;
+        if (text.empty()) return "an empty path";
+        if (fs::exists(text, ec) && !fs::is_directory(text, ec)) return text + " is a file, not a directory";
+        fs::path p = fs::absolute(text, ec);
+        while (!ec && p.has_parent_path() && p != p.parent_path() && !fs::exists(p, ec)) p = p.parent_path();
+        if (ec || !fs::is_directory(p, ec)) return text + " cannot be created: " + p.string() + " is not a directory";
+        if (::access(p.c_str(), W_OK) != 0) return text + " cannot be created: " + p.string() + " is not writable";
+        return {};
+      },
+      "DIR");
 }
 
 // --jobs of flux, sweep and reproduce: 0 (the default) means one run per core.

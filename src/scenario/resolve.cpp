@@ -97,6 +97,10 @@ Config resolve_config(const Config& in) {
     throw ConfigError("measure.steady_start", fmt::format("{:g} s is not before the end of the run (run.duration = {:g} s)",
                                                           *c.measure.steady_start, c.run.duration));
 
+  // A checkpoint (the whole state, to disk) at every step would make the run crawl.
+  if (c.run.checkpoint_interval > 0.0 && c.run.checkpoint_interval < dt)
+    throw ConfigError("run.checkpoint_interval",
+                      fmt::format("{:g} s is shorter than the time step dt = {:g} s", c.run.checkpoint_interval, dt));
   if (c.run.snapshot_interval > 0.0 && c.run.snapshot_interval < dt)
     throw ConfigError("run.snapshot_interval",
                       fmt::format("{:g} s is shorter than the time step dt = {:g} s", c.run.snapshot_interval, dt));
