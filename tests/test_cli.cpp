@@ -336,10 +336,14 @@ TEST(CliTable, RunNeverReplacesARunWithoutOverwrite) {
 
   // With --overwrite the new run replaces the old one, leftovers included.
   std::ofstream(out / "failed_state.csv") << "x,y,z,vx,vy,vz,wx,wy,wz\n";
+  std::ofstream(out / "profile.png") << "a figure of the old run";
+  std::ofstream(out / "notes.txt") << "the user's own file";
   const Result replaced = run("run " + kScenario + " --out " + out.string() + kShortRun + " --set run.seed=2 --overwrite");
   ASSERT_EQ(replaced.exit_code, 0) << replaced.output;
   EXPECT_NE(slurp(out / "summary.json"), summary);
   EXPECT_FALSE(fs::exists(out / "failed_state.csv"));
+  EXPECT_FALSE(fs::exists(out / "profile.png"));  // granseg plot's figure of the run replaced
+  EXPECT_TRUE(fs::exists(out / "notes.txt"));
 
   // An interrupted run (config.toml, a checkpoint, no summary.json) points to --resume.
   fs::remove(out / "summary.json");

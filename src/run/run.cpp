@@ -164,9 +164,12 @@ void step_to_end(Scenario& sc, const std::filesystem::path& out_dir, const std::
   write_checkpoint(out_dir, config_text, sys, observers, clock.cost());
 }
 
-// Every file and directory a run writes (the observers' files included).
+// Every file and directory a run writes (the observers' files included), and the figures
+// `granseg plot` draws of it (python/granseg_plot.py), which would show the run replaced.
 constexpr std::array kRunOutputs = {"summary.json",    "config.toml",      "timeseries.csv", "profile.csv",
-                                    "final_state.csv", "failed_state.csv", "checkpoint.bin", "snapshots"};
+                                    "final_state.csv", "failed_state.csv", "checkpoint.bin", "snapshots",
+                                    "profile.png",     "energy.png",       "eps1.png",       "fluxes.png",
+                                    "topview.png"};
 }  // namespace
 
 RunDirectoryContents inspect_run_directory(const std::filesystem::path& dir) {
