@@ -265,6 +265,7 @@ TEST(CliTable, EveryUsageErrorExitsTwoAndCreatesNothing) {
       {"--resume with a config (CLI11: 108)", "run " + kScenario + " --resume " + dir.string(), "takes no config"},
       {"an unknown flag (CLI11: 109)", "run " + kScenario + " --out OUT --frobnicate", "--frobnicate"},
       {"no subcommand", "", "subcommand"},
+      {"a subcommand misspelt", "rnu " + kScenario + " --out OUT", "unknown subcommand 'rnu' (the subcommands: run,"},
       {"reproduce without a mode", "reproduce --out OUT", "needs --quick (short runs) or --full"},
       {"reproduce with both modes", "reproduce --quick --full --out OUT", "not both"},
       {"--jobs below 0", "flux " + kScenario + " --counts 30 --jobs -1 --out OUT", "--jobs"},

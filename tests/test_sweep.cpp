@@ -70,7 +70,12 @@ TEST(Sweep, GridTimesZipGivesEveryCombinationWithTheZipKeysTogether) {
 TEST(Sweep, BadSweepFilesNameTheKey) {
   const auto dir = fs::temp_directory_path() / "granseg_sweep_bad";
   const std::vector<std::pair<std::string, std::string>> cases{
-      {"[zip]\n\"a.b\" = [1, 2]\n\"c.d\" = [1]\n", "zip.c.d"},
+      {"[zip]\n\"a.b\" = [1, 2]\n\"c.d\" = [1]\n", "zip.c.d: has 1 values, but zip.a.b has 2"},
+      {"[grid]\n\"particles.count\" = [50, 100, 50]\n", "grid.particles.count: the point (50) is listed twice"},
+      {"[zip]\n\"drive.frequency\" = [7.0, 20, 7.0]\n\"window.center\" = [0.02, 0.02, 0.02]\n",
+       "zip: the point (7.0, 0.02) is listed twice (entries 1 and 3)"},
+      {"[set]\n\"particles.count\" = 10\n[grid]\n\"particles.count\" = [50, 100]\n",
+       "particles.count: both fixed in [set] and swept"},
       {"seedz = 2\n", "seedz"},
       {"[grid]\n\"run.seed\" = [1, 2]\n", "run.seed"},
       {"[grid]\n\"particles.count\" = []\n", "grid.particles.count"},

@@ -182,6 +182,14 @@ int main(int argc, char** argv) {
       granseg::cli::source_subdir("scenarios", "single_cell.toml").string()));
 
 
+  // A first word that is no subcommand (a typo) would read "A subcommand is required".
+  if (argc > 1 && argv[1][0] != '-' && app.get_subcommands([&](CLI::App* sub) { return sub->check_name(argv[1]); }).empty()) {
+    std::string known;
+    for (const CLI::App* sub : app.get_subcommands({})) known += (known.empty() ? "" : ", ") + sub->get_name();
+    fmt::print(stderr, "granseg: unknown subcommand '{}' (the subcommands: {})\nRun with --help for more information.\n",
+               argv[1], known);
+    return kUsageErrorExit;
+  }
   try {
     try {
       app.parse(argc, argv);  // flux, model, sweep and reproduce run inside parse(), from their callbacks

@@ -27,6 +27,17 @@ std::vector<std::string> axis_values(const toml::node& node, const std::string& 
   return out;
 }
 
+// A point listed twice would run twice into two directories and count twice in its averages.
+void refuse_repeated_points(const std::vector<std::vector<std::string>>& axis, const std::string& where) {
+  for (std::size_t i = 0; i < axis.size(); ++i)
+    for (std::size_t j = i + 1; j < axis.size(); ++j)
+      if (axis[i] == axis[j]) {
+        std::string values;
+        for (const auto& v : axis[i]) values += (values.empty() ? "" : ", ") + v;
+        throw ConfigError(where, fmt::format("the point ({}) is listed twice (entries {} and {})", values, i + 1, j + 1));
+      }
+}
+
 
 // Applies the [quick] table to the file's own tables: seeds replaced, set entries added or
 // replaced, grid and zip lists replaced (only for keys the file sweeps).
@@ -127,6 +138,7 @@ SweepSpec read_sweep(const std::filesystem::path& file, SweepMode mode) {
       spec.keys.push_back(key);
       std::vector<std::vector<std::string>> axis;
       for (auto& value : axis_values(v, "grid." + key)) axis.push_back({value});
+      refuse_repeated_points(axis, "grid." + key);
       axes.push_back(std::move(axis));
     }
   }
@@ -137,19 +149,25 @@ SweepSpec read_sweep(const std::filesystem::path& file, SweepMode mode) {
       spec.keys.push_back(std::string(k.str()));
       columns.push_back(axis_values(v, "zip." + std::string(k.str())));
       if (columns.back().size() != columns.front().size()) {
-        throw ConfigError("zip." + std::string(k.str()), fmt::format("has {} values, the first zip key {}",
-                                                                       columns.back().size(), columns.front().size()));
+        throw ConfigError("zip." + std::string(k.str()),
+                          fmt::format("has {} values, but zip.{} has {}: every zip key needs one value per point",
+                                      columns.back().size(), spec.keys[spec.keys.size() - columns.size()],
+                                      columns.front().size()));
       }
     }
     if (!columns.empty()) {
       std::vector<std::vector<std::string>> axis(columns.front().size());
       for (std::size_t i = 0; i < axis.size(); ++i)
         for (const auto& c : columns) axis[i].push_back(c[i]);
+      refuse_repeated_points(axis, "zip");
       axes.push_back(std::move(axis));
     }
   }
   for (const auto& key : spec.keys) {
     if (std::count(spec.keys.begin(), spec.keys.end(), key) > 1) throw ConfigError(key, "swept twice (grid and zip)");
+    for (const auto& f : spec.fixed)
+      if (f.rfind(key + "=", 0) == 0)
+        throw ConfigError(key, "both fixed in [set] and swept: the sweep's values would silently win; keep one");
     if (key == "run.seed") throw ConfigError(key, "use seeds = ... for the seeds, not a swept run.seed");
   }
   if (spec.analysis.flux_table && std::find(spec.keys.begin(), spec.keys.end(), "particles.count") == spec.keys.end()) {
