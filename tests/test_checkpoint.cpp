@@ -233,6 +233,15 @@ TEST(Guards, AnOverlapBeyondTheLimitStopsTheRunWithTheStateSaved) {
   EXPECT_NE(message.find("run.max_overlap_fraction"), std::string::npos) << message;
   EXPECT_TRUE(fs::exists(out / "failed_state.csv"));
   EXPECT_FALSE(fs::exists(out / "summary.json"));
+  // Resumed, or run again into the same directory, it would stop at the same step: refused.
+  EXPECT_EQ(run_to_end({"run", "--resume", out.string()}, log), 2);
+  EXPECT_NE(read(log).find("a guard stopped (failed_state.csv)"), std::string::npos) << read(log);
+  EXPECT_EQ(run_to_end({"run", std::string(GRANSEG_TEST_SOURCE_DIR) + "/scenarios/single_cell.toml", "--out",
+                        out.string(), "--set", "particles.count=2", "--set",
+                        "particles.initial_state=" + (dir / "start.csv").string()},
+                       log),
+            2);
+  EXPECT_NE(read(log).find("a guard stopped (failed_state.csv)"), std::string::npos) << read(log);
 }
 
 TEST(Checkpoint, IndicesOutOfRangeAreRefusedNotFollowed) {

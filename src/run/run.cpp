@@ -308,6 +308,14 @@ ResumeOutcome resume_directory(const std::filesystem::path& dir) {
                                                 dir.string(), e.what()));
     }
   }
+  // The same build from the same checkpoint (or from t = 0) with the same config meets the same
+  // step: a run a guard stopped would stop there again.
+  if (std::filesystem::exists(dir / "failed_state.csv")) {
+    throw ConfigError("--resume", fmt::format("{} holds a run a guard stopped (failed_state.csv): resumed, it would "
+                                              "stop at the same step. Change what its message said and start again "
+                                              "(granseg run CONFIG --out {} --overwrite)",
+                                              dir.string(), dir.string()));
+  }
   const Config config = load_config(config_file);
   if (!std::filesystem::exists(checkpoint_path(dir))) {
     fmt::print(stderr, "granseg: {} has no checkpoint yet; starting the run from t = 0\n", dir.string());
