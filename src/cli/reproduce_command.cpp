@@ -108,8 +108,12 @@ int run_subprocess(const std::string& what, const std::string& cmd) {
 // --plan: the runs and their predicted cost; runs nothing, writes nothing.
 void print_plan(const ReproduceOptions& o) {
   const SweepMode mode = o.quick ? SweepMode::kQuick : SweepMode::kFull;
-  const std::filesystem::path model_file =
+  // The studies' own cost model, else (a directory of studies without one, such as
+  // docs/reproduction/longer/studies) the shipped studies/cost_model.toml.
+  std::filesystem::path model_file =
       o.cost_model.empty() ? studies_directory(o) / kCostModelFile : std::filesystem::path(o.cost_model);
+  if (o.cost_model.empty() && !std::filesystem::exists(model_file))
+    model_file = source_subdir("studies", "fig9_eps_vs_N.toml") / kCostModelFile;
   if (!std::filesystem::exists(model_file))
     throw ConfigError("--cost-model", model_file.string() + " does not exist (give the cost model with --cost-model)");
   const CostModel model = read_cost_model(model_file);
@@ -297,7 +301,7 @@ void add_reproduce_command(CLI::App& app) {
                 "--jobs cores");
   cmd->add_option("--cost-model", o->cost_model,
                   "with --plan: ns per particle-step of each regime (default: cost_model.toml in the studies "
-                  "directory)");
+                  "directory, else the shipped studies/cost_model.toml)");
   cmd->footer(
       "Example: granseg reproduce --quick --out out/reproduce_quick   (about 20 minutes on 2 cores)\n"
       "The same command again reuses the finished runs, so an interrupted reproduction goes on.\n"
