@@ -141,6 +141,15 @@ TEST(Config, ARelativeInitialStateIsResolvedAgainstTheWorkingDirectory) {
   EXPECT_TRUE(load_config_string("").particles.initial_state.empty());
 }
 
+TEST(Config, ADoubleCellWindowAboveTheFloorReachesTheTopByDefaultAndErrorsBlameTheKeyGiven) {
+  const Config c = resolve_config(load_config_string("", {"cell.kind=double", "window.bottom=0.02"}));
+  ASSERT_TRUE(c.window.height.has_value());
+  EXPECT_DOUBLE_EQ(*c.window.height, c.cell.height - 0.02);
+  EXPECT_EQ(error_key("", {"cell.kind=double", "window.bottom=0.03"}), "window.bottom");
+  // A stroke that leaves no room is the piston's fault, not the window's.
+  EXPECT_EQ(error_key("", {"cell.kind=double", "pistons.right_1.amplitude=0.081"}), "pistons.right_1.amplitude");
+}
+
 TEST(Config, DocsListEveryKeyAsTheCodeDoes) {
   std::ifstream in(std::string(GRANSEG_TEST_SOURCE_DIR) + "/docs/config.md");
   ASSERT_TRUE(in) << "docs/config.md missing";

@@ -109,7 +109,7 @@ void visit_config(V& v, Config& c) {
           Rule::non_negative());
   v.value("window.width", c.window.width, "double cell: window extent in x [m]", Rule::positive());
   v.value("window.bottom", c.window.bottom, "double cell: z of the window's lower edge [m]", Rule::non_negative());
-  v.value("window.height", c.window.height, "double cell: window extent in z [m]; default the full cell height",
+  v.value("window.height", c.window.height, "double cell: window extent in z [m]; default up to the top of the cell (the full height)",
           Rule::positive());
   for (auto [name, piston, rule] : {std::tuple{"left_1", &c.pistons.left_1, "static"},
                                     std::tuple{"left_2", &c.pistons.left_2, "static"},

@@ -53,7 +53,9 @@ void resolve_double_cell(Config& c) {
     fill(piston->frequency, driven ? c.drive.frequency : 0.0, key + ".frequency");
     fill(piston->phase, driven ? c.drive.phase : 0.0, key + ".phase");
   }
-  fill(c.window.height, H, "window.height");
+  if (!(c.window.bottom < H))
+    throw ConfigError("window.bottom", fmt::format("{:g} m is not below the cell height {:g} m", c.window.bottom, H));
+  fill(c.window.height, H - c.window.bottom, "window.height");  // up to the top, as a virtual window
   // Virtual windows are a single-cell measurement (config_from_toml refuses them for this
   // cell); the defaults are dropped so the resolved config does not list windows it ignores.
   c.virtual_windows.clear();
@@ -65,6 +67,13 @@ void resolve_double_cell(Config& c) {
   if (w.bottom + *w.height > H * (1.0 + 1e-12))
     throw ConfigError("window.height", fmt::format("the window spans z = [{:g}, {:g}] m, above the cell height {:g} m",
                                                    w.bottom, w.bottom + *w.height, H));
+  for (int k = 0; k < 2; ++k) {
+    const char* name = k == 0 ? "pistons.right_1.amplitude" : "pistons.right_2.amplitude";
+    const Box b = compartment_region(c, k);
+    if (b.hi.x - b.lo.x <= 2.0 * R)
+      throw ConfigError(name, fmt::format("the strokes of the pistons of compartment {} leave no room between them "
+                                          "(cell.length = {:g} m)", k + 1, L));
+  }
   // A piston acts on the particles of its compartment, decided by the side of the divider the
   // centre is on. Where the window reaches into a piston's stroke, a particle in the window
   // would meet the piston of whichever side its centre happens to be on: harmless when both
@@ -87,13 +96,6 @@ void resolve_double_cell(Config& c) {
                                   "pistons (x >= {:g} m), which move differently (pistons.right_1, pistons.right_2): a "
                                   "particle in the window would meet either; move the window or give both the same "
                                   "motion", win_lo, win_hi, right_reach));
-  for (int k = 0; k < 2; ++k) {
-    const char* name = k == 0 ? "pistons.right_1.amplitude" : "pistons.right_2.amplitude";
-    const Box b = compartment_region(c, k);
-    if (b.hi.x - b.lo.x <= 2.0 * R)
-      throw ConfigError(name, fmt::format("the strokes of the pistons of compartment {} leave no room between them "
-                                          "(cell.length = {:g} m)", k + 1, L));
-  }
   if (c.particles.initial_state.empty()) {
     for (int k = 0; k < 2; ++k) {
       const Box b = compartment_region(c, k);
