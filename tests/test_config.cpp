@@ -68,6 +68,8 @@ INSTANTIATE_TEST_SUITE_P(
                       BadInput{"particles.initial_state=/nonexistent/file.csv", "particles.initial_state",
                                "/nonexistent/file.csv"},
                       BadInput{"run.checkpoint_interval=1e-9", "run.checkpoint_interval", "shorter than the time step"},
+                      BadInput{"contact.particle=1", "contact.particle",
+                               "is a section, not a value (an integer): set one of its keys: contact.particle.friction"},
                       // double-cell keys in the (default) single cell, which would ignore them
                       BadInput{"window.center=0.03", "window.center", "the single cell would ignore"},
                       BadInput{"window.height=0.01", "window.height", "the single cell would ignore"},

@@ -156,6 +156,14 @@ class Reader {
         walk(*node.as_table(), path);
         continue;
       }
+      if (is_section) {
+        std::string keys;
+        for (const std::string& k : known_)
+          if (k.size() > path.size() && k.compare(0, path.size() + 1, path + ".") == 0)
+            keys += (keys.empty() ? "" : ", ") + k;
+        throw ConfigError(prefix_ + path, fmt::format("is a section, not a value ({}): set one of its keys: {}",
+                                                      type_name(node), keys));
+      }
       throw ConfigError(prefix_ + path, "unknown key" + suggestion(path));
     }
   }
