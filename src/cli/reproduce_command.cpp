@@ -92,8 +92,12 @@ std::vector<Study> find_studies(const ReproduceOptions& o, SweepMode mode, const
       spec.fixed.push_back(o_set);
     }
   }
+  if (studies.empty() && files.empty())
+    throw ConfigError("--studies", fmt::format("{} holds no study file (*.toml)", dir.string()));
   if (studies.empty()) {
-    throw ConfigError("--only", fmt::format("no study file in {} matches", dir.string()));
+    std::string names;
+    for (const auto& f : files) names += (names.empty() ? "" : ", ") + f.stem().string();
+    throw ConfigError("--only", fmt::format("no study file in {} matches (the studies: {})", dir.string(), names));
   }
   return studies;
 }
