@@ -163,9 +163,73 @@ TEST(Cli, ModelRefusesADemRunOfOtherConditionsThanTheFluxTable) {
   EXPECT_EQ(same.exit_code, 0) << same.output;
   const Result other = run(model + (dir / "other").string() + " --out " + (dir / "m_other").string());
   EXPECT_EQ(other.exit_code, 2) << other.output;
-  EXPECT_NE(other.output.find("drive.frequency 10 (flux table) against 7 (DEM run)"), std::string::npos) << other.output;
+  EXPECT_NE(other.output.find("pistons.right_1.frequency) 10 (flux table) against 7 (DEM run)"), std::string::npos)
+      << other.output;
   EXPECT_NE(other.output.find("0.02 (flux table) against 0.025 (DEM run)"), std::string::npos) << other.output;
   EXPECT_FALSE(std::filesystem::exists(dir / "m_other"));
+  // The pistons as the run drove them, not drive.*: driven at 10 Hz by its pistons, it matches.
+  ASSERT_EQ(run(dem_run + (dir / "by_pistons").string() +
+                " --set drive.frequency=7 --set pistons.right_1.frequency=10 --set pistons.right_2.frequency=10")
+                .exit_code,
+            0);
+  const Result by_pistons = run(model + (dir / "by_pistons").string() + " --out " + (dir / "m_by_pistons").string());
+  EXPECT_EQ(by_pistons.exit_code, 0) << by_pistons.output;
+}
+
+// A profile whose errors cannot be estimated (fewer than two sampled blocks) says so.
+TEST(Cli, AProfileWithoutSamplesToEstimateItsErrorsWarns) {
+  const auto dir = std::filesystem::temp_directory_path() / "granseg_cli_profile_warning";
+  std::filesystem::remove_all(dir);
+  const std::string base = "run " + kScenario + " --set particles.count=20 --set run.duration=0.01 --out ";
+  const Result none = run(base + (dir / "none").string() + " --set measure.sample_interval=0.02");
+  ASSERT_EQ(none.exit_code, 0) << none.output;
+  EXPECT_NE(none.output.find("warning: the density profile has 0 samples in 0 of its blocks"), std::string::npos)
+      << none.output;
+  const Result enough = run(base + (dir / "enough").string());
+  ASSERT_EQ(enough.exit_code, 0) << enough.output;
+  EXPECT_EQ(enough.output.find("warning: the density profile"), std::string::npos) << enough.output;
+}
+
+// --plan over a directory of studies without a cost model of its own: the shipped one.
+TEST(Cli, APlanOfStudiesWithoutACostModelUsesTheShippedOne) {
+  const std::string studies = std::string(GRANSEG_TEST_SOURCE_DIR) + "/docs/reproduction/longer/studies";
+  ASSERT_FALSE(std::filesystem::exists(studies + "/cost_model.toml"));
+  const Result plan = run("reproduce --full --plan --studies " + studies);
+  ASSERT_EQ(plan.exit_code, 0) << plan.output;
+  EXPECT_NE(plan.output.find("cost model " + std::string(GRANSEG_TEST_SOURCE_DIR) + "/studies/cost_model.toml"),
+            std::string::npos)
+      << plan.output;
+}
+
+// A sweep run again: a finished run of another config is replaced with a notice naming the
+// key; a run redone from t = 0 drops the failed_state.csv a guard left, which would mark it
+// as stopped.
+TEST(Cli, ASweepSaysWhichRunItReplacesAndARunRedoneLeavesNoStaleGuardState) {
+  const auto dir = std::filesystem::temp_directory_path() / "granseg_cli_sweep_replace";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const auto write = [&](const std::string& frequency) {
+    std::ofstream(dir / "sweep.toml") << "base = \"" << kScenario << "\"\n[set]\n\"run.duration\" = 0.002\n"
+                                      << "\"particles.count\" = 20\n[grid]\n\"drive.frequency\" = [" << frequency << "]\n";
+  };
+  const std::string sweep = "sweep " + (dir / "sweep.toml").string() + " --jobs 1 --out " + (dir / "out").string();
+  write("10.0");
+  ASSERT_EQ(run(sweep).exit_code, 0);
+  write("12.0");
+  const Result replaced = run(sweep);
+  ASSERT_EQ(replaced.exit_code, 0) << replaced.output;
+  EXPECT_NE(replaced.output.find("replacing the finished run in " + (dir / "out" / "runs" / "p000" / "s1").string() +
+                                 ", of another config (drive.frequency: 10 -> 12)"),
+            std::string::npos)
+      << replaced.output;
+  // As a guard leaves a run (no summary.json, a failed_state.csv), then the sweep changed.
+  const auto run_dir = dir / "out" / "runs" / "p000" / "s1";
+  std::filesystem::remove(run_dir / "summary.json");
+  std::ofstream(run_dir / "failed_state.csv") << "x,y,z,vx,vy,vz,wx,wy,wz\n";
+  write("14.0");
+  ASSERT_EQ(run(sweep).exit_code, 0);
+  EXPECT_TRUE(std::filesystem::exists(run_dir / "summary.json"));
+  EXPECT_FALSE(std::filesystem::exists(run_dir / "failed_state.csv"));
 }
 
 // Bad input files as users produce them: each exits non-zero with a message naming the problem,
@@ -247,6 +311,7 @@ TEST(CliTable, EveryUsageErrorExitsTwoAndCreatesNothing) {
   const std::string flux = write_parabola_flux_table(dir);
   const std::string csv_header = "x,y,z,vx,vy,vz,wx,wy,wz\n";
   std::ofstream(dir / "columns.csv") << "x,y,z\n0.01,0.01,0.01\n";
+  fs::create_symlink(dir / "no_such_target", dir / "dangling");
   std::ofstream(dir / "three.csv") << csv_header << "0.01,0.01,0.01,0,0,0,0,0,0\n0.02,0.01,0.01,0,0,0,0,0,0\n"
                                    << "0.03,0.01,0.01,0,0,0,0,0,0\n";
   // R = 0.5 mm: centres 0.8 mm apart overlap by 0.4 R; a centre 0.3 mm from the wall z = 0 too
@@ -257,7 +322,8 @@ TEST(CliTable, EveryUsageErrorExitsTwoAndCreatesNothing) {
       {"nothing to run", "run", "needs a config file and --out DIR"},
       {"a config that does not exist (CLI11: 105)", "run /no/such/file.toml --out OUT", "/no/such/file.toml"},
       {"no --out (CLI11: 106)", "run " + kScenario, "needs --out DIR"},
-      {"--out a file", "run " + kScenario + " --out " + (dir / "columns.csv").string(), "is a file, not a directory"},
+      {"--out a symbolic link to nothing", "run " + kScenario + " --out " + (dir / "dangling").string(),
+       "is a symbolic link to nothing"},
       {"--out under a file", "sweep " + kScenario + " --out " + (dir / "columns.csv" / "sub").string(),
        "cannot be created: " + (dir / "columns.csv").string() + " is not a directory"},
       {"flux --out a file", "flux " + kScenario + " --counts 30 --out " + (dir / "columns.csv").string(),

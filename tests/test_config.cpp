@@ -133,7 +133,8 @@ TEST(Config, AnErrorSaysWhetherTheValueCameFromSetOrTheFile) {
   EXPECT_NE(message({}).find("(in " + file.string() + ")"), std::string::npos) << message({});
   const std::string from_set = message({"particles.count=10", "run.duration = -1"});
   EXPECT_NE(from_set.find("run.duration"), std::string::npos) << from_set;
-  EXPECT_NE(from_set.find("(from --set run.duration)"), std::string::npos) << from_set;
+  EXPECT_NE(from_set.find("(from the override of run.duration (--set, or a sweep's point))"), std::string::npos)
+      << from_set;
   std::filesystem::remove(file);
 }
 

@@ -23,6 +23,7 @@
 #include "flux/flux_table.hpp"
 #include "flux/flux_uncertainty.hpp"
 #include "io/atomic_file.hpp"
+#include "scenario/scenario.hpp"
 
 namespace granseg::cli {
 namespace {
@@ -143,17 +144,25 @@ void check_dem_conditions(const std::string& flux_file, const std::string& windo
   const auto flux_config = std::filesystem::path(flux_file).parent_path() / "base_config.toml";
   const auto dem_config = std::filesystem::path(dem_dir) / "config.toml";
   if (!std::filesystem::exists(flux_config) || !std::filesystem::exists(dem_config)) return;
-  const Config f = load_config(flux_config), d = load_config(dem_config);
+  // The DEM run's driven pistons as it ran them (absent values resolved from drive.*).
+  const Config f = load_config(flux_config), d = resolve_config(load_config(dem_config));
   std::vector<std::string> differ;
-  const auto compare = [&](const char* what, double a, double b) {
+  const auto compare = [&](const std::string& what, double a, double b) {
     if (std::abs(a - b) > 1e-9 * std::max(std::abs(a), std::abs(b)))
       differ.push_back(fmt::format("{} {:g} (flux table) against {:g} (DEM run)", what, a, b));
   };
-  compare("drive.frequency", f.drive.frequency, d.drive.frequency);
-  compare("drive.amplitude", f.drive.amplitude, d.drive.amplitude);
+  for (auto [name, piston] : {std::pair{"right_1", &d.pistons.right_1}, std::pair{"right_2", &d.pistons.right_2}}) {
+    compare(fmt::format("the driven piston's frequency (drive.frequency; pistons.{}.frequency)", name),
+            f.drive.frequency, piston->frequency.value_or(d.drive.frequency));
+    compare(fmt::format("the driven piston's amplitude (drive.amplitude; pistons.{}.amplitude)", name),
+            f.drive.amplitude, piston->amplitude.value_or(d.drive.amplitude));
+  }
   for (int k = 0; k < 3; ++k) compare("gravity.vector", f.gravity.vector[k], d.gravity.vector[k]);
   for (const auto& w : f.virtual_windows)
-    if (w.name == window) compare("the window centre (virtual window x, DEM window.center)", w.center, d.window.center);
+    if (w.name == window) {
+      compare("the window centre (virtual window x, DEM window.center)", w.center, d.window.center);
+      compare("the window width (virtual window, DEM window.width)", w.width, d.window.width);
+    }
   if (differ.empty()) return;
   std::string list;
   for (const auto& s : differ) list += (list.empty() ? "" : "; ") + s;

@@ -79,7 +79,7 @@ std::vector<Study> find_studies(const ReproduceOptions& o, SweepMode mode, const
     }
     SweepSpec& spec = studies.back().spec;
     for (const std::string& o_set : o.overrides) {
-      const std::string key = o_set.substr(0, o_set.find('='));
+      const std::string key = override_key(o_set);
       if (o_set.find('=') == std::string::npos || key.empty())
         throw ConfigError("--set", fmt::format("'{}' is not key=value", o_set));
       // The key itself, or a table holding one (--set drive={...} replaces drive.frequency too).

@@ -10,8 +10,6 @@
 #include <string>
 #include <system_error>
 
-#include <unistd.h>
-
 #include <CLI/CLI.hpp>
 
 namespace granseg::cli {
@@ -57,18 +55,19 @@ inline CLI::Validator non_negative_number() {
 }
 
 // --out DIR of every command: a directory, or a path one can create (its nearest existing
-// ancestor a writable directory), checked before anything runs or is written.
+// ancestor a directory), checked before anything runs or is written. (Not whether it is
+// writable: reproduce --plan only reads its --out, and root may write anywhere.)
 inline CLI::Validator out_directory() {
   return CLI::Validator(
       [](std::string& text) -> std::string {
         namespace fs = std::filesystem;
         std::error_code ec;
         if (text.empty()) return "an empty path";
+        if (fs::is_symlink(text, ec) && !fs::exists(text, ec)) return text + " is a symbolic link to nothing";
         if (fs::exists(text, ec) && !fs::is_directory(text, ec)) return text + " is a file, not a directory";
         fs::path p = fs::absolute(text, ec);
         while (!ec && p.has_parent_path() && p != p.parent_path() && !fs::exists(p, ec)) p = p.parent_path();
         if (ec || !fs::is_directory(p, ec)) return text + " cannot be created: " + p.string() + " is not a directory";
-        if (::access(p.c_str(), W_OK) != 0) return text + " cannot be created: " + p.string() + " is not writable";
         return {};
       },
       "DIR");

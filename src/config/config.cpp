@@ -314,9 +314,10 @@ Config config_from_toml(const toml::table& table) {
                                                  type_name(*derived)));
   }
   // The single cell has no divider window and one piston, driven by drive.*: a window.* or
-  // pistons.* value given for it would be silently ignored, so it is refused. (Its resolved
-  // config writes window.* at the defaults and empty piston tables, which pass.)
-  if (c.cell.kind == "single") {
+  // pistons.* value given for it would be silently ignored, so it is refused. Not in a resolved
+  // config granseg wrote (it has a [derived] table): design's flux scans of older builds wrote
+  // their double base's window there, and such runs must stay readable.
+  if (c.cell.kind == "single" && !table.contains(kDerivedTable)) {
     const Config defaults;
     const auto refuse = [](const std::string& key) {
       throw ConfigError(key, "a double-cell key (cell.kind = \"double\"), which the single cell would ignore: it has no divider window "
@@ -382,7 +383,8 @@ Config load_config(const std::filesystem::path& file, const std::vector<std::str
       return override_key(o) == e.key();
     });
     throw ConfigError(e.key(), fmt::format("{} ({})", e.message(),
-                                           from_set ? "from --set " + e.key() : "in " + file.string()));
+                                           from_set ? "from the override of " + e.key() + " (--set, or a sweep's point)"
+                                                    : "in " + file.string()));
   }
 }
 

@@ -215,9 +215,11 @@ nlohmann::json run_to_directory(const Config& config, const std::filesystem::pat
   if (!resuming) {
     // A summary.json means "finished" (ensembles reuse such runs), a checkpoint.bin "can go
     // on": neither may outlive the config it belonged to. config.toml is written before the
-    // run starts, so even an interrupted run says what it was.
+    // run starts, so even an interrupted run says what it was. A failed_state.csv (a guard
+    // stopped the run before) would mark this new one as stopped too.
     std::filesystem::remove(out_dir / "summary.json");
     std::filesystem::remove(checkpoint_path(out_dir));
+    std::filesystem::remove(out_dir / "failed_state.csv");
     write_file_atomic(out_dir / "config.toml", config_text);
   }
 
