@@ -30,7 +30,11 @@
 # came from; a clean checkout of it, in a temporary git worktree, tests and benchmarks off),
 # or from HEAD when that file is absent, and the commit is written there. Finished runs are
 # reused whatever build made them. To run a newer build (an engine change): delete the binary
-# and archive/background_build.txt; the runs in progress then start again from t = 0. (The
+# and archive/background_build.txt; the runs in progress then start again from t = 0, unless
+# they are finished first by the binary that wrote their checkpoints: stop the chain (TERM),
+# run `$GRANSEG_BG_ROOT/granseg-bin/granseg run --resume DIR` for each run directory holding a
+# checkpoint.bin and no summary.json, then delete the binary and the file and start the chain,
+# which reuses them (done so on 2026-12-22 for the due pair filter's build). (The
 # script says when the binary is older than the work tree; a study it cannot read, say with a
 # key added since, fails and is logged, and the chain goes on with the next one.)
 set -uo pipefail
