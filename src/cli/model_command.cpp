@@ -11,6 +11,7 @@
 #include <string>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
 
 #include "analysis/segregation.hpp"
@@ -144,7 +145,7 @@ void check_dem_conditions(const std::string& flux_file, const std::string& windo
   const auto flux_config = std::filesystem::path(flux_file).parent_path() / "base_config.toml";
   const auto dem_config = std::filesystem::path(dem_dir) / "config.toml";
   if (!std::filesystem::exists(flux_config) || !std::filesystem::exists(dem_config)) return;
-  // The DEM run's driven pistons as it ran them (absent values resolved from drive.*).
+  // The DEM run's driven pistons as it ran them (resolved: absent values from drive.*).
   const Config f = load_config(flux_config), d = resolve_config(load_config(dem_config));
   std::vector<std::string> differ;
   const auto compare = [&](const std::string& what, double a, double b) {
@@ -153,9 +154,9 @@ void check_dem_conditions(const std::string& flux_file, const std::string& windo
   };
   for (auto [name, piston] : {std::pair{"right_1", &d.pistons.right_1}, std::pair{"right_2", &d.pistons.right_2}}) {
     compare(fmt::format("the driven piston's frequency (drive.frequency; pistons.{}.frequency)", name),
-            f.drive.frequency, piston->frequency.value_or(d.drive.frequency));
+            f.drive.frequency, *piston->frequency);
     compare(fmt::format("the driven piston's amplitude (drive.amplitude; pistons.{}.amplitude)", name),
-            f.drive.amplitude, piston->amplitude.value_or(d.drive.amplitude));
+            f.drive.amplitude, *piston->amplitude);
   }
   for (int k = 0; k < 3; ++k) compare("gravity.vector", f.gravity.vector[k], d.gravity.vector[k]);
   for (const auto& w : f.virtual_windows)
@@ -164,10 +165,8 @@ void check_dem_conditions(const std::string& flux_file, const std::string& windo
       compare("the window width (virtual window, DEM window.width)", w.width, d.window.width);
     }
   if (differ.empty()) return;
-  std::string list;
-  for (const auto& s : differ) list += (list.empty() ? "" : "; ") + s;
   throw ConfigError("--dem", fmt::format("{} was not run in the conditions of {}'s window {}: {}", dem_dir, flux_file,
-                                         window, list));
+                                         window, fmt::join(differ, "; ")));
 }
 
 void run_model(const ModelCommandOptions& o) {

@@ -53,8 +53,10 @@ struct Study {
 // The cost model of --plan, kept beside the studies; not a study itself.
 constexpr const char* kCostModelFile = "cost_model.toml";
 
+std::filesystem::path shipped_studies_directory() { return source_subdir("studies", "fig9_eps_vs_N.toml"); }
+
 std::filesystem::path studies_directory(const ReproduceOptions& o) {
-  return o.studies_dir.empty() ? source_subdir("studies", "fig9_eps_vs_N.toml") : std::filesystem::path(o.studies_dir);
+  return o.studies_dir.empty() ? shipped_studies_directory() : std::filesystem::path(o.studies_dir);
 }
 
 std::vector<Study> find_studies(const ReproduceOptions& o, SweepMode mode, const std::filesystem::path& out) {
@@ -117,7 +119,7 @@ void print_plan(const ReproduceOptions& o) {
   std::filesystem::path model_file =
       o.cost_model.empty() ? studies_directory(o) / kCostModelFile : std::filesystem::path(o.cost_model);
   if (o.cost_model.empty() && !std::filesystem::exists(model_file))
-    model_file = source_subdir("studies", "fig9_eps_vs_N.toml") / kCostModelFile;
+    model_file = shipped_studies_directory() / kCostModelFile;
   if (!std::filesystem::exists(model_file))
     throw ConfigError("--cost-model", model_file.string() + " does not exist (give the cost model with --cost-model)");
   const CostModel model = read_cost_model(model_file);

@@ -82,9 +82,10 @@ inline double due_travel(double r2, double d0, double travel) {
 // Of the due pairs due_list[0, ndue), those closer than d0 (d02 = d0^2), compacted into hits
 // (as positions in due_list, in order); each one's due travel renewed.
 GRANSEG_KERNEL std::size_t touching_pairs(std::size_t ndue, const std::uint32_t* __restrict due_list,
-                           const std::uint32_t* __restrict first, const std::uint32_t* __restrict second,
-                           const double* __restrict x, const double* __restrict y, const double* __restrict z,
-                           double d0, double travel, double* __restrict due, std::uint32_t* __restrict hits) {
+                                          const std::uint32_t* __restrict first, const std::uint32_t* __restrict second,
+                                          const double* __restrict x, const double* __restrict y,
+                                          const double* __restrict z, double d0, double travel, double* __restrict due,
+                                          std::uint32_t* __restrict hits) {
   const double d02 = d0 * d0;
   return compact_passing(0, ndue, [&](std::size_t h) {
     const std::uint32_t k = due_list[h];

@@ -83,9 +83,10 @@ namespace {
 
 // An initial state with an overlap the containment guard would stop at (run.max_overlap_fraction
 // of R, pair or wall) is refused before the run, naming the particles: read from a file, it is
-// input. Pairs through a grid of 2R cells, sorted by cell.
+// input (a random gas is placed without overlaps: its pairs are not searched). Pairs through a
+// grid of 2R cells, sorted by cell.
 void check_overlaps(const std::vector<ParticleState>& state, const std::vector<PlaneWall>& walls, double radius,
-                    double max_overlap_fraction) {
+                    double max_overlap_fraction, bool pairs) {
   const double limit = max_overlap_fraction * radius, d0 = 2.0 * radius;
   for (std::size_t i = 0; i < state.size(); ++i) {
     const Vec3& r = state[i].position;
@@ -100,6 +101,7 @@ void check_overlaps(const std::vector<ParticleState>& state, const std::vector<P
                                       i, r.x, r.y, r.z, w.name, overlap / radius, max_overlap_fraction));
     }
   }
+  if (!pairs) return;
   using Key = std::array<std::int64_t, 3>;
   const auto key_of = [&](const Vec3& r) {
     return Key{static_cast<std::int64_t>(std::floor(r.x / d0)), static_cast<std::int64_t>(std::floor(r.y / d0)),
@@ -137,7 +139,8 @@ void check_overlaps(const std::vector<ParticleState>& state, const std::vector<P
 
 Scenario make_scenario(const Config& c, SystemSetup setup, const std::vector<ParticleState>& state) {
   check_inside(state, setup.walls, setup.plates);
-  check_overlaps(state, setup.walls, c.particles.radius, c.run.max_overlap_fraction);
+  check_overlaps(state, setup.walls, c.particles.radius, c.run.max_overlap_fraction,
+                 !c.particles.initial_state.empty());
   for (const auto& s : state) setup.particles.add(s.position, s.velocity, s.angular_velocity);
   Scenario sc;
   sc.config = c;

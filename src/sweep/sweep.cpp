@@ -6,6 +6,7 @@
 #include <optional>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
 #include <toml++/toml.h>
 
@@ -31,11 +32,9 @@ std::vector<std::string> axis_values(const toml::node& node, const std::string& 
 void refuse_repeated_points(const std::vector<std::vector<std::string>>& axis, const std::string& where) {
   for (std::size_t i = 0; i < axis.size(); ++i)
     for (std::size_t j = i + 1; j < axis.size(); ++j)
-      if (axis[i] == axis[j]) {
-        std::string values;
-        for (const auto& v : axis[i]) values += (values.empty() ? "" : ", ") + v;
-        throw ConfigError(where, fmt::format("the point ({}) is listed twice (entries {} and {})", values, i + 1, j + 1));
-      }
+      if (axis[i] == axis[j])
+        throw ConfigError(where, fmt::format("the point ({}) is listed twice (entries {} and {})",
+                                             fmt::join(axis[i], ", "), i + 1, j + 1));
 }
 
 
