@@ -48,6 +48,9 @@ from matplotlib.patches import Circle, Rectangle  # noqa: E402
 
 FLUX_MEAN_WINDOW = 1.0  # [s] running mean of the fluxes, long against the drive period
 ELASTIC_MEAN_WINDOW = 1.0  # [s] running mean of the elastic energy, long against a contact
+# Exit status for a directory that is not one granseg plot draws (granseg's usage status;
+# granseg plot passes it on). Any other failure (a traceback) exits 1.
+USAGE_ERROR = 2
 
 
 def skip(name, why):
@@ -1066,7 +1069,7 @@ def main(argv):
         model_dir = argv[3]
     elif len(argv) != 2:
         print(__doc__, file=sys.stderr)
-        return 2
+        return USAGE_ERROR
     run_dir = argv[1]
     if is_design_dir(run_dir):
         for w in plot_design(run_dir):
@@ -1089,7 +1092,7 @@ def main(argv):
     summary_path = os.path.join(run_dir, "summary.json")
     if not os.path.exists(summary_path):
         print(f"granseg plot: {run_dir} has no summary.json (not a finished run directory)", file=sys.stderr)
-        return 1
+        return USAGE_ERROR
     with open(summary_path) as f:
         summary = json.load(f)
     written = []

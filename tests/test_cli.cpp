@@ -318,6 +318,11 @@ TEST(CliTable, EveryUsageErrorExitsTwoAndCreatesNothing) {
   // (the guard's limit, run.max_overlap_fraction, is 0.2 R).
   std::ofstream(dir / "overlap.csv") << csv_header << "0.01,0.01,0.01,0,0,0,0,0,0\n0.0108,0.01,0.01,0,0,0,0,0,0\n";
   std::ofstream(dir / "in_wall.csv") << csv_header << "0.01,0.01,0.0003,0,0,0,0,0,0\n0.02,0.01,0.01,0,0,0,0,0,0\n";
+  fs::create_directories(dir / "a_run");  // what granseg run writes first
+  std::ofstream(dir / "a_run" / "config.toml") << "[run]\nduration = 1.0\n";
+  const std::string a_run = (dir / "a_run").string();
+  const std::string holds_a_run = a_run + " holds a run of granseg run (config.toml)";
+  fs::create_directories(dir / "no_run");
   const std::vector<UsageCase> cases{
       {"nothing to run", "run", "needs a config file and --out DIR"},
       {"a config that does not exist (CLI11: 105)", "run /no/such/file.toml --out OUT", "/no/such/file.toml"},
@@ -357,6 +362,11 @@ TEST(CliTable, EveryUsageErrorExitsTwoAndCreatesNothing) {
       {"an initial N_1 above the total",
        "model --flux " + flux + " --smooth pchip --total 500 --n1 900 --duration 1 --out OUT", "--n1"},
       {"a negative model total", "model --flux " + flux + " --total -5 --duration 1 --out OUT", "must be > 0"},
+      {"flux into a run's directory", "flux " + kScenario + " --counts 30 --out " + a_run, holds_a_run},
+      {"sweep into a run's directory", "sweep " + kScenario + " --out " + a_run, holds_a_run},
+      {"model into a run's directory (its summary.json)",
+       "model --flux " + flux + " --smooth pchip --total 500 --duration 1 --out " + a_run, holds_a_run},
+      {"plot a directory that holds no run", "plot " + (dir / "no_run").string(), "has no summary.json (not a finished run directory)"},
       {"a sample interval longer than the duration",
        "model --flux " + flux + " --smooth pchip --total 500 --duration 1 --sample-interval 2 --out OUT",
        "--sample-interval"},

@@ -561,7 +561,7 @@ void add_design_command(CLI::App& app) {
   cmd->add_option("--out,-o", o->out_dir,
                   "output directory: design.csv, confirm.csv, summary.json, report.md, figures/, flux/ (the scans), "
                   "confirm/ (the DEM runs)")
-      ->required()->check(out_directory());
+      ->required()->check(out_directory())->check(not_a_run_directory());
   cmd->add_option("--flux", o->flux,
                   "an F(N) table to use instead of a scan: flux.csv of granseg flux or design (its base_config.toml "
                   "names the drive), or FILE,frequency=F,amplitude=A[,gravity=on] (windows named x<mm>mm); repeatable")

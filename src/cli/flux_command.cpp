@@ -144,7 +144,7 @@ void add_flux_command(CLI::App& app) {
   cmd->add_option("--out,-o", o->out_dir,
                   "output directory: flux.csv, base_config.toml, and each count's run in runs/N<count, 5 digits>/ "
                   "(runs/N00200/)")
-      ->required()->check(out_directory());
+      ->required()->check(out_directory())->check(not_a_run_directory());
   cmd->add_option("--jobs,-j", o->jobs, kJobsHelp)->check(jobs_range());
   cmd->add_option("--set", o->overrides, "override a config key for every run: --set section.key=value (repeatable)");
   cmd->footer(

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include <sys/wait.h>
+
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
@@ -208,8 +210,11 @@ int main(int argc, char** argv) {
     if (*plot) {
       const std::string cmd = python_interpreter() + " " + shell_quote((python_dir() / "granseg_plot.py").string()) +
                               " " + shell_quote(plot_dir) + (plot_model.empty() ? "" : " --model " + shell_quote(plot_model));
-      const int rc = std::system(cmd.c_str());
-      return rc == 0 ? 0 : 1;
+      // granseg_plot.py exits 2 for a directory it cannot draw (no summary.json): the usage
+      // status, passed on; anything else that fails (python itself, a traceback) is 1.
+      const int status = std::system(cmd.c_str());
+      if (status == 0) return 0;
+      return WIFEXITED(status) && WEXITSTATUS(status) == kUsageErrorExit ? kUsageErrorExit : 1;
     }
     if (*reference) {
       fmt::print("{}", granseg::config_reference_markdown());

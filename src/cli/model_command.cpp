@@ -435,7 +435,7 @@ void add_model_command(CLI::App& app) {
   cmd->add_option("--totals", o->totals, "totals for --bifurcation, first:last:step (default 2 to the table's N_max)");
   cmd->add_option("--dem", o->dem_dir, "double-cell run directory to compare with (sets N and the duration)")
       ->check(CLI::ExistingDirectory);
-  cmd->add_option("--out,-o", o->out_dir, "output directory (created): summary.json, timeseries.csv, ...")->required()->check(out_directory());
+  cmd->add_option("--out,-o", o->out_dir, "output directory (created): summary.json, timeseries.csv, ...")->required()->check(out_directory())->check(not_a_run_directory());
   cmd->footer(
       "Examples:\n"
       "  granseg model --flux out/flux/flux.csv --window x20mm --total 2000 --duration 300 --out out/model\n"

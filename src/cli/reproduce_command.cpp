@@ -291,7 +291,7 @@ void add_reproduce_command(CLI::App& app) {
                   "output directory: report.md, figures/, reproduce.json, and one directory per study "
                   "(DIR/fig9_eps_vs_N/runs/<point>/s<seed>/, ...); with --plan optional: its finished runs count "
                   "as done")
-      ->check(out_directory());
+      ->check(out_directory())->check(not_a_run_directory());
   cmd->add_option("--jobs,-j", o->jobs, kJobsHelp)->check(jobs_range());
   cmd->add_option("--studies", o->studies_dir, "directory of study files (default: the source tree's studies/)");
   cmd->add_option("--only", o->only, "only the studies whose names start with these (e.g. fig9,fig10)")->delimiter(',');

@@ -66,7 +66,7 @@ void add_sweep_command(CLI::App& app) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--out,-o", o->out_dir,
                   "output directory: results.csv, points.csv, points.json, and each run in runs/<point>/s<seed>/")
-      ->required()->check(out_directory());
+      ->required()->check(out_directory())->check(not_a_run_directory());
   cmd->add_option("--jobs,-j", o->jobs, kJobsHelp)->check(jobs_range());
   cmd->add_flag("--quick", o->quick, "apply the sweep file's [quick] table (shorter runs, fewer points or seeds)");
   cmd->footer(

@@ -73,6 +73,21 @@ inline CLI::Validator out_directory() {
       "DIR");
 }
 
+// --out of the commands that write their own layout (flux, sweep, reproduce, model, design):
+// not a directory that holds a run of `granseg run` (its config.toml, written first), whose
+// files theirs would mix with (flux.csv beside a run's outputs) or replace (model's
+// summary.json and timeseries.csv).
+inline CLI::Validator not_a_run_directory() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        std::error_code ec;
+        if (!std::filesystem::is_regular_file(std::filesystem::path(text) / "config.toml", ec)) return {};
+        return text + " holds a run of granseg run (config.toml): this command would mix its outputs with the "
+                      "run's. Give another directory";
+      },
+      "");
+}
+
 // --jobs of flux, sweep and reproduce: 0 (the default) means one run per core.
 inline constexpr const char* kJobsHelp = "runs at the same time; 0 (the default): one per core";
 inline CLI::Validator jobs_range() { return CLI::Range(0, 4096); }
