@@ -6,11 +6,13 @@
 #include <cmath>
 #include <utility>
 
+#include "core/kernel_clones.hpp"
 #include "engine/engine_parallel.hpp"
 
 namespace granseg {
 
 using engine_detail::block_of;
+using engine_detail::compact_passing;
 
 // The touched lists say where the sparse contact sums are nonzero; they are exactly the
 // particles flagged, listed block by block (their order within a block does not matter: each
@@ -57,6 +59,21 @@ void System::size_scan_scratch() {
   pair_due_.assign(list_.pairs(), 0.0);
 }
 
+namespace {
+
+// Writes to out, in store order, the particles within reach of the wall swept over its stroke,
+// and returns their count: the test a vector pass in the kernels' clones, the few that pass
+// compacted by bit masks (a branch per particle mispredicted at every candidate, a branch-free
+// append was slower still).
+GRANSEG_KERNEL std::size_t find_wall_candidates(const PlaneWallAt& swept, double reach, const double* __restrict a,
+                                                const double* __restrict u, const double* __restrict v, std::size_t n,
+                                                std::uint32_t* __restrict out) {
+  const PlaneWallAt w = swept;
+  return compact_passing(0, n, [&](std::size_t i) { return (w.distance(a[i]) < reach) & w.covers(u[i], v[i]); }, out);
+}
+
+}  // namespace
+
 void System::rebuild_lists() {
   // Particles are stored in cell order, renumbered at every rebuild, so that the pairs and the
   // blocks of the threads touch compact stretches of memory. Observers that keep per-particle
@@ -69,29 +86,35 @@ void System::rebuild_lists() {
   // A particle is a wall candidate if, anywhere in the wall's stroke, it could come within
   // R of it before the next rebuild (it moves less than skin/2 in between).
   // Candidates go straight into the flat (wall, particle) list the force scan walks, wall by
-  // wall; a contact flag survives only for a particle that is still a candidate of its wall.
+  // wall, in store order; a contact flag survives only for a particle that is still a
+  // candidate of its wall.
   wall_contact_bits_scratch_.assign(n, 0u);
-  wall_entry_particle_.clear();
-  auto add = [&](std::size_t wall, std::size_t i) {
-    wall_entry_particle_.push_back(static_cast<std::uint32_t>(i));
-    wall_contact_bits_scratch_[i] |= wall_contact_bits_[i] & (1u << wall);
+  if (const std::size_t room = (walls_.size() + plates_.size()) * n; wall_entry_scratch_.size() < room)
+    wall_entry_scratch_.resize(room);
+  std::uint32_t* entries = wall_entry_scratch_.data();
+  std::size_t m = 0;
+  wall_entry_start_.assign(1, 0u);
+  auto close_wall = [&](std::size_t wall) {
+    for (std::size_t e = wall_entry_start_.back(); e < m; ++e)
+      wall_contact_bits_scratch_[entries[e]] |= wall_contact_bits_[entries[e]] & (1u << wall);
+    wall_entry_start_.push_back(static_cast<std::uint32_t>(m));
   };
   const double* pos[3] = {p_.x.data(), p_.y.data(), p_.z.data()};
-  wall_entry_start_.assign(1, 0u);
   for (std::size_t k = 0; k < walls_.size(); ++k) {
     const PlaneWall& w = walls_[k];
-    const PlaneWallAt swept = w.swept(reach);
-    const double *a = pos[w.axis], *u = pos[w.tangent_axis(0)], *v = pos[w.tangent_axis(1)];
-    for (std::size_t i = 0; i < n; ++i)
-      if (swept.distance(a[i]) < reach && swept.covers(u[i], v[i])) add(k, i);
-    wall_entry_start_.push_back(static_cast<std::uint32_t>(wall_entry_particle_.size()));
+    m += find_wall_candidates(w.swept(reach), reach, pos[w.axis], pos[w.tangent_axis(0)], pos[w.tangent_axis(1)], n,
+                         entries + m);
+    close_wall(k);
   }
   for (std::size_t k = 0; k < plates_.size(); ++k) {
     const DividerPlate& d = plates_[k];
-    for (std::size_t i = 0; i < n; ++i)
-      if (d.within(p_.x[i], p_.y[i], p_.z[i], reach)) add(walls_.size() + k, i);
-    wall_entry_start_.push_back(static_cast<std::uint32_t>(wall_entry_particle_.size()));
+    for (std::uint32_t i = 0; i < n; ++i) {
+      entries[m] = i;
+      m += d.within(p_.x[i], p_.y[i], p_.z[i], reach) ? 1 : 0;
+    }
+    close_wall(walls_.size() + k);
   }
+  wall_entry_particle_.assign(entries, entries + m);
   std::swap(wall_contact_bits_, wall_contact_bits_scratch_);
   size_scan_scratch();
 }

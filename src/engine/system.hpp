@@ -253,6 +253,7 @@ class System {
   // Wall candidates, rebuilt with the list: the particles of wall k (planes, then plates) are
   // wall_entry_particle_[wall_entry_start_[k] .. wall_entry_start_[k + 1]).
   std::vector<std::uint32_t> wall_entry_start_, wall_entry_particle_;
+  std::vector<std::uint32_t> wall_entry_scratch_;  // room for every (wall, particle), kept between rebuilds
   int threads_ = 1;
   int blocks_ = 1;  // = threads_
   std::vector<BlockBuffers> scan_;  // one per block

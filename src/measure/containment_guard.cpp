@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "core/kernel_clones.hpp"
 #include "engine/system.hpp"
 #include "io/state_archive.hpp"
 
@@ -53,31 +54,46 @@ void ContainmentGuard::check_plate_crossings(const System& s) const {
   }
 }
 
+namespace {
+
+// Nonzero unless every value is finite: v - v is 0 for a finite v, NaN otherwise, and NaN
+// survives the sum in any order.
+GRANSEG_KERNEL double nonfinite_sum(const double* __restrict v, std::size_t n) {
+  double sum = 0.0;
+#pragma omp simd reduction(+ : sum)
+  for (std::size_t i = 0; i < n; ++i) sum += v[i] - v[i];
+  return sum;
+}
+
+// How many centres the wall covers on its far side (or on its plane), as a double: GCC
+// vectorizes that reduction, not a bool one.
+GRANSEG_KERNEL double outside_count(const PlaneWallAt& wall, const double* __restrict a, const double* __restrict u,
+                                    const double* __restrict v, std::size_t n) {
+  const PlaneWallAt w = wall;
+  double outside = 0.0;
+#pragma omp simd reduction(+ : outside)
+  for (std::size_t i = 0; i < n; ++i) outside += w.covers(u[i], v[i]) & !(w.distance(a[i]) > 0.0) ? 1.0 : 0.0;
+  return outside;
+}
+
+}  // namespace
+
 // Whether every value is finite and every particle is on the inner side of each wall that
-// covers it: one branch-free vector pass per condition (v - v is 0 for a finite v, NaN
-// otherwise, and NaN survives the sum in any order); check_now's loops, run only when it
-// fails, name the culprit.
+// covers it: one branch-free pass per condition, in the kernels' vector clones (the guard
+// runs every measure.containment_check_steps; in baseline SSE2 it was 3 % of a gas's step);
+// check_now's loops, run only when it fails, name the culprit.
 bool ContainmentGuard::all_contained(const System& s) {
   const System::RawState p = s.raw_state();  // a velocity is finite whether or not its last half kick is in
   const std::size_t n = p.x.size();
   double nonfinite = 0.0;
-  for (const std::span<const double> a : {p.x, p.y, p.z, p.vx, p.vy, p.vz, p.wx, p.wy, p.wz}) {
-    const double* v = a.data();
-#pragma omp simd reduction(+ : nonfinite)
-    for (std::size_t i = 0; i < n; ++i) nonfinite += v[i] - v[i];
-  }
+  for (const std::span<const double> a : {p.x, p.y, p.z, p.vx, p.vy, p.vz, p.wx, p.wy, p.wz})
+    nonfinite += nonfinite_sum(a.data(), n);
   if (nonfinite != 0.0) return false;
   const double* pos[3] = {p.x.data(), p.y.data(), p.z.data()};
   const double t = s.time();
   for (const PlaneWall& wall : s.walls()) {
-    const PlaneWallAt w = wall.at(t);
-    const double* a = pos[wall.axis];
-    const double* u = pos[wall.tangent_axis(0)];
-    const double* v = pos[wall.tangent_axis(1)];
-    double outside = 0.0;  // a count, as a double: GCC vectorizes that reduction, not a bool one
-#pragma omp simd reduction(+ : outside)
-    for (std::size_t i = 0; i < n; ++i) outside += w.covers(u[i], v[i]) & !(w.distance(a[i]) > 0.0) ? 1.0 : 0.0;
-    if (outside != 0.0) return false;
+    if (outside_count(wall.at(t), pos[wall.axis], pos[wall.tangent_axis(0)], pos[wall.tangent_axis(1)], n) != 0.0)
+      return false;
   }
   for (const DividerPlate& d : s.plates()) {
     if (d.half_thickness == 0.0) continue;
