@@ -37,16 +37,22 @@ struct ParticleStore {
 
   std::size_t size() const { return x.size(); }
 
-  // Every per-particle double array with its name (checkpoints, reordering).
+  // Every per-particle double array with its name (checkpoints): the state, then the sums.
   template <class F>
   void for_each_array(F&& f) {
-    f("x", x); f("y", y); f("z", z);
-    f("vx", vx); f("vy", vy); f("vz", vz);
-    f("wx", wx); f("wy", wy); f("wz", wz);
+    for_each_state_array(f);
     f("fx", fx); f("fy", fy); f("fz", fz);
     f("tx", tx); f("ty", ty); f("tz", tz);
     f("fx_prev", fx_prev); f("fy_prev", fy_prev); f("fz_prev", fz_prev);
     f("tx_prev", tx_prev); f("ty_prev", ty_prev); f("tz_prev", tz_prev);
+  }
+
+  // The positions and velocities, translational and angular.
+  template <class F>
+  void for_each_state_array(F&& f) {
+    f("x", x); f("y", y); f("z", z);
+    f("vx", vx); f("vy", vy); f("vz", vz);
+    f("wx", wx); f("wy", wy); f("wz", wz);
   }
 
   // The force and torque arrays, both evaluations.

@@ -30,6 +30,10 @@ void System::touched_lists_from_flags() {
   }
 }
 
+// The store permuted into cell order. The contact sums are nonzero only where flagged (the
+// rest hold +0.0: they start so and are cleared so, check_invariants), and within a step the
+// current ones are all clear: so they are moved entry by flagged entry into arrays kept clear,
+// rather than gathered whole (12 of the 21 arrays, and in a gas a few entries of each).
 void System::sort_by_cell() {
   list_.cell_order(p_, order_);
   const std::size_t n = p_.size();
@@ -38,10 +42,27 @@ void System::sort_by_cell() {
     for (std::size_t k = 0; k < n; ++k) scratch[k] = v[order_[k]];
     std::swap(v, scratch);
   };
-  p_.for_each_array([&](const char*, std::vector<double>& v) { gather(v, sort_scratch_); });
+  p_.for_each_state_array([&](const char*, std::vector<double>& v) { gather(v, sort_scratch_); });
   gather(p_.id, sort_scratch_u32_);
   gather(wall_contact_bits_, sort_scratch_u32_);
   gather(plate_side_bits_, sort_scratch_u32_);
+  new_index_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) new_index_[order_[k]] = static_cast<std::uint32_t>(k);
+  std::size_t clear = 0;  // the next of clear_sums_ to use
+  const auto move_sums = [&](const std::vector<std::uint8_t>& flag, std::initializer_list<std::vector<double>*> sums) {
+    flagged_.clear();
+    for (std::uint32_t i = 0; i < n; ++i)
+      if (flag[i]) flagged_.push_back(i);
+    for (std::vector<double>* v : sums) {
+      std::vector<double>& to = clear_sums_[clear++];
+      to.resize(n, 0.0);
+      for (const std::uint32_t i : flagged_) to[new_index_[i]] = (*v)[i];
+      std::swap(*v, to);
+      for (const std::uint32_t i : flagged_) to[i] = 0.0;  // clear again for the next sort
+    }
+  };
+  move_sums(in_contact_, {&p_.fx, &p_.fy, &p_.fz, &p_.tx, &p_.ty, &p_.tz});
+  move_sums(in_contact_prev_, {&p_.fx_prev, &p_.fy_prev, &p_.fz_prev, &p_.tx_prev, &p_.ty_prev, &p_.tz_prev});
   gather(in_contact_, sort_scratch_u8_);
   gather(in_contact_prev_, sort_scratch_u8_);
   touched_lists_from_flags();

@@ -4,6 +4,7 @@
 // Integration: velocity Verlet (kick-drift-kick) for translation and rotation. The forces at
 // t+dt are evaluated from positions at t+dt and the half-step velocities v(t+dt/2), w(t+dt/2)
 // (the velocity-dependent dashpot and tangential forces use those), as LAMMPS does.
+#include <array>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -191,14 +192,15 @@ class System {
     std::vector<std::uint32_t> i, j;  // j: pairs only
     std::vector<double> fx, fy, fz, tx, ty, tz, delta, dissipation, wall_power;  // wall_power: walls only
     std::size_t size = 0;
+    std::size_t room = 0;  // rows every array holds: they are sized by reserve_rows only
     ContactRowPointers view() const {
       return {i.data(), j.data(), fx.data(), fy.data(), fz.data(), tx.data(), ty.data(), tz.data()};
     }
     void reserve_rows(std::size_t n) {  // room for n rows (kernels write without a check)
-      for (auto* v : {&i, &j})
-        if (v->size() < n) v->resize(n);
-      for (auto* v : {&fx, &fy, &fz, &tx, &ty, &tz, &delta, &dissipation, &wall_power})
-        if (v->size() < n) v->resize(n);
+      if (n <= room) return;  // called per wall and step: one test, not eleven
+      for (auto* v : {&i, &j}) v->resize(n);
+      for (auto* v : {&fx, &fy, &fz, &tx, &ty, &tz, &delta, &dissipation, &wall_power}) v->resize(n);
+      room = n;
     }
   };
   struct ContactRelease {
@@ -284,6 +286,8 @@ class System {
   std::vector<std::uint32_t> order_, sort_scratch_u32_;  // scratch of sort_by_cell
   std::vector<double> sort_scratch_;
   std::vector<std::uint8_t> sort_scratch_u8_;
+  std::vector<std::uint32_t> new_index_, flagged_;  // of sort_by_cell: where each particle goes; the flagged
+  std::array<std::vector<double>, 12> clear_sums_;  // of sort_by_cell: all +0.0 between sorts
   std::vector<std::uint32_t> wall_contact_bits_, wall_contact_bits_scratch_;
   std::vector<WallContactOnset> onsets_;
   // Bit k: the particle's centre is on the upper side of plate k (as of the last evaluation
