@@ -10,7 +10,8 @@
 #
 # STATE=final_state.csv CONFIG=config.toml adds a case started from a run's final state (e.g.
 # a long zero-g run's segregated cluster, the state most of a double-cell run is spent in).
-# Exit status 1 if any case differs or fails.
+# Last, the new binary's first case stopped part way and resumed, against the old one's. Exit
+# status 1 if any case differs or fails.
 set -u
 set -f  # the --set values below hold brackets: no globbing of the unquoted argument lists
 if [ $# -lt 2 ]; then
@@ -75,5 +76,28 @@ for c in "${cases[@]}"; do
   [ $same = yes ] || status=1
   printf '%-14s %-10s %12s %12s\n' "$name" "$same" "${cost[0]}" "${cost[1]}"
 done
+# A run stopped part way (TERM, as a session's end stops the chain) and resumed from its last
+# checkpoint ends bitwise as the uninterrupted one: the new binary's first case, checkpoints
+# every 0.1 s of simulated time, stopped after 1 s of wall time and resumed, against the old
+# binary's uninterrupted run of that case.
+name=${cases[0]%%|*}
+args=${cases[0]#*|}
+out="$work/resumed_b"
+rm -rf "$out"
+# shellcheck disable=SC2086
+timeout -s TERM 1 "$new" run $args --out "$out" --set run.checkpoint_interval=0.1 --set run.snapshot_interval=0 \
+  --set run.progress_interval=0 > "$out.log" 2>&1
+if [ -f "$out/summary.json" ]; then
+  how="(finished within 1 s: not stopped)"
+else
+  "$new" run --resume "$out" >> "$out.log" 2>&1 || { echo "resumed: $new run --resume failed (log: $out.log)" >&2; status=1; }
+  how="($(grep -o 'at t = [0-9.e+-]* s' "$out.log" | head -1 | sed 's/^at/resumed at/'))"
+fi
+same=yes
+for f in timeseries.csv final_state.csv; do
+  cmp -s "$work/${name}_a/$f" "$out/$f" || same=NO
+done
+[ $same = yes ] || status=1
+printf '%-14s %-10s %s\n' "resumed" "$same" "$name of b stopped and resumed, against a $how"
 echo "outputs in $work"
 exit $status

@@ -276,6 +276,42 @@ TEST(Checkpoint, IndicesOutOfRangeAreRefusedNotFollowed) {
   }
 }
 
+// The cell sort moves only the flagged entries of the contact sums, so a checkpoint whose sum
+// of a particle without a contact is not +0.0 is refused, not carried into another particle.
+TEST(Checkpoint, ASumWithoutItsContactIsRefused) {
+  using namespace granseg;
+  // Two touching particles and a free one between two walls.
+  const auto make = [] {
+    return granseg::testing::make_system({{Vec3{0.0005, 0.0, 0.0}, Vec3{}, Vec3{}},
+                                          {Vec3{0.00149, 0.0, 0.0}, Vec3{}, Vec3{}},
+                                          {Vec3{0.008, 0.0, 0.0}, Vec3{}, Vec3{}}},
+                                         {granseg::testing::plane(0, +1, 0.0), granseg::testing::plane(0, -1, 0.015)},
+                                         granseg::testing::material(0.8), granseg::testing::material(0.8), 1e-6);
+  };
+  System a = make();
+  StateArchive out = StateArchive::for_writing();
+  a.checkpoint(out);
+  std::string bytes = out.bytes();
+  const std::string tag = "particles.fx";
+  const auto at = bytes.find(tag);
+  ASSERT_NE(at, std::string::npos);
+  std::uint64_t count = 0;
+  std::memcpy(&count, bytes.data() + at + tag.size() + 4, sizeof count);
+  ASSERT_EQ(count, 3u);
+  for (std::uint64_t k = 0; k < count; ++k) {  // every entry, the free particle's among them
+    const double stale = 1e-9;
+    std::memcpy(bytes.data() + at + tag.size() + 12 + 8 * k, &stale, sizeof stale);
+  }
+  System b = make();
+  StateArchive in = StateArchive::for_reading(bytes, "test");
+  try {
+    b.checkpoint(in);
+    ADD_FAILURE() << "a stale sum was restored";
+  } catch (const CheckpointError& e) {
+    EXPECT_NE(std::string(e.what()).find("not +0.0, without a contact"), std::string::npos) << e.what();
+  }
+}
+
 namespace {
 // run.until_steady on a small soft cell that stops by its plateau rule at about 5 s of
 // simulated time (tests/test_until_steady.cpp has the physics), checkpointing every 0.25 s.

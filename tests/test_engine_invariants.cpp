@@ -20,6 +20,7 @@ struct SystemTestAccess {
   static std::vector<std::uint32_t>& plate_side_bits(System& s) { return s.plate_side_bits_; }
   static std::size_t& touched_count(System& s, int block) { return s.scan_[static_cast<std::size_t>(block)].touched_count; }
   static std::vector<double>& due_travels(System& s) { return s.pair_due_; }
+  static std::vector<double>& sort_clear_array(System& s) { return s.clear_sum_; }
 };
 }  // namespace granseg
 
@@ -161,7 +162,20 @@ TEST(EngineInvariants, HoldAfterStepsAndTripOnEachCorruption) {
     System s = small_gas();
     EXPECT_NO_THROW(s.check_invariants());
     SystemTestAccess::store(s).fx[particle_without_contact(s)] = 1e-9;  // a stale sum
-    expect_broken(s, "is nonzero without a contact");
+    expect_broken(s, "not +0.0, without a contact");
+  }
+  {
+    // -0.0 equals 0.0, but the cell sort, which moves flagged entries only, would make it +0.0.
+    System s = small_gas();
+    SystemTestAccess::store(s).fy[particle_without_contact(s)] = -0.0;
+    expect_broken(s, "current force or torque sum");
+  }
+  {
+    System s = small_gas();
+    std::vector<double>& clear = SystemTestAccess::sort_clear_array(s);
+    ASSERT_FALSE(clear.empty()) << "the cell sort has run";
+    clear[clear.size() / 2] = 1e-9;  // would be moved into a particle at the next sort
+    expect_broken(s, "clear array");
   }
   {
     System s = small_gas();

@@ -68,6 +68,8 @@ void System::checkpoint(StateArchive& a) {
       return std::all_of(v.begin(), v.end(), [](std::uint8_t f) { return f <= 1; });
     };
     if (!is_flag(in_contact_) || !is_flag(in_contact_prev_)) throw CheckpointError("checkpoint: contact flags not 0 or 1");
+    if (const std::string problem = unflagged_sum_problem(); !problem.empty())
+      throw CheckpointError("checkpoint: " + problem);
     touched_lists_from_flags();
     displacement_bound_ = std::numeric_limits<double>::infinity();  // not saved: the next step measures
     const std::uint32_t plate_mask = plates_.size() >= 32 ? 0xffffffffu : ((1u << plates_.size()) - 1u);

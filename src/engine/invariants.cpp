@@ -1,6 +1,8 @@
 // System::check_invariants: what the sparse sums and the lists rest on, checked.
 #include "engine/system.hpp"
 
+#include <algorithm>
+#include <bit>
 #include <initializer_list>
 #include <stdexcept>
 #include <string>
@@ -11,6 +13,29 @@
 namespace granseg {
 
 using engine_detail::block_of;
+
+// The cell sort moves only the flagged entries of the sums (sort_by_cell): every other entry,
+// and every entry of its clear array, must be +0.0 to the bit.
+std::string System::unflagged_sum_problem() const {
+  const std::size_t n = p_.size();
+  const auto zero = [](double v) { return std::bit_cast<std::uint64_t>(v) == 0; };
+  const auto sparse = [&](const std::vector<std::uint8_t>& flags, std::initializer_list<const std::vector<double>*> sums,
+                          const char* which) -> std::string {
+    for (const std::vector<double>* a : sums)
+      for (std::size_t i = 0; i < n; ++i)
+        if (!flags[i] && !zero((*a)[i]))
+          return std::string(which) + " force or torque sum of particle " + std::to_string(i) + " is " +
+                 std::to_string((*a)[i]) + ", not +0.0, without a contact";
+    return {};
+  };
+  std::string problem = sparse(in_contact_, {&p_.fx, &p_.fy, &p_.fz, &p_.tx, &p_.ty, &p_.tz}, "current");
+  if (problem.empty())
+    problem = sparse(in_contact_prev_, {&p_.fx_prev, &p_.fy_prev, &p_.fz_prev, &p_.tx_prev, &p_.ty_prev, &p_.tz_prev},
+                     "previous");
+  if (problem.empty() && !std::all_of(clear_sum_.begin(), clear_sum_.end(), zero))
+    problem = "the cell sort's clear array holds a value other than +0.0";
+  return problem;
+}
 
 void System::check_invariants() const {
   const std::size_t n = p_.size();
@@ -43,17 +68,7 @@ void System::check_invariants() const {
   };
   check_lists(in_contact_, false, "contact");
   check_lists(in_contact_prev_, true, "previous contact");
-  const auto check_sparse = [&](const std::vector<std::uint8_t>& flags,
-                                std::initializer_list<const std::vector<double>*> sums, const char* which) {
-    for (const std::vector<double>* a : sums)
-      for (std::size_t i = 0; i < n; ++i)
-        if (!flags[i] && (*a)[i] != 0.0)
-          fail(std::string(which) + " force or torque sum of particle " + std::to_string(i) +
-               " is nonzero without a contact");
-  };
-  check_sparse(in_contact_, {&p_.fx, &p_.fy, &p_.fz, &p_.tx, &p_.ty, &p_.tz}, "current");
-  check_sparse(in_contact_prev_, {&p_.fx_prev, &p_.fy_prev, &p_.fz_prev, &p_.tx_prev, &p_.ty_prev, &p_.tz_prev},
-               "previous");
+  if (const std::string problem = unflagged_sum_problem(); !problem.empty()) fail(problem);
   for (std::size_t k = 0; k < plates_.size(); ++k)
     for (std::size_t i = 0; i < n; ++i)
       if (plates_[k].upper_side(p_.y[i]) != (((plate_side_bits_[i] >> k) & 1u) != 0))

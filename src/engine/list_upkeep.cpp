@@ -32,8 +32,9 @@ void System::touched_lists_from_flags() {
 
 // The store permuted into cell order. The contact sums are nonzero only where flagged (the
 // rest hold +0.0: they start so and are cleared so, check_invariants), and within a step the
-// current ones are all clear: so they are moved entry by flagged entry into arrays kept clear,
-// rather than gathered whole (12 of the 21 arrays, and in a gas a few entries of each).
+// current ones are all clear: so they are moved entry by flagged entry into an array kept
+// clear, rather than gathered whole (12 of the 21 arrays, and in a gas a few entries of each).
+// The array each one leaves is cleared where it was flagged and serves the next.
 void System::sort_by_cell() {
   list_.cell_order(p_, order_);
   const std::size_t n = p_.size();
@@ -48,17 +49,15 @@ void System::sort_by_cell() {
   gather(plate_side_bits_, sort_scratch_u32_);
   new_index_.resize(n);
   for (std::size_t k = 0; k < n; ++k) new_index_[order_[k]] = static_cast<std::uint32_t>(k);
-  std::size_t clear = 0;  // the next of clear_sums_ to use
+  clear_sum_.resize(n, 0.0);
   const auto move_sums = [&](const std::vector<std::uint8_t>& flag, std::initializer_list<std::vector<double>*> sums) {
     flagged_.clear();
     for (std::uint32_t i = 0; i < n; ++i)
       if (flag[i]) flagged_.push_back(i);
     for (std::vector<double>* v : sums) {
-      std::vector<double>& to = clear_sums_[clear++];
-      to.resize(n, 0.0);
-      for (const std::uint32_t i : flagged_) to[new_index_[i]] = (*v)[i];
-      std::swap(*v, to);
-      for (const std::uint32_t i : flagged_) to[i] = 0.0;  // clear again for the next sort
+      for (const std::uint32_t i : flagged_) clear_sum_[new_index_[i]] = (*v)[i];
+      std::swap(*v, clear_sum_);
+      for (const std::uint32_t i : flagged_) clear_sum_[i] = 0.0;
     }
   };
   move_sums(in_contact_, {&p_.fx, &p_.fy, &p_.fz, &p_.tx, &p_.ty, &p_.tz});
@@ -85,7 +84,7 @@ namespace {
 // Writes to out, in store order, the particles within reach of the wall swept over its stroke,
 // and returns their count: the test a vector pass in the kernels' clones, the few that pass
 // compacted by bit masks (a branch per particle mispredicted at every candidate, a branch-free
-// append was slower still).
+// append was slower still; the plates, one or none, keep a scalar branch-free append).
 GRANSEG_KERNEL std::size_t find_wall_candidates(const PlaneWallAt& swept, double reach, const double* __restrict a,
                                                 const double* __restrict u, const double* __restrict v, std::size_t n,
                                                 std::uint32_t* __restrict out) {

@@ -4,7 +4,6 @@
 // Integration: velocity Verlet (kick-drift-kick) for translation and rotation. The forces at
 // t+dt are evaluated from positions at t+dt and the half-step velocities v(t+dt/2), w(t+dt/2)
 // (the velocity-dependent dashpot and tangential forces use those), as LAMMPS does.
-#include <array>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -132,8 +131,9 @@ class System {
   // std::logic_error naming the first one broken:
   //   - the contact flags are 0 or 1, and each block's touched lists hold exactly the flagged
   //     particles of the block, each once (last evaluation and the one before);
-  //   - the force and torque sums are zero wherever the matching flag is 0 (the sparse sums:
-  //     a stale entry would be kicked into a particle without a contact);
+  //   - the force and torque sums are +0.0 to the bit wherever the matching flag is 0, and so
+  //     is the cell sort's clear array (the sparse sums: a stale entry would be kicked into a
+  //     particle without a contact; the cell sort moves the flagged entries only);
   //   - every particle's plate side flags say which side of each plate its centre is on;
   //   - the neighbour list is sorted by its first particle, and first < second in each pair;
   //   - no listed pair that the gas's pair filter would skip (its due travel above travel_)
@@ -141,6 +141,9 @@ class System {
   //   - no particle has moved more than skin/2 since the neighbour list was built.
   // Built with GRANSEG_CHECK_INVARIANTS (the sanitizer build), step() calls it every step.
   void check_invariants() const;
+  // Empty, or what breaks the rule the cell sort rests on: a sum without its contact flag
+  // (or the sort's clear array) other than +0.0. Checked at a checkpoint's restore too.
+  std::string unflagged_sum_problem() const;
 
   // Energies of the current state (full-step velocities) [J].
   double kinetic_translational() const;
@@ -255,7 +258,9 @@ class System {
   // Wall candidates, rebuilt with the list: the particles of wall k (planes, then plates) are
   // wall_entry_particle_[wall_entry_start_[k] .. wall_entry_start_[k + 1]).
   std::vector<std::uint32_t> wall_entry_start_, wall_entry_particle_;
-  std::vector<std::uint32_t> wall_entry_scratch_;  // room for every (wall, particle), kept between rebuilds
+  // Room for every (wall, particle) pair, kept between rebuilds: (walls + plates) x N entries,
+  // 36 bytes per particle for the double cell's nine.
+  std::vector<std::uint32_t> wall_entry_scratch_;
   int threads_ = 1;
   int blocks_ = 1;  // = threads_
   std::vector<BlockBuffers> scan_;  // one per block
@@ -287,7 +292,7 @@ class System {
   std::vector<double> sort_scratch_;
   std::vector<std::uint8_t> sort_scratch_u8_;
   std::vector<std::uint32_t> new_index_, flagged_;  // of sort_by_cell: where each particle goes; the flagged
-  std::array<std::vector<double>, 12> clear_sums_;  // of sort_by_cell: all +0.0 between sorts
+  std::vector<double> clear_sum_;                    // of sort_by_cell: all +0.0 between sorts
   std::vector<std::uint32_t> wall_contact_bits_, wall_contact_bits_scratch_;
   std::vector<WallContactOnset> onsets_;
   // Bit k: the particle's centre is on the upper side of plate k (as of the last evaluation
