@@ -64,7 +64,7 @@ void check_new_run_directory(const std::filesystem::path& dir, bool overwrite) {
                                  "directory, or --overwrite to replace that run",
                                  dir.string(), what_the_run_was(dir)));
   }
-  if (held.started && std::filesystem::exists(dir / "failed_state.csv")) {
+  if (held.guard_stopped) {
     throw UsageError(fmt::format("--out {}: the directory holds a run a guard stopped (failed_state.csv): resumed, it "
                                  "would stop the same way. Change what its message says (the config), then give "
                                  "--overwrite to start again, or another directory",

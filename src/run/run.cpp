@@ -145,10 +145,10 @@ void step_to_end(Scenario& sc, const std::filesystem::path& out_dir, const std::
       try {
         sys.advance(n, observers);
       } catch (const ContainmentError& e) {
-        write_particle_csv(out_dir / "failed_state.csv", sys.snapshot());
+        write_particle_csv(out_dir / kFailedStateFile, sys.snapshot());
         const auto ckpt = checkpoint_path(out_dir);
         throw ContainmentError(fmt::format("{}\nThe state at that step is in {}{}.", e.what(),
-                                           (out_dir / "failed_state.csv").string(),
+                                           (out_dir / kFailedStateFile).string(),
                                            std::filesystem::exists(ckpt)
                                                ? "; the last checkpoint before it is " + ckpt.string()
                                                : std::string("; no checkpoint was written before it")));
@@ -167,7 +167,7 @@ void step_to_end(Scenario& sc, const std::filesystem::path& out_dir, const std::
 // Every file and directory a run writes (the observers' files included), and the figures
 // `granseg plot` draws of it (python/granseg_plot.py), which would show the run replaced.
 constexpr std::array kRunOutputs = {"summary.json",    "config.toml",      "timeseries.csv", "profile.csv",
-                                    "final_state.csv", "failed_state.csv", "checkpoint.bin", "snapshots",
+                                    "final_state.csv", kFailedStateFile,   "checkpoint.bin", "snapshots",
                                     "profile.png",     "energy.png",       "eps1.png",       "fluxes.png",
                                     "topview.png"};
 }  // namespace
@@ -177,6 +177,7 @@ RunDirectoryContents inspect_run_directory(const std::filesystem::path& dir) {
   c.finished = std::filesystem::exists(dir / "summary.json");
   c.started = !c.finished && std::filesystem::exists(dir / "config.toml");
   c.has_checkpoint = std::filesystem::exists(checkpoint_path(dir));
+  c.guard_stopped = !c.finished && std::filesystem::exists(dir / kFailedStateFile);
   return c;
 }
 
@@ -219,7 +220,7 @@ nlohmann::json run_to_directory(const Config& config, const std::filesystem::pat
     // stopped the run before) would mark this new one as stopped too.
     std::filesystem::remove(out_dir / "summary.json");
     std::filesystem::remove(checkpoint_path(out_dir));
-    std::filesystem::remove(out_dir / "failed_state.csv");
+    std::filesystem::remove(out_dir / kFailedStateFile);
     write_file_atomic(out_dir / "config.toml", config_text);
   }
 
@@ -312,7 +313,7 @@ ResumeOutcome resume_directory(const std::filesystem::path& dir) {
   }
   // The same build from the same checkpoint (or from t = 0) with the same config meets the same
   // step: a run a guard stopped would stop there again.
-  if (std::filesystem::exists(dir / "failed_state.csv")) {
+  if (inspect_run_directory(dir).guard_stopped) {
     throw ConfigError("--resume", fmt::format("{} holds a run a guard stopped (failed_state.csv): resumed, it would "
                                               "stop at the same step. Change what its message said and start again "
                                               "(granseg run CONFIG --out {} --overwrite)",

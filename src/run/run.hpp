@@ -26,7 +26,12 @@ struct RunDirectoryContents {
   bool finished = false;        // summary.json: a run completed there
   bool started = false;         // config.toml without summary.json: a run was interrupted (or is running)
   bool has_checkpoint = false;  // checkpoint.bin: `granseg run --resume` can go on from it
+  // failed_state.csv without summary.json: a guard stopped the run, and resumed (same build,
+  // config and checkpoint) it would stop at the same step again.
+  bool guard_stopped = false;
 };
+// The state a guard stopped a run at, written into its directory.
+inline constexpr const char* kFailedStateFile = "failed_state.csv";
 RunDirectoryContents inspect_run_directory(const std::filesystem::path& dir);
 
 // Removes every file and directory a run writes into DIR (config.toml, the outputs, the
