@@ -92,13 +92,13 @@ void VerletList::cell_order(const ParticleStore& p, std::vector<std::uint32_t>& 
 
 void VerletList::build_in_cell_order(const ParticleStore& p) {
   // After the reorder, the k-th particle is the one cell_items_[k] was: its cell is known, and
-  // a stable counting sort of the renumbered store lists the particles in store order.
+  // a stable counting sort of the renumbered store lists the particles in store order, so the
+  // k-th slot of the sort is particle k (build_pairs reads the slots as particle indices).
   const std::size_t n = p.size();
   if (cell_items_.size() != n) throw std::logic_error("VerletList::build_in_cell_order without cell_order");
   scratch_cell_.resize(n);
   for (std::size_t k = 0; k < n; ++k) scratch_cell_[k] = particle_cell_[cell_items_[k]];
   std::swap(particle_cell_, scratch_cell_);
-  for (std::size_t k = 0; k < n; ++k) cell_items_[k] = static_cast<std::uint32_t>(k);
   build_pairs(p);
 }
 
@@ -115,7 +115,6 @@ void VerletList::build_pairs(const ParticleStore& p) {
   const double* __restrict px = p.x.data();
   const double* __restrict py = p.y.data();
   const double* __restrict pz = p.z.data();
-  const std::uint32_t* __restrict items = cell_items_.data();
   const std::uint32_t* __restrict start = cell_start_.data();
   std::size_t m = 0;  // pairs so far; the lists are sized ahead, so the append is branch-free
   // Particles in the sorted slots [a, b) (consecutive cells of one row) that are within rc of i.
@@ -126,8 +125,7 @@ void VerletList::build_pairs(const ParticleStore& p) {
     }
     std::uint32_t* __restrict f = first_.data();
     std::uint32_t* __restrict s2 = second_.data();
-    for (std::uint32_t k = a; k < b; ++k) {
-      const std::uint32_t j = items[k];
+    for (std::uint32_t j = a; j < b; ++j) {
       const double dx = xi - px[j], dy = yi - py[j], dz = zi - pz[j];
       f[m] = i;
       s2[m] = j;
@@ -138,8 +136,7 @@ void VerletList::build_pairs(const ParticleStore& p) {
   // 13 neighbour cells "after" it, so every pair of adjacent cells is visited from one side
   // only. Cells adjacent in x are adjacent in the sort, so the stencil is 5 runs of slots:
   // (own cell after i, cell x+1), the row y+1, and the three rows of the layer z+1.
-  for (std::uint32_t k = 0; k < n; ++k) {
-    const std::uint32_t i = items[k];
+  for (std::uint32_t i = 0; i < n; ++i) {
     const int c = static_cast<int>(particle_cell_[i]);
     const int cx = c % nx, cy = (c / nx) % ny, cz = c / (nx * ny);
     const double xi = px[i], yi = py[i], zi = pz[i];
@@ -148,7 +145,7 @@ void VerletList::build_pairs(const ParticleStore& p) {
       const int base = (z * ny + y) * nx;
       scan(i, xi, yi, zi, start[base + xl], start[base + xh + 1]);
     };
-    scan(i, xi, yi, zi, k + 1, start[c - cx + xh + 1]);
+    scan(i, xi, yi, zi, i + 1, start[c - cx + xh + 1]);
     if (cy + 1 < ny) row(cy + 1, cz);
     if (cz + 1 < nz)
       for (int y = std::max(cy - 1, 0); y <= std::min(cy + 1, ny - 1); ++y) row(y, cz + 1);
