@@ -123,7 +123,7 @@ void System::rebuild_lists() {
   for (std::size_t k = 0; k < walls_.size(); ++k) {
     const PlaneWall& w = walls_[k];
     m += find_wall_candidates(w.swept(reach), reach, pos[w.axis], pos[w.tangent_axis(0)], pos[w.tangent_axis(1)], n,
-                         entries + m);
+                              entries + m);
     close_wall(k);
   }
   for (std::size_t k = 0; k < plates_.size(); ++k) {
