@@ -1324,9 +1324,17 @@ class Report:
                 first, last = cv[0], cv[-1]
                 v = combine([rule_interval(first[1], first[2], 0.36, 0.52)[0], rule_interval(last[1], last[2], 0.28, 0.44)[0],
                              rule_exceeds(first[1], first[2], last[1], last[2])[0]])
-                self.result(*claims[0], text, v,
-                            "" if v == AGREES else ("different values or trend; N is granseg's choice, the paper gives none"
-                                                    if v == DIFFERS else "within the errors of the bounds"), rule)
+                if v == DIFFERS and last[1] > first[1]:
+                    # The calibration's window and divider studies (docs/calibration.md) measured why.
+                    why = ("eps rises with x_l where the paper's falls: near the cool end the window lies in the "
+                           "dense cluster, which exchanges more (the single cell's F(N) there has no maximum), and no "
+                           "reading of the window nor a 2 mm divider changes the trend (docs/calibration.md); N is "
+                           "granseg's choice, the paper gives none")
+                elif v == DIFFERS:
+                    why = "different values; N is granseg's choice, the paper gives none"
+                else:
+                    why = "" if v == AGREES else "within the errors of the bounds"
+                self.result(*claims[0], text, v, why, rule)
             tv = [(x, t, te, b_, ev) for x, e, err, ev, t, te, b_ in cv]
             text = ", ".join(f"x_l = {x:.0f} mm: " + (f"{fmt(t, te)} s" if t is not None else
                                                        f"≥ {fmt(b_)} s (censored)" if b_ else "–") for x, t, te, b_, ev in tv)
@@ -1342,7 +1350,10 @@ class Report:
             else:
                 if slope is not None:
                     text += f"; slope {fmt(slope, slope_se, 2)} s per mm"
-                why = ("" if v == AGREES else "tau grows as the window moves away from the cool end" if v == DIFFERS else
+                why = ("" if v == AGREES else
+                       "tau grows as the window moves away from the cool end: there the window's flux is smaller "
+                       "and eps larger, so more particles move at a lower rate (the single cell's F(N) at 20 Hz, "
+                       "docs/calibration.md)" if v == DIFFERS else
                        "the slope within the errors" if slope is not None else "no slope: the positions coincide")
                 if v == UNRESOLVED and slope is not None:
                     why += self.seeds_for_slope(zero, slope, slope_se)
