@@ -32,7 +32,10 @@ of another config; a finished run of another config in OUT is superseded by it. 
 archive holds both a finished run and a resume/ at one path, the one of the two with the same
 config is the finished run's stale checkpoint and is ignored; with another config the resume/
 is the newer work (the path begun again under a changed study) and goes back instead. A
-finished run's save removes its own resume/, not one of another config. "Same config" is
+finished run's save removes its own resume/, and one of another config saved (its saved_utc)
+before the run finished: a stop's checkpoint of a run that the study then changed and that began
+again and finished; not one saved after it, or of unknown age (saved before saved_utc existed).
+"Same config" is
 config.toml without its leading comment lines (run_config), which name the build: the same run
 finished by one build and saved in progress by another is one run (granseg's own reuse strips the
 same lines; it also resolves an older file with this build's defaults, which this script does not,
@@ -40,6 +43,7 @@ so a key added since makes a config "another" here). Two checkpoints are compare
 headers: each resumes only with its own build.
 """
 import argparse
+import calendar
 import csv
 import gzip
 import io
@@ -47,6 +51,7 @@ import os
 import shutil
 import sys
 import tempfile
+import time
 
 KEPT_COLUMNS = ["t", "N_1", "N_2", "eps_1", "flux_12", "flux_21", "crossings_12", "crossings_21"]
 PLAIN_FILES = ["config.toml", "summary.json"]
@@ -58,6 +63,7 @@ RESUME_DIR = "resume"
 # An unfinished run's files, in the order they are read: the checkpoint before the series it
 # counts bytes of (the series only grows while the run goes on), config.toml, plain, last.
 RESUME_GZIPPED = ["checkpoint.bin", "timeseries.csv"]
+SAVED_AT = "saved_utc"  # in resume/: when save_unfinished wrote it (UTC, ISO 8601)
 
 
 def finished_runs(root):
@@ -203,6 +209,9 @@ def save_unfinished(out, archive):
         for d in (fresh, old):
             shutil.rmtree(d, ignore_errors=True)
         os.makedirs(fresh)
+        # When it was saved, for a finished save of the same path under another config to tell
+        # a checkpoint saved before that run finished (stale) from one saved after (newer work).
+        files[SAVED_AT] = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()).encode() + b"\n"
         for name, b in files.items():
             with open(os.path.join(fresh, name), "wb") as f:
                 f.write(b)
@@ -213,6 +222,19 @@ def save_unfinished(out, archive):
         shutil.rmtree(old, ignore_errors=True)
         written += 1
     print(f"granseg_archive: {len(runs)} unfinished runs in {out}, {written} new or changed in {archive}")
+
+
+def saved_before(resume, when):
+    """Whether the resume/ directory was saved (its saved_utc) before the time `when` (seconds
+    since the epoch); False where it does not say when."""
+    stamp = read_bytes(os.path.join(resume, SAVED_AT))
+    if stamp is None:
+        return False
+    try:
+        saved = calendar.timegm(time.strptime(stamp.decode().strip(), "%Y-%m-%dT%H:%M:%SZ"))
+    except (UnicodeDecodeError, ValueError):
+        return False
+    return saved < when
 
 
 def save(out, archive, unfinished=False):
@@ -242,10 +264,14 @@ def save(out, archive, unfinished=False):
             changed |= write_if_changed(os.path.join(dst, name + ".gz"), gzip_bytes(text))
         for name in PLAIN_FILES:
             changed |= write_if_changed(os.path.join(dst, name), plain[name])
-        # The checkpoint this run was saved with, superseded; a resume/ of another config (the
-        # path begun again, on another machine, under a changed study) is newer work and stays.
+        # The checkpoint this run was saved with, superseded; so is one of another config saved
+        # before this run finished (a stop's save, then the study changed and the run began
+        # again and finished). One of another config saved after it (the path begun again, on
+        # another machine, under a changed study), or of unknown age, is newer work and stays.
         resume = os.path.join(dst, RESUME_DIR)
-        if os.path.isdir(resume) and same_run_config(read_bytes(os.path.join(resume, "config.toml")), plain["config.toml"]):
+        if os.path.isdir(resume) and (
+                same_run_config(read_bytes(os.path.join(resume, "config.toml")), plain["config.toml"])
+                or saved_before(resume, os.path.getmtime(os.path.join(src, "summary.json")))):
             shutil.rmtree(resume)
             changed = True
         for leftover in (resume + ".new", resume + ".old"):  # of a save_unfinished cut short

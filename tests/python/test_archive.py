@@ -4,12 +4,14 @@ again) and write the same results.csv, byte for byte. Needs build/granseg:
 
     python3 -m pytest -q tests/python/test_archive.py
 """
+import calendar
 import gzip
 import importlib.util
 import json
 import os
 import shutil
 import subprocess
+import time
 
 import pytest
 
@@ -195,7 +197,7 @@ def test_an_interrupted_run_saved_unfinished_goes_on_elsewhere_to_the_same_table
     assert ga.main(["save", "--unfinished", out, archive]) == 0
     assert ga.finished_runs(archive) == [] and ga.archived_unfinished_runs(archive) == ["runs/p000/s1"]
     assert sorted(os.listdir(os.path.join(archive, "runs", "p000", "s1", "resume"))) == [
-        "checkpoint.bin.gz", "config.toml", "timeseries.csv.gz"]
+        "checkpoint.bin.gz", "config.toml", "saved_utc", "timeseries.csv.gz"]
     shutil.rmtree(out)
     assert ga.main(["restore", archive, out]) == 0
     sweep(str(toml), out)
@@ -287,6 +289,41 @@ def test_a_finished_save_keeps_a_resume_of_another_config_and_drops_its_own(tmp_
     shutil.rmtree(out)
     ga.main(["restore", str(archive), str(out)])
     assert sorted(os.listdir(a)) == ["config.toml", "summary.json"]
+
+
+def test_a_finished_save_drops_a_resume_of_another_config_saved_before_it_finished(tmp_path):
+    """A run saved in progress at a stop (under the study's old maximum); the study changed, the
+    run began again under the new maximum and finished. Its finished save must drop the stale
+    resume/ (saved before the run finished), or restore would put the old checkpoint back in
+    place of the finished run. A resume/ saved after the finish is newer work and stays."""
+    out, archive = tmp_path / "out", tmp_path / "archive"
+    run = out / "runs" / "p000" / "s1"
+    run.mkdir(parents=True)
+    for name in ("config.toml", "checkpoint.bin", "timeseries.csv"):
+        (run / name).write_text("old maximum\n")
+    ga.main(["save", "--unfinished", str(out), str(archive)])
+    d = archive / "runs" / "p000" / "s1"
+    assert (d / "resume" / ga.SAVED_AT).exists()
+    stamp = (d / "resume" / ga.SAVED_AT).read_text()
+    # Begun again under the new maximum and finished, a little later.
+    for name in ("checkpoint.bin", "timeseries.csv"):
+        (run / name).unlink()
+    (run / "config.toml").write_text("new maximum\n")
+    (run / "summary.json").write_text("{}\n")
+    saved = calendar.timegm(time.strptime(stamp.strip(), "%Y-%m-%dT%H:%M:%SZ"))
+    os.utime(run / "summary.json", (saved + 60, saved + 60))
+    ga.main(["save", str(out), str(archive)])
+    assert not (d / "resume").exists() and ga.archived_unfinished_runs(str(archive)) == []
+    shutil.rmtree(out)
+    ga.main(["restore", str(archive), str(out)])
+    assert sorted(os.listdir(run)) == ["config.toml", "summary.json"]
+    assert (run / "config.toml").read_text() == "new maximum\n"
+    # The other order: a resume/ of another config saved after this run finished stays.
+    (d / "resume").mkdir()
+    (d / "resume" / "config.toml").write_text("newer maximum\n")
+    (d / "resume" / ga.SAVED_AT).write_text(time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(saved + 120)) + "\n")
+    ga.main(["save", str(out), str(archive)])
+    assert (d / "resume" / "config.toml").read_text() == "newer maximum\n"
 
 
 def test_a_run_writing_snapshots_is_not_saved_unfinished(tmp_path):
