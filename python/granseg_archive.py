@@ -64,6 +64,7 @@ RESUME_DIR = "resume"
 # counts bytes of (the series only grows while the run goes on), config.toml, plain, last.
 RESUME_GZIPPED = ["checkpoint.bin", "timeseries.csv"]
 SAVED_AT = "saved_utc"  # in resume/: when save_unfinished wrote it (UTC, ISO 8601)
+SAVED_AT_FORMAT = "%Y-%m-%dT%H:%M:%SZ"
 
 
 def finished_runs(root):
@@ -211,7 +212,7 @@ def save_unfinished(out, archive):
         os.makedirs(fresh)
         # When it was saved, for a finished save of the same path under another config to tell
         # a checkpoint saved before that run finished (stale) from one saved after (newer work).
-        files[SAVED_AT] = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()).encode() + b"\n"
+        files[SAVED_AT] = time.strftime(SAVED_AT_FORMAT, time.gmtime()).encode() + b"\n"
         for name, b in files.items():
             with open(os.path.join(fresh, name), "wb") as f:
                 f.write(b)
@@ -231,7 +232,7 @@ def saved_before(resume, when):
     if stamp is None:
         return False
     try:
-        saved = calendar.timegm(time.strptime(stamp.decode().strip(), "%Y-%m-%dT%H:%M:%SZ"))
+        saved = calendar.timegm(time.strptime(stamp.decode().strip(), SAVED_AT_FORMAT))
     except (UnicodeDecodeError, ValueError):
         return False
     return saved < when

@@ -310,7 +310,7 @@ def test_a_finished_save_drops_a_resume_of_another_config_saved_before_it_finish
         (run / name).unlink()
     (run / "config.toml").write_text("new maximum\n")
     (run / "summary.json").write_text("{}\n")
-    saved = calendar.timegm(time.strptime(stamp.strip(), "%Y-%m-%dT%H:%M:%SZ"))
+    saved = calendar.timegm(time.strptime(stamp.strip(), ga.SAVED_AT_FORMAT))
     os.utime(run / "summary.json", (saved + 60, saved + 60))
     ga.main(["save", str(out), str(archive)])
     assert not (d / "resume").exists() and ga.archived_unfinished_runs(str(archive)) == []
@@ -321,7 +321,7 @@ def test_a_finished_save_drops_a_resume_of_another_config_saved_before_it_finish
     # The other order: a resume/ of another config saved after this run finished stays.
     (d / "resume").mkdir()
     (d / "resume" / "config.toml").write_text("newer maximum\n")
-    (d / "resume" / ga.SAVED_AT).write_text(time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(saved + 120)) + "\n")
+    (d / "resume" / ga.SAVED_AT).write_text(time.strftime(ga.SAVED_AT_FORMAT, time.gmtime(saved + 120)) + "\n")
     ga.main(["save", str(out), str(archive)])
     assert (d / "resume" / "config.toml").read_text() == "newer maximum\n"
 
