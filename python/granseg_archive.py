@@ -17,7 +17,10 @@ What is kept of each finished run (a directory with summary.json and config.toml
 config.toml and summary.json as they are; timeseries.csv gzipped and cut to the columns the
 tables, the segregation analysis and the reports read (KEPT_COLUMNS: the energy columns go,
 so `granseg plot RUN` of a restored run skips energy.png); profile.csv gzipped. Checkpoints,
-snapshots and final states are not kept. What is kept of an unfinished run (a directory with
+snapshots and final states are not kept. Of OUT itself, reproduce.json (TOP_FILES) is kept as it
+is: what `granseg reproduce` was last run with there, its --set overrides, without which a
+report of the restored runs cannot be written for a calibrated reproduction (scripts/full_tables.sh
+reads it from the archive; `restore` leaves it, since reproduce writes its own). What is kept of an unfinished run (a directory with
 checkpoint.bin and config.toml, no summary.json), with --unfinished only: config.toml,
 checkpoint.bin and the whole timeseries.csv (a resume appends to it), in the archived run's
 resume/ (RESUME_DIR), gzipped but for config.toml; one that writes snapshots is skipped (its
@@ -60,6 +63,7 @@ GZIPPED_FILES = ["timeseries.csv", "profile.csv"]
 RUN_OUTPUTS = ["summary.json", "config.toml", "timeseries.csv", "profile.csv", "final_state.csv",
                "failed_state.csv", "checkpoint.bin", "snapshots"]
 RESUME_DIR = "resume"
+TOP_FILES = ["reproduce.json"]  # of OUT, kept as they are
 # An unfinished run's files, in the order they are read: the checkpoint before the series it
 # counts bytes of (the series only grows while the run goes on), config.toml, plain, last.
 RESUME_GZIPPED = ["checkpoint.bin", "timeseries.csv"]
@@ -278,6 +282,10 @@ def save(out, archive, unfinished=False):
         for leftover in (resume + ".new", resume + ".old"):  # of a save_unfinished cut short
             shutil.rmtree(leftover, ignore_errors=True)
         written += changed
+    for name in TOP_FILES:
+        data = read_bytes(os.path.join(out, name))
+        if data is not None:
+            write_if_changed(os.path.join(archive, name), data)
     print(f"granseg_archive: {len(runs)} finished runs in {out}, {written} new or changed in {archive}")
     if unfinished:
         save_unfinished(out, archive)

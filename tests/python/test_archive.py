@@ -159,6 +159,28 @@ def test_save_leaves_no_temporary_files(tmp_path):
         assert f.read() == "t,N_1\n0,5\n"
 
 
+def test_save_keeps_the_reproductions_record_and_restore_leaves_it(tmp_path):
+    """reproduce.json (a reproduction's --set overrides) goes into the archive as it is, and
+    follows a change of it; restore does not put it back (reproduce writes its own)."""
+    out, archive = tmp_path / "out", tmp_path / "archive"
+    run = out / "fig8" / "runs" / "p000" / "s1"
+    run.mkdir(parents=True)
+    (run / "config.toml").write_text("c\n")
+    (run / "summary.json").write_text("{}\n")
+    record = {"mode": "full", "set": ["contact.wall.restitution=0.95"], "studies": []}
+    (out / "reproduce.json").write_text(json.dumps(record))
+    ga.main(["save", str(out), str(archive)])
+    assert json.loads((archive / "reproduce.json").read_text()) == record
+    record["set"].append("run.snapshot_interval=0")
+    (out / "reproduce.json").write_text(json.dumps(record))
+    ga.main(["save", str(out), str(archive)])
+    assert json.loads((archive / "reproduce.json").read_text())["set"] == record["set"]
+    elsewhere = tmp_path / "elsewhere"
+    ga.main(["restore", str(archive), str(elsewhere)])
+    assert (elsewhere / "fig8" / "runs" / "p000" / "s1" / "summary.json").exists()
+    assert not (elsewhere / "reproduce.json").exists()
+
+
 def table_without_wall_time(path):
     """A results.csv without its wall_time_s column (which a resumed run's segments sum)."""
     import csv
