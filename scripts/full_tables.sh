@@ -59,7 +59,11 @@ copy_tables() {
       if [ -d "$out/$name/model" ] && { [ $changed = 1 ] || [ ! -d "$to/$name/model" ]; }; then
         rm -rf "$to/$name/model" && cp -r "$out/$name/model" "$to/$name/model"
       fi
-      echo "full_tables: $name: all $need runs, tables copied to $to/$name"
+      if [ $changed = 1 ]; then
+        echo "full_tables: $name: all $need runs, tables copied to $to/$name"
+      else
+        echo "full_tables: $name: all $need runs, tables in $to/$name unchanged"
+      fi
     else
       echo "full_tables: $name: $have of $need runs, left alone"
     fi
