@@ -7,7 +7,8 @@
 Reads DIR/reproduce.json and each study's tables (results.csv, points.csv, flux.csv, the flux
 model's bifurcation.csv) and run directories (summary.json, profile.csv, timeseries.csv), which
 granseg wrote; it computes no physical quantity of its own beyond fits to those numbers (the
-decay length of a profile, the exponent of 1/tau against Gamma). Writes:
+decay length of a profile, the exponent of 1/tau against Gamma) and the window's flux averaged
+over a run's steady interval from its crossing counts (steady_window_traffic). Writes:
   DIR/figures/*.png   one figure per paper figure, drawn like the paper's
   DIR/report.md       the figures, and a table: each result of the paper (physics brief,
                       section 6), the value granseg measured with its uncertainty, the rule that
@@ -27,6 +28,7 @@ written into CAL/figures/, not linked).
 import csv
 import json
 import math
+import statistics
 import os
 import sys
 import tomllib
@@ -160,6 +162,27 @@ def series(run, column):
         return [], []
     cols = read_columns(path)
     return cols["t"], cols[column]
+
+
+def steady_window_traffic(run):
+    """The window's crossings per second, both ways, over the run's steady interval (summary.json's
+    steady_interval): the brief's flux flux_12 + flux_21 averaged over it, from the cumulative
+    crossing counts of timeseries.csv (its last row may span fewer steps than an interval, which
+    the counts handle exactly). None where the run has no such interval or counts."""
+    si = run["summary"].get("steady_interval") or {}
+    start, end = si.get("start"), si.get("end")
+    path = os.path.join(run["dir"], "timeseries.csv")
+    if start is None or end is None or not end > start or not os.path.exists(path):
+        return None
+    cols = read_columns(path)
+    if "crossings_12" not in cols or not cols["t"]:
+        return None
+    t = cols["t"]
+    first = next((k for k, v in enumerate(t) if v >= start - 1e-9), None)
+    if first is None or not t[-1] > t[first]:
+        return None
+    counted = [cols["crossings_12"][k] + cols["crossings_21"][k] for k in (first, -1)]
+    return (counted[1] - counted[0]) / (t[-1] - t[first])
 
 
 def fmt(v, err=None, digits=3):
@@ -1311,9 +1334,27 @@ class Report:
             return ", ".join(f"x_l = {x:.0f} mm: {fmt(e, err) if e is not None else 'not resolved'}"
                              for x, e, err, *_ in cv)
 
+        def traffic(st):
+            """(x_l mm, mean, s.e.) of the steady window traffic over each position's seeds."""
+            out = []
+            for p in sorted(st.runs, key=lambda p: st.value(p, "window.center")):
+                rates = [r for r in (steady_window_traffic(run) for run in st.runs[p]) if r is not None]
+                if rates:
+                    se = statistics.stdev(rates) / math.sqrt(len(rates)) if len(rates) > 1 else None
+                    out.append((1e3 * st.value(p, "window.center"), statistics.fmean(rates), se))
+            return out
+
+        def traffic_text(tr):
+            """The traffic at the nearest and farthest positions, as a clause ("" without two)."""
+            if len(tr) < 2:
+                return ""
+            return (f"steady window traffic {fmt(tr[0][1], tr[0][2])} /s at x_l = {tr[0][0]:.0f} mm against "
+                    f"{fmt(tr[-1][1], tr[-1][2])} /s at {tr[-1][0]:.0f} mm, crossings both ways, mean over seeds")
+
         if zero:
             cv = curve(zero)
             text = eps_list(cv)
+            tr = traffic(zero)
             rule = ("eps at the smallest x_l " + rule_interval(0, 0, 0.36, 0.52)[1].split(" ", 1)[1]
                     + ", at the largest inside [0.28, 0.44] (0.44 and 0.36 ± 0.08), and the first exceeds the last by "
                     + f"{K_SIGNIFICANT:g} s.e.; every x_l resolved")
@@ -1327,7 +1368,9 @@ class Report:
                 if v == DIFFERS and last[1] > first[1]:
                     # The calibration's window and divider studies (docs/calibration.md) measured why.
                     why = ("eps rises with x_l where the paper's falls: near the cool end the window lies in the "
-                           "dense cluster, which exchanges more (the single cell's F(N) there has no maximum), and no "
+                           "dense cluster, which exchanges more (" + "; ".join(
+                               x for x in (traffic_text(tr), "the single cell's F(N) there has no maximum") if x)
+                           + "), and no "
                            "reading of the window nor a 2 mm divider changes the trend (docs/calibration.md); N is "
                            "granseg's choice, the paper gives none")
                 elif v == DIFFERS:
@@ -1351,9 +1394,9 @@ class Report:
                 if slope is not None:
                     text += f"; slope {fmt(slope, slope_se, 2)} s per mm"
                 why = ("" if v == AGREES else
-                       "tau grows as the window moves away from the cool end: there the window's flux is smaller "
-                       "and eps larger, so more particles move at a lower rate (the single cell's F(N) at 20 Hz, "
-                       "docs/calibration.md)" if v == DIFFERS else
+                       "tau grows as the window moves away from the cool end: there the window's flux is smaller"
+                       + (f" ({traffic_text(tr)})" if traffic_text(tr) else "") + " and eps larger, so more particles "
+                       "move at a lower rate (the single cell's F(N) at 20 Hz, docs/calibration.md)" if v == DIFFERS else
                        "the slope within the errors" if slope is not None else "no slope: the positions coincide")
                 if v == UNRESOLVED and slope is not None:
                     why += self.seeds_for_slope(zero, slope, slope_se)

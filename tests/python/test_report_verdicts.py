@@ -499,3 +499,28 @@ def test_fig4_near_exponential_is_judged_per_seed(tmp_path):
     # A profile rising towards the piston in one seed: not "denser at the cool end", differs.
     rising = list(reversed(distorted(20.0, 0.0)))
     assert near_exponential_row(tmp_path / "d", [distorted(20.0, 0.0), distorted(20.0, 0.0), rising])[4] == D
+
+
+def test_steady_window_traffic_is_the_crossing_rate_over_the_steady_interval(tmp_path):
+    """Cumulative counts growing at 3 /s one way and 2 /s the other give 5 /s over the steady
+    interval, whatever the rows' spacing (the last row here spans half an interval) and where
+    its start falls between rows; a run without the interval or the counts gives None."""
+    times = [0.5 * k for k in range(20)] + [9.75]
+    with open(tmp_path / "timeseries.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["t", "N_1", "crossings_12", "crossings_21"])
+        for t in times:
+            w.writerow([t, 100, 3 * t + 7, 2 * t])
+    run = {"dir": str(tmp_path), "summary": {"steady_interval": {"start": 4.9, "end": 9.75}}}
+    assert gr.steady_window_traffic(run) == pytest.approx(5.0, rel=1e-12)
+    # Only the steady interval counts: a burst of crossings before it changes nothing.
+    with open(tmp_path / "timeseries.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["t", "N_1", "crossings_12", "crossings_21"])
+        for t in times:
+            w.writerow([t, 100, 3 * t + (1000 if t >= 1.0 else 0), 2 * t])
+    assert gr.steady_window_traffic(run) == pytest.approx(5.0, rel=1e-12)
+    assert gr.steady_window_traffic({"dir": str(tmp_path), "summary": {}}) is None
+    with open(tmp_path / "timeseries.csv", "w", newline="") as f:
+        f.write("t,N_1\n0,100\n1,100\n")
+    assert gr.steady_window_traffic(run) is None
