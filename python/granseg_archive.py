@@ -17,10 +17,11 @@ What is kept of each finished run (a directory with summary.json and config.toml
 config.toml and summary.json as they are; timeseries.csv gzipped and cut to the columns the
 tables, the segregation analysis and the reports read (KEPT_COLUMNS: the energy columns go,
 so `granseg plot RUN` of a restored run skips energy.png); profile.csv gzipped. Checkpoints,
-snapshots and final states are not kept. Of OUT itself, reproduce.json (TOP_FILES) is kept as it
-is: what `granseg reproduce` was last run with there, its --set overrides, without which a
-report of the restored runs cannot be written for a calibrated reproduction (scripts/full_tables.sh
-reads it from the archive; `restore` leaves it, since reproduce writes its own). What is kept of an unfinished run (a directory with
+snapshots and final states are not kept. Of OUT itself, what `granseg reproduce` was run with
+there (its reproduce.json's mode and --set overrides) goes into ARCHIVE/reproduction.json
+(REPRODUCTION_FILE): a report of the restored runs of a calibrated reproduction needs the
+overrides (scripts/full_tables.sh reads them from the archive). Only those two fields, so that
+the file changes when they do, not with each call's run counts; `restore` leaves it. What is kept of an unfinished run (a directory with
 checkpoint.bin and config.toml, no summary.json), with --unfinished only: config.toml,
 checkpoint.bin and the whole timeseries.csv (a resume appends to it), in the archived run's
 resume/ (RESUME_DIR), gzipped but for config.toml; one that writes snapshots is skipped (its
@@ -50,6 +51,7 @@ import calendar
 import csv
 import gzip
 import io
+import json
 import os
 import shutil
 import sys
@@ -63,7 +65,7 @@ GZIPPED_FILES = ["timeseries.csv", "profile.csv"]
 RUN_OUTPUTS = ["summary.json", "config.toml", "timeseries.csv", "profile.csv", "final_state.csv",
                "failed_state.csv", "checkpoint.bin", "snapshots"]
 RESUME_DIR = "resume"
-TOP_FILES = ["reproduce.json"]  # of OUT, kept as they are
+REPRODUCTION_FILE = "reproduction.json"  # in ARCHIVE: reproduce.json's mode and set
 # An unfinished run's files, in the order they are read: the checkpoint before the series it
 # counts bytes of (the series only grows while the run goes on), config.toml, plain, last.
 RESUME_GZIPPED = ["checkpoint.bin", "timeseries.csv"]
@@ -282,10 +284,12 @@ def save(out, archive, unfinished=False):
         for leftover in (resume + ".new", resume + ".old"):  # of a save_unfinished cut short
             shutil.rmtree(leftover, ignore_errors=True)
         written += changed
-    for name in TOP_FILES:
-        data = read_bytes(os.path.join(out, name))
-        if data is not None:
-            write_if_changed(os.path.join(archive, name), data)
+    record = read_bytes(os.path.join(out, "reproduce.json"))
+    if record is not None:
+        used = json.loads(record)
+        kept = {"mode": used.get("mode"), "set": used.get("set", [])}
+        written += write_if_changed(os.path.join(archive, REPRODUCTION_FILE),
+                                    (json.dumps(kept, indent=2) + "\n").encode())
     print(f"granseg_archive: {len(runs)} finished runs in {out}, {written} new or changed in {archive}")
     if unfinished:
         save_unfinished(out, archive)

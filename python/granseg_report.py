@@ -167,9 +167,12 @@ def series(run, column):
 def steady_window_traffic(run):
     """The window's crossings per second, both ways, over the run's steady interval (summary.json's
     steady_interval): the brief's flux flux_12 + flux_21 averaged over it, from the cumulative
-    crossing counts of timeseries.csv (its last row may span fewer steps than an interval, which
-    the counts handle exactly). None where the run has no such interval or counts."""
-    si = run["summary"].get("steady_interval") or {}
+    crossing counts of timeseries.csv between its rows at the interval's start and end (its last
+    row may span fewer steps than an interval, which the counts handle exactly). Rows are matched
+    within a quarter step (summary.json's dt; the file's 10 significant digits round the times).
+    None where the run has no such interval or counts."""
+    summary = run["summary"]
+    si = summary.get("steady_interval") or {}
     start, end = si.get("start"), si.get("end")
     path = os.path.join(run["dir"], "timeseries.csv")
     if start is None or end is None or not end > start or not os.path.exists(path):
@@ -178,11 +181,13 @@ def steady_window_traffic(run):
     if "crossings_12" not in cols or not cols["t"]:
         return None
     t = cols["t"]
-    first = next((k for k, v in enumerate(t) if v >= start - 1e-9), None)
-    if first is None or not t[-1] > t[first]:
+    slack = 0.25 * summary.get("dt", 0.0)
+    inside = [k for k, v in enumerate(t) if start - slack <= v <= end + slack]
+    if len(inside) < 2:
         return None
-    counted = [cols["crossings_12"][k] + cols["crossings_21"][k] for k in (first, -1)]
-    return (counted[1] - counted[0]) / (t[-1] - t[first])
+    a, b = inside[0], inside[-1]
+    counted = [cols["crossings_12"][k] + cols["crossings_21"][k] for k in (a, b)]
+    return (counted[1] - counted[0]) / (t[b] - t[a])
 
 
 def fmt(v, err=None, digits=3):
@@ -1345,8 +1350,9 @@ class Report:
             return out
 
         def traffic_text(tr):
-            """The traffic at the nearest and farthest positions, as a clause ("" without two)."""
-            if len(tr) < 2:
+            """The traffic at the nearest and farthest positions, as a clause: "" without two, or
+            where it does not fall from the first to the last (the reasons it is quoted in say so)."""
+            if len(tr) < 2 or not tr[0][1] > tr[-1][1]:
                 return ""
             return (f"steady window traffic {fmt(tr[0][1], tr[0][2])} /s at x_l = {tr[0][0]:.0f} mm against "
                     f"{fmt(tr[-1][1], tr[-1][2])} /s at {tr[-1][0]:.0f} mm, crossings both ways, mean over seeds")

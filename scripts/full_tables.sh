@@ -12,10 +12,11 @@
 # model/ too) into DEST/<study>/. Studies still missing runs are listed and left alone, so a
 # table in DEST is always a whole study's. The calibrated reproduction (the background chain's
 # repro_calibrated: fig8 and fig10 with the calibrated preset's wall) the same way, from
-# CAL_ARCHIVE with the --set overrides its archived reproduce.json names, into
-# DEST/calibrated/<study>/, and its rows go into the interim report beside the default's
-# (python/granseg_report.py --calibrated); skipped, with a line that says so, where CAL_ARCHIVE
-# holds no reproduce.json. The interim report stays in the temporary directory (printed at the
+# CAL_ARCHIVE with the mode and --set overrides its reproduction.json names (python/granseg_archive.py
+# keeps them), into DEST/calibrated/<study>/, and its rows go into the interim report beside the
+# default's (python/granseg_report.py --calibrated); skipped, with a line that says so, where
+# CAL_ARCHIVE holds no reproduction.json. A study's model/ (fig6's flux model) is copied with its
+# tables only: after a change of the flux model's code alone, remove DEST/<study>/model first. The interim report stays in the temporary directory (printed at the
 # end) for the rows to quote; nothing is committed. Paths are taken relative to the repository
 # root.
 set -euo pipefail
@@ -43,7 +44,8 @@ PY
 
 # Copies the tables of the complete studies of the reproduction in $1 into $2/<study>/.
 copy_tables() {
-  local out=$1 to=$2 state name have need
+  local out=$1 to=$2 state name have need states
+  states=$(completeness "$out")  # its own line: set -e stops the script where it fails
   while read -r state name have need; do
     [ -n "$state" ] || continue
     if [ "$state" = complete ]; then
@@ -51,7 +53,8 @@ copy_tables() {
       local changed=0
       for f in results.csv points.csv flux.csv; do
         if [ -f "$out/$name/$f" ] && ! cmp -s "$out/$name/$f" "$to/$name/$f"; then
-          cp "$out/$name/$f" "$to/$name/$f" && changed=1
+          cp "$out/$name/$f" "$to/$name/$f"
+          changed=1
         fi
       done
       # The flux model's files name the temporary flux.csv and the build: rewritten only with
@@ -67,7 +70,7 @@ copy_tables() {
     else
       echo "full_tables: $name: $have of $need runs, left alone"
     fi
-  done <<< "$(completeness "$out")"
+  done <<< "$states"
 }
 
 out=$(mktemp -d /tmp/granseg-full-tables.XXXXXX)
@@ -76,16 +79,20 @@ build/granseg reproduce --full --interim --out "$out" > "$out/interim.log" 2>&1 
   { cat "$out/interim.log" >&2; exit 1; }
 copy_tables "$out" "$dest"
 
-if [ -f "$cal_archive/reproduce.json" ]; then
+if [ -f "$cal_archive/reproduction.json" ]; then
   cal=$(mktemp -d /tmp/granseg-full-tables-calibrated.XXXXXX)
   /usr/bin/python3 python/granseg_archive.py restore "$cal_archive" "$cal"
-  # The studies it holds and the overrides it was run with, as reproduce's arguments.
-  mapfile -t cal_args < <(/usr/bin/python3 - "$cal_archive" <<'PY'
+  # The mode, the studies it holds and the overrides it was run with, as reproduce's arguments
+  # (an assignment, so that set -e sees the script fail).
+  args=$(/usr/bin/python3 - "$cal_archive" <<'PY'
 import json, os, sys
 root = sys.argv[1]
-with open(os.path.join(root, "reproduce.json")) as f:
+with open(os.path.join(root, "reproduction.json")) as f:
     record = json.load(f)
 studies = sorted(d for d in os.listdir(root) if os.path.isdir(os.path.join(root, d, "runs")))
+if not studies or record.get("mode") not in ("full", "quick"):
+    sys.exit(f"full_tables: {root}: no study with runs, or no mode in reproduction.json")
+print("--" + record["mode"])
 print("--only")
 print(*studies, sep="\n")
 for kv in record.get("set", []):
@@ -93,13 +100,14 @@ for kv in record.get("set", []):
     print(kv)
 PY
   )
-  build/granseg reproduce --full --interim --no-report "${cal_args[@]}" --out "$cal" > "$cal/interim.log" 2>&1 ||
+  mapfile -t cal_args <<< "$args"
+  build/granseg reproduce --interim --no-report "${cal_args[@]}" --out "$cal" > "$cal/interim.log" 2>&1 ||
     { cat "$cal/interim.log" >&2; exit 1; }
   copy_tables "$cal" "$dest/calibrated" | sed 's/^full_tables: /full_tables: calibrated /'
   /usr/bin/python3 python/granseg_report.py "$out" --calibrated "$cal" >> "$out/interim.log" 2>&1 ||
     { cat "$out/interim.log" >&2; exit 1; }
   echo "full_tables: the calibrated reproduction ($cal, ${cal_args[*]}) has its rows in the report"
 else
-  echo "full_tables: no calibrated reproduction ($cal_archive/reproduce.json missing): its rows left out"
+  echo "full_tables: no calibrated reproduction ($cal_archive/reproduction.json missing): its rows left out"
 fi
 echo "full_tables: the interim report is $out/report.md"

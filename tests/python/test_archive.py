@@ -159,26 +159,34 @@ def test_save_leaves_no_temporary_files(tmp_path):
         assert f.read() == "t,N_1\n0,5\n"
 
 
-def test_save_keeps_the_reproductions_record_and_restore_leaves_it(tmp_path):
-    """reproduce.json (a reproduction's --set overrides) goes into the archive as it is, and
-    follows a change of it; restore does not put it back (reproduce writes its own)."""
+def test_save_keeps_what_the_reproduction_was_run_with_and_restore_leaves_it(tmp_path):
+    """reproduce.json's mode and --set overrides go into the archive's reproduction.json, and
+    follow a change of them but not of the run counts; restore does not put anything back at
+    OUT's top (reproduce writes its own reproduce.json)."""
     out, archive = tmp_path / "out", tmp_path / "archive"
     run = out / "fig8" / "runs" / "p000" / "s1"
     run.mkdir(parents=True)
     (run / "config.toml").write_text("c\n")
     (run / "summary.json").write_text("{}\n")
-    record = {"mode": "full", "set": ["contact.wall.restitution=0.95"], "studies": []}
+    record = {"mode": "full", "set": ["contact.wall.restitution=0.95"], "runs_reused": 0, "studies": []}
     (out / "reproduce.json").write_text(json.dumps(record))
     ga.main(["save", str(out), str(archive)])
-    assert json.loads((archive / "reproduce.json").read_text()) == record
+    kept = archive / ga.REPRODUCTION_FILE
+    assert json.loads(kept.read_text()) == {"mode": "full", "set": ["contact.wall.restitution=0.95"]}
+    written = kept.stat().st_mtime_ns
+    time.sleep(0.01)
+    record["runs_reused"] = 1
+    (out / "reproduce.json").write_text(json.dumps(record))
+    ga.main(["save", str(out), str(archive)])
+    assert kept.stat().st_mtime_ns == written  # the counts alone change nothing
     record["set"].append("run.snapshot_interval=0")
     (out / "reproduce.json").write_text(json.dumps(record))
     ga.main(["save", str(out), str(archive)])
-    assert json.loads((archive / "reproduce.json").read_text())["set"] == record["set"]
+    assert json.loads(kept.read_text())["set"] == record["set"]
     elsewhere = tmp_path / "elsewhere"
     ga.main(["restore", str(archive), str(elsewhere)])
     assert (elsewhere / "fig8" / "runs" / "p000" / "s1" / "summary.json").exists()
-    assert not (elsewhere / "reproduce.json").exists()
+    assert sorted(os.listdir(elsewhere)) == ["fig8"]
 
 
 def table_without_wall_time(path):

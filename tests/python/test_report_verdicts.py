@@ -503,23 +503,31 @@ def test_fig4_near_exponential_is_judged_per_seed(tmp_path):
 
 def test_steady_window_traffic_is_the_crossing_rate_over_the_steady_interval(tmp_path):
     """Cumulative counts growing at 3 /s one way and 2 /s the other give 5 /s over the steady
-    interval, whatever the rows' spacing (the last row here spans half an interval) and where
-    its start falls between rows; a run without the interval or the counts gives None."""
+    interval, whatever the rows' spacing (the last row here spans half an interval); bursts of
+    crossings in the row spacing just before the interval's start and just after its end count
+    for nothing; a row a little off the start (the file's rounding) is still the start; a run
+    without the interval or the counts gives None."""
     times = [0.5 * k for k in range(20)] + [9.75]
-    with open(tmp_path / "timeseries.csv", "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(["t", "N_1", "crossings_12", "crossings_21"])
-        for t in times:
-            w.writerow([t, 100, 3 * t + 7, 2 * t])
-    run = {"dir": str(tmp_path), "summary": {"steady_interval": {"start": 4.9, "end": 9.75}}}
+
+    def write(burst_before=0.0, burst_after=0.0, shift=0.0):
+        with open(tmp_path / "timeseries.csv", "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["t", "N_1", "crossings_12", "crossings_21"])
+            for t in times:
+                extra = (burst_before if t >= 5.0 else 0.0) + (burst_after if t > 9.0 else 0.0)
+                w.writerow([t + (shift if t == 5.0 else 0.0), 100, 3 * t + 7 + extra, 2 * t])
+
+    run = {"dir": str(tmp_path), "summary": {"dt": 1e-3, "steady_interval": {"start": 5.0, "end": 9.75}}}
+    write()
     assert gr.steady_window_traffic(run) == pytest.approx(5.0, rel=1e-12)
-    # Only the steady interval counts: a burst of crossings before it changes nothing.
-    with open(tmp_path / "timeseries.csv", "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(["t", "N_1", "crossings_12", "crossings_21"])
-        for t in times:
-            w.writerow([t, 100, 3 * t + (1000 if t >= 1.0 else 0), 2 * t])
+    write(burst_before=1000.0)  # between t = 4.5 and the start at 5.0
     assert gr.steady_window_traffic(run) == pytest.approx(5.0, rel=1e-12)
+    end_early = {"dir": str(tmp_path), "summary": {"dt": 1e-3, "steady_interval": {"start": 5.0, "end": 9.0}}}
+    write(burst_after=1000.0)  # after the end at 9.0
+    assert gr.steady_window_traffic(end_early) == pytest.approx(5.0, rel=1e-12)
+    write(shift=-1e-4)  # the start's row written a tenth of a step early
+    assert gr.steady_window_traffic(run) == pytest.approx((3 * 9.75 - 3 * 5.0 + 2 * 9.75 - 2 * 5.0) / (9.75 - (5.0 - 1e-4)),
+                                                           rel=1e-12)
     assert gr.steady_window_traffic({"dir": str(tmp_path), "summary": {}}) is None
     with open(tmp_path / "timeseries.csv", "w", newline="") as f:
         f.write("t,N_1\n0,100\n1,100\n")
