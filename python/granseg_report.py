@@ -7,8 +7,10 @@
 Reads DIR/reproduce.json and each study's tables (results.csv, points.csv, flux.csv, the flux
 model's bifurcation.csv) and run directories (summary.json, profile.csv, timeseries.csv), which
 granseg wrote; it computes no physical quantity of its own beyond fits to those numbers (the
-decay length of a profile, the exponent of 1/tau against Gamma) and the window's flux averaged
-over a run's steady interval from its crossing counts (steady_window_traffic). Writes:
+decay length of a profile, the exponent of 1/tau against Gamma), the window's flux averaged
+over a run's steady interval from its crossing counts (steady_window_traffic), and the double
+cell's own flux function at the even state from the same counts (even_state_flux_slope: the
+slope of the crossings out of a compartment against its count, Fig. 6b's diagnosis). Writes:
   DIR/figures/*.png   one figure per paper figure, drawn like the paper's
   DIR/report.md       the figures, and a table: each result of the paper (physics brief,
                       section 6), the value granseg measured with its uncertainty, the rule that
@@ -164,13 +166,11 @@ def series(run, column):
     return cols["t"], cols[column]
 
 
-def steady_window_traffic(run):
-    """The window's crossings per second, both ways, over the run's steady interval (summary.json's
-    steady_interval): the brief's flux flux_12 + flux_21 averaged over it, from the cumulative
-    crossing counts of timeseries.csv between its rows at the interval's start and end (its last
-    row may span fewer steps than an interval, which the counts handle exactly). Rows are matched
-    within a quarter step (summary.json's dt; the file's 10 significant digits round the times).
-    None where the run has no such interval or counts."""
+def steady_rows(run):
+    """timeseries.csv's columns and the indices of its rows inside the run's steady interval
+    (summary.json's steady_interval), rows matched within a quarter step (summary.json's dt; the
+    file's 10 significant digits round the times); None where the run has no such interval, no
+    crossing counts or fewer than two rows inside it."""
     summary = run["summary"]
     si = summary.get("steady_interval") or {}
     start, end = si.get("start"), si.get("end")
@@ -180,14 +180,80 @@ def steady_window_traffic(run):
     cols = read_columns(path)
     if "crossings_12" not in cols or not cols["t"]:
         return None
-    t = cols["t"]
     slack = 0.25 * summary.get("dt", 0.0)
-    inside = [k for k, v in enumerate(t) if start - slack <= v <= end + slack]
-    if len(inside) < 2:
+    inside = [k for k, v in enumerate(cols["t"]) if start - slack <= v <= end + slack]
+    return (cols, inside) if len(inside) >= 2 else None
+
+
+def steady_window_traffic(run):
+    """The window's crossings per second, both ways, over the run's steady interval: the brief's
+    flux flux_12 + flux_21 averaged over it, from the cumulative crossing counts of
+    timeseries.csv between its rows at the interval's start and end (its last row may span fewer
+    steps than an interval, which the counts handle exactly). None where steady_rows has none."""
+    found = steady_rows(run)
+    if found is None:
         return None
+    cols, inside = found
+    t = cols["t"]
     a, b = inside[0], inside[-1]
     counted = [cols["crossings_12"][k] + cols["crossings_21"][k] for k in (a, b)]
     return (counted[1] - counted[0]) / (t[b] - t[a])
+
+
+def window_rate_samples(run):
+    """The double cell's own window flux against the count it leaves, over the steady interval:
+    for each pair of consecutive rows, the crossings out of a compartment per second (the
+    difference of the cumulative crossings_12, resp. crossings_21) and that compartment's count
+    at the pair's first row (N_1, resp. N_2; the count the crossings leave from, not the one they
+    make), both compartments: a list of (count, rate). Eq. 10's F(N) is this rate as a function
+    of the count alone. None where steady_rows has none."""
+    found = steady_rows(run)
+    return rate_samples(*found) if found is not None and "N_2" in found[0] else None
+
+
+def rate_samples(cols, inside):
+    t = cols["t"]
+    samples = []
+    for a, b in zip(inside, inside[1:]):
+        span = t[b] - t[a]
+        if span > 0:
+            samples.append((cols["N_1"][a], (cols["crossings_12"][b] - cols["crossings_12"][a]) / span))
+            samples.append((cols["N_2"][a], (cols["crossings_21"][b] - cols["crossings_21"][a]) / span))
+    return samples
+
+
+def even_state_flux_slope(run):
+    """The slope F' of the double cell's own flux function at the even state, from a run that
+    stays there: the least-squares line rate = F + F' (n - N/2) through window_rate_samples
+    (N = N_1 + N_2), and independently the fluctuation-dissipation estimate F / (2 var(N_1 -
+    N/2)), var over the same rows. Both come from Eq. 10 linearized about N/2: dN_1/dt = -2 F'
+    (N_1 - N/2) plus the noise of Poisson crossings both ways (variance 2F per second), so the
+    count relaxes in 1/(2F') and its stationary variance is F / (2F'). F' > 0 makes the even state
+    stable (a fuller compartment loses more); Eq. 10's instability is F' < 0. The two agree when
+    the crossings are Poisson and F is linear over the count's excursions. Returns dict(level=F,
+    slope=F', slope_fd, relaxation=1/(2F') or None, samples) or None (no rows, or no spread of
+    the count)."""
+    found = steady_rows(run)
+    if found is None or "N_2" not in found[0]:
+        return None
+    cols, inside = found
+    samples = rate_samples(cols, inside)
+    if not samples:
+        return None
+    half = 0.5 * (cols["N_1"][inside[0]] + cols["N_2"][inside[0]])
+    x = [n - half for n, _ in samples]
+    y = [r for _, r in samples]
+    mx, my = statistics.fmean(x), statistics.fmean(y)
+    sxx = sum((v - mx) ** 2 for v in x)
+    if sxx <= 0:
+        return None
+    slope = sum((u - mx) * (v - my) for u, v in zip(x, y)) / sxx
+    level = my - slope * mx
+    # The count at the rows the rates start from: one per pair, compartment 1's (N_2 mirrors it).
+    d = [cols["N_1"][k] - half for k in inside[:-1]]
+    var = statistics.fmean([v * v for v in d])
+    return {"level": level, "slope": slope, "slope_fd": my / (2.0 * var) if var > 0 else None,
+            "relaxation": 1.0 / (2.0 * slope) if slope > 0 else None, "samples": len(samples)}
 
 
 def fmt(v, err=None, digits=3):
@@ -880,7 +946,7 @@ class Report:
             self.not_run(claims)
             return
         pts = sorted((p["point"] for p in st.points), key=lambda p: st.value(p, "particles.count"))
-        fig, (a, b) = plt.subplots(1, 2, figsize=(12, 4.5))
+        fig, (a, b, c) = plt.subplots(1, 3, figsize=(17, 4.5))
         self.eps_panel(a, st, pts, lambda p: f"N = {st.value(p, 'particles.count'):.0f}", "(a) $|\\varepsilon_1(t)|$")
         rows = []
         for p in pts:
@@ -903,11 +969,14 @@ class Report:
         b.set_ylim(-0.01, 0.52)
         b.set_title("(b) steady $\\varepsilon$ vs N", fontsize="medium")
         b.legend(fontsize="small")
+        self.window_flux_panel(c, st, pts, model_dir)
         fig.suptitle(f"Double cell, {conditions(st)} (Fig. 9, 6b)")
         fig.tight_layout()
         self.figures.append(("Fig. 9 and 6b: eps versus N, DEM and flux model", save(fig, self.root, "fig9_eps_vs_N.png")))
 
         text = ", ".join(f"N = {n:.0f}: {eps_text(e, err, ev, raw, raw_err)}" for n, e, err, ev, raw, raw_err in rows)
+        insitu = self.even_state_slopes(st, pts)
+        self.insitu_row(insitu, model_dir)
         # An N the DEM cannot decide inside the onset bracket is the transition itself; anywhere
         # else it leaves the claim open.
         bracket = onset_bracket([(n, ev.flag()) for n, e, err, ev, *_ in rows])
@@ -963,11 +1032,105 @@ class Report:
                 verdicts = [rule_interval(m - e, math.hypot(me or 0.0, err or 0.0) if err is not None else None,
                                           -0.05, 0.05)[0] for n, m, me, e, err, _ in compared]
                 v = combine(verdicts)
-                why = ("" if v == AGREES else "the mean-field model misses the cluster's effect on the window flux near N_c"
+                why = ("" if v == AGREES else self.insitu_reason(insitu, model_dir)
                        if v == DIFFERS else "the difference is within the errors of the tolerance")
                 self.result(*claims[1], text, v, "; ".join(x for x in (why, left) if x), rule)
         else:
             self.result(*claims[1], "–", NOT_RUN, "no flux model (Fig. 6 study)")
+
+    @staticmethod
+    def even_state_slopes(st, pts):
+        """Per N with two or more runs resolved as not segregated: (N, F, F', its s.e. over the
+        runs, the fluctuation-dissipation F', its s.e., runs) from even_state_flux_slope."""
+        out = []
+        for p in pts:
+            fits = [f for f in (even_state_flux_slope(r) for r in st.runs.get(p, [])
+                                if r["summary"].get("segregation", {}).get("verdict") == "not segregated") if f]
+            fd = [f["slope_fd"] for f in fits if f["slope_fd"] is not None]
+            if len(fits) < 2 or len(fd) < 2:
+                continue
+            slopes = [f["slope"] for f in fits]
+            out.append((st.value(p, "particles.count"), statistics.fmean(f["level"] for f in fits),
+                        statistics.fmean(slopes), statistics.stdev(slopes) / math.sqrt(len(slopes)),
+                        statistics.fmean(fd), statistics.stdev(fd) / math.sqrt(len(fd)), len(fits)))
+        return out
+
+    @staticmethod
+    def insitu_comparison(insitu, model_dir):
+        """The double cell's own flux function at the even state (even_state_slopes) against the
+        single cell's F(N/2) and dF/dN there (the model's interpolant, flux_function.csv): (text,
+        the N where the DEM's slope is positive by 3 s.e. and the model's negative), or None."""
+        path = os.path.join(model_dir, "flux_function.csv") if model_dir else ""
+        if not insitu or not os.path.exists(path):
+            return None
+        ff = read_rows(path)
+        parts, stable_here = [], []
+        for n, level, slope, se, fd, fd_se, k in insitu:
+            m_slope = nearest_number(ff, "N", n / 2, "dF_dN")
+            m_level = nearest_number(ff, "N", n / 2, "F")
+            parts.append(f"N = {n:.0f} ({k} runs): F = {level:.1f} /s, dF/dn = {fmt(slope, se)} "
+                         f"(fluctuation-dissipation {fmt(fd, fd_se)}), relaxation 1/(2 dF/dn) = "
+                         f"{fmt(0.5 / slope if slope > 0 else None)} s; single cell at n = N/2: F = {fmt(m_level)} /s, "
+                         f"dF/dN = {fmt(m_slope)}")
+            if slope - K_SIGNIFICANT * se > 0 and m_slope is not None and m_slope < 0:
+                stable_here.append(n)
+        return "; ".join(parts), stable_here
+
+    def insitu_row(self, insitu, model_dir):
+        found = self.insitu_comparison(insitu, model_dir)
+        if found is None:
+            return
+        text, stable_here = found
+        conclusion = ("the double cell's flux rises with the count where the single cell's falls: its even state is "
+                      "stable at N = " + ", ".join(f"{n:.0f}" for n in stable_here) + ", where the model's is not"
+                      if stable_here else "")
+        self.result("Fig. 6b (granseg)", "the double cell's own window flux at the even state against the single "
+                    "cell's F(N), the flux model's input (not in the paper)", text, INFO, conclusion,
+                    "reported, no claim to test: per N, means over the runs resolved as not segregated ± s.e. over "
+                    "them; dF/dn (per particle per second) by least squares of each output interval's crossings out "
+                    "of a compartment per second on its count at the interval's start, both compartments, over the "
+                    "steady interval, and by fluctuation-dissipation, F / (2 var(N_1 - N/2)) (Eq. 10 linearized "
+                    "about N/2 with Poisson crossings); dF/dn > 0: the even state is stable; the single cell's F and "
+                    "dF/dN from the model's interpolant")
+
+    def insitu_reason(self, insitu, model_dir):
+        """Why the model's eps differs from the DEM's, from insitu_comparison where it concludes;
+        without those numbers, a guess that says so."""
+        found = self.insitu_comparison(insitu, model_dir)
+        if found is None or not found[1]:
+            return "not measured: perhaps the mean-field model misses the cluster's effect on the window flux near N_c"
+        return ("the double cell's own window flux rises with the count at its even state (dF/dn > 0 by 3 s.e. at N = "
+                + ", ".join(f"{n:.0f}" for n in found[1]) + ", row Fig. 6b (granseg)) where the single cell's F(N), "
+                "the model's input, falls: the even state the model calls unstable is stable in the DEM")
+
+    def window_flux_panel(self, ax, st, pts, model_dir):
+        """The double cell's own window flux against the count it leaves (window_rate_samples of
+        every run, binned), beside the single cell's F(N) that feeds the model."""
+        width = 20.0
+        for c, p in enumerate(pts):
+            bins = {}
+            for r in st.runs.get(p, []):
+                for n, rate in window_rate_samples(r) or []:
+                    bins.setdefault(math.floor(n / width), []).append(rate)
+            shown = sorted((k, v) for k, v in bins.items() if len(v) >= 200)
+            if not shown:
+                continue
+            ax.errorbar([(k + 0.5) * width for k, _ in shown], [statistics.fmean(v) for _, v in shown],
+                        yerr=[statistics.stdev(v) / math.sqrt(len(v)) for _, v in shown], ls="none", marker=".",
+                        ms=3, lw=0.6, color=COLORS[c % len(COLORS)],
+                        label=f"double cell, N = {st.value(p, 'particles.count'):.0f}")
+        if model_dir and os.path.exists(os.path.join(model_dir, "flux_input.csv")):
+            fin = read_rows(os.path.join(model_dir, "flux_input.csv"))
+            ax.errorbar([float(r["N"]) for r in fin], [float(r["rate"]) for r in fin],
+                        yerr=[float(r["rate_stderr"] or 0.0) for r in fin], ls="none", marker="s", ms=3,
+                        capsize=2, color="k", label="single cell F(N) (the model's input)")
+            ff = read_rows(os.path.join(model_dir, "flux_function.csv"))
+            ax.plot([float(r["N"]) for r in ff], [float(r["F"]) for r in ff], lw=0.8, color="0.5",
+                    label="its interpolant")
+        ax.set_xlabel("particles in the compartment n")
+        ax.set_ylabel("window flux out of it [1/s]")
+        ax.set_title("(c) window flux vs count, steady intervals (20-particle bins, ± s.e.)", fontsize="medium")
+        ax.legend(fontsize="x-small")
 
     # -----------------------------------------------------------------------------------------
     def fig8(self):

@@ -532,3 +532,62 @@ def test_steady_window_traffic_is_the_crossing_rate_over_the_steady_interval(tmp
     with open(tmp_path / "timeseries.csv", "w", newline="") as f:
         f.write("t,N_1\n0,100\n1,100\n")
     assert gr.steady_window_traffic(run) is None
+
+
+def write_counts(path, times, n1, n2, c12, c21):
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["t", "N_1", "N_2", "eps_1", "crossings_12", "crossings_21"])
+        for row in zip(times, n1, n2, c12, c21):
+            t, a, b, x, y = row
+            w.writerow([t, a, b, (a - 0.5 * (a + b)) / (a + b), x, y])
+
+
+def test_window_rate_samples_charge_each_interval_to_the_count_it_leaves(tmp_path):
+    """Each pair of rows gives one rate per compartment: that interval's crossings out of it per
+    second, charged to its count at the interval's start; rows outside the steady interval give
+    nothing."""
+    write_counts(tmp_path / "timeseries.csv", [0.0, 1.0, 1.5, 2.5], [10, 12, 9, 9], [10, 8, 11, 11],
+                 [0, 3, 4, 4], [0, 5, 5, 7])
+    run = {"dir": str(tmp_path), "summary": {"dt": 1e-3, "steady_interval": {"start": 1.0, "end": 2.5}}}
+    assert gr.window_rate_samples(run) == [(12, 2.0), (8, 0.0), (9, 0.0), (11, 2.0)]
+    whole = {"dir": str(tmp_path), "summary": {"dt": 1e-3, "steady_interval": {"start": 0.0, "end": 2.5}}}
+    assert gr.window_rate_samples(whole)[:2] == [(10, 3.0), (10, 5.0)]
+
+
+def test_even_state_flux_slope_recovers_a_linear_flux_function(tmp_path):
+    """Counts made by Eq. 10 itself: in each 0.05 s interval, Poisson crossings out of each
+    compartment at F(n) = a + b (n - N/2) of its count at the interval's start (N = 1000, a = 40
+    /s, b = 0.02 /s per particle: relaxation 1/(2b) = 25 s, stationary sd sqrt(a / 2b) = 32
+    particles). Over 7800 s the least-squares slope has a standard error of about
+    sqrt(a / dt) / (32 sqrt(2 x 156000)) = 0.0016 (8 %), and the fluctuation-dissipation slope
+    a / (2 var) one of about sqrt(2 x 25 / 7800) = 8 % (the variance of an Ornstein-Uhlenbeck
+    count over 310 relaxation times): both within 25 % (3 standard errors) of b, the level within
+    1 % of a. A count that does not move gives None."""
+    np = pytest.importorskip("numpy")
+    rng = np.random.default_rng(12345)
+    n_total, a, b, dt, steps = 1000, 40.0, 0.02, 0.05, 160000
+    n1 = np.empty(steps + 1, dtype=np.int64)
+    c12 = np.zeros(steps + 1, dtype=np.int64)
+    c21 = np.zeros(steps + 1, dtype=np.int64)
+    n1[0] = n_total // 2
+    for k in range(steps):
+        out1 = rng.poisson((a + b * (n1[k] - n_total / 2)) * dt)
+        out2 = rng.poisson((a + b * (n_total - n1[k] - n_total / 2)) * dt)
+        n1[k + 1] = n1[k] - out1 + out2
+        c12[k + 1] = c12[k] + out1
+        c21[k + 1] = c21[k] + out2
+    times = [round(k * dt, 10) for k in range(steps + 1)]
+    write_counts(tmp_path / "timeseries.csv", times, n1.tolist(), (n_total - n1).tolist(), c12.tolist(), c21.tolist())
+    run = {"dir": str(tmp_path), "summary": {"dt": 1e-4, "steady_interval": {"start": 200.0, "end": steps * dt}}}
+    fit = gr.even_state_flux_slope(run)
+    assert fit["samples"] == 2 * (steps - 4000)
+    assert fit["slope"] == pytest.approx(b, rel=0.25)
+    assert fit["slope_fd"] == pytest.approx(b, rel=0.25)
+    assert fit["level"] == pytest.approx(a, rel=0.01)
+    assert fit["relaxation"] == pytest.approx(0.5 / fit["slope"])
+    frozen = tmp_path / "frozen"
+    frozen.mkdir()
+    write_counts(frozen / "timeseries.csv", [0.0, 1.0, 2.0], [500, 500, 500], [500, 500, 500], [0, 1, 2], [0, 1, 2])
+    assert gr.even_state_flux_slope({"dir": str(frozen), "summary": {"dt": 1e-3,
+                                                                     "steady_interval": {"start": 0.0, "end": 2.0}}}) is None
