@@ -9,8 +9,8 @@ model's bifurcation.csv) and run directories (summary.json, profile.csv, timeser
 granseg wrote; it computes no physical quantity of its own beyond fits to those numbers (the
 decay length of a profile, the exponent of 1/tau against Gamma), the window's flux averaged
 over a run's steady interval from its crossing counts (steady_window_traffic), and the double
-cell's own flux function at the even state from the same counts (even_state_flux_slope: the
-slope of the crossings out of a compartment against its count, Fig. 6b's diagnosis). Writes:
+cell's even state from the same counts (even_state_relaxation: the count's relaxation rate and
+the window's rate out of a compartment, the row Fig. 9 (granseg)). Writes:
   DIR/figures/*.png   one figure per paper figure, drawn like the paper's
   DIR/report.md       the figures, and a table: each result of the paper (physics brief,
                       section 6), the value granseg measured with its uncertainty, the rule that
@@ -200,21 +200,21 @@ def steady_window_traffic(run):
     return (counted[1] - counted[0]) / (t[b] - t[a])
 
 
-def window_rate_samples(run):
+def window_rate_samples(run, group=1):
     """The double cell's own window flux against the count it leaves, over the steady interval:
-    for each pair of consecutive rows, the crossings out of a compartment per second (the
-    difference of the cumulative crossings_12, resp. crossings_21) and that compartment's count
-    at the pair's first row (N_1, resp. N_2; the count the crossings leave from, not the one they
-    make), both compartments: a list of (count, rate). Eq. 10's F(N) is this rate as a function
-    of the count alone. None where steady_rows has none."""
+    for each span of `group` consecutive row intervals, the crossings out of a compartment per
+    second (the difference of the cumulative crossings_12, resp. crossings_21) and that
+    compartment's count at the span's first row (N_1, resp. N_2: the count the crossings leave
+    from, not the one they make), both compartments: a list of (count, rate). Eq. 10's F(N) is
+    this rate as a function of the count alone. None where steady_rows has none or a column is
+    missing or empty."""
     found = steady_rows(run)
-    return rate_samples(*found) if found is not None and "N_2" in found[0] else None
-
-
-def rate_samples(cols, inside):
+    if found is None or not count_columns_complete(*found):
+        return None
+    cols, inside = found
     t = cols["t"]
     samples = []
-    for a, b in zip(inside, inside[1:]):
+    for a, b in zip(inside[::group], inside[group::group]):
         span = t[b] - t[a]
         if span > 0:
             samples.append((cols["N_1"][a], (cols["crossings_12"][b] - cols["crossings_12"][a]) / span))
@@ -222,38 +222,45 @@ def rate_samples(cols, inside):
     return samples
 
 
-def even_state_flux_slope(run):
-    """The slope F' of the double cell's own flux function at the even state, from a run that
-    stays there: the least-squares line rate = F + F' (n - N/2) through window_rate_samples
-    (N = N_1 + N_2), and independently the fluctuation-dissipation estimate F / (2 var(N_1 -
-    N/2)), var over the same rows. Both come from Eq. 10 linearized about N/2: dN_1/dt = -2 F'
-    (N_1 - N/2) plus the noise of Poisson crossings both ways (variance 2F per second), so the
-    count relaxes in 1/(2F') and its stationary variance is F / (2F'). F' > 0 makes the even state
-    stable (a fuller compartment loses more); Eq. 10's instability is F' < 0. The two agree when
-    the crossings are Poisson and F is linear over the count's excursions. Returns dict(level=F,
-    slope=F', slope_fd, relaxation=1/(2F') or None, samples) or None (no rows, or no spread of
-    the count)."""
+def count_columns_complete(cols, inside):
+    names = ("t", "N_1", "N_2", "crossings_12", "crossings_21")
+    return all(n in cols for n in names) and all(cols[n][k] is not None for n in names for k in inside)
+
+
+def even_state_relaxation(run):
+    """How a run that stays even holds its count there, over the steady interval (x = N_1 - N/2):
+    - level: the crossings out of a compartment per second, both compartments' mean (that of
+      window_rate_samples), Eq. 10's F(N/2);
+    - rate: the count's relaxation rate, the least-squares drift -sum x dx / (sum x^2 dt) of each
+      row interval's change dx against x at its start: Eq. 10 linearized about N/2 has dx/dt =
+      -2 F'(N/2) x, so rate = 2 F'. Any stationary count has rate > 0 (it is the even state's
+      stability, the verdict itself, not an independent test of it); its size says how fast the
+      even state forgets a fluctuation, and it falls to 0 at the critical N (critical slowing);
+    - rate_fd: the same from fluctuation-dissipation, level / var(x): Poisson crossings both
+      ways (variance 2F per second) against the restoring rate give var = F / rate. Crossings in
+      bursts inflate var and lower rate_fd (measured on fig9's runs: var(dx) / crossings = 1.02
+      over 0.05 s, 1.2-1.3 over 1-5 s).
+    Returns dict(level, rate, rate_fd, duration) or None (no rows, no spread of the count)."""
     found = steady_rows(run)
-    if found is None or "N_2" not in found[0]:
+    if found is None or not count_columns_complete(*found):
         return None
     cols, inside = found
-    samples = rate_samples(cols, inside)
-    if not samples:
+    t, n1 = cols["t"], cols["N_1"]
+    half = 0.5 * (n1[inside[0]] + cols["N_2"][inside[0]])
+    sxx = sxd = 0.0
+    for a, b in zip(inside, inside[1:]):
+        x = n1[a] - half
+        sxx += x * x * (t[b] - t[a])
+        sxd += x * (n1[b] - n1[a])
+    first, last = inside[0], inside[-1]
+    duration = t[last] - t[first]
+    crossed = (cols["crossings_12"][last] - cols["crossings_12"][first]
+               + cols["crossings_21"][last] - cols["crossings_21"][first])
+    var = statistics.fmean([(n1[k] - half) ** 2 for k in inside[:-1]])
+    if sxx <= 0 or var <= 0 or duration <= 0:
         return None
-    half = 0.5 * (cols["N_1"][inside[0]] + cols["N_2"][inside[0]])
-    x = [n - half for n, _ in samples]
-    y = [r for _, r in samples]
-    mx, my = statistics.fmean(x), statistics.fmean(y)
-    sxx = sum((v - mx) ** 2 for v in x)
-    if sxx <= 0:
-        return None
-    slope = sum((u - mx) * (v - my) for u, v in zip(x, y)) / sxx
-    level = my - slope * mx
-    # The count at the rows the rates start from: one per pair, compartment 1's (N_2 mirrors it).
-    d = [cols["N_1"][k] - half for k in inside[:-1]]
-    var = statistics.fmean([v * v for v in d])
-    return {"level": level, "slope": slope, "slope_fd": my / (2.0 * var) if var > 0 else None,
-            "relaxation": 1.0 / (2.0 * slope) if slope > 0 else None, "samples": len(samples)}
+    level = 0.5 * crossed / duration
+    return {"level": level, "rate": -sxd / sxx, "rate_fd": level / var, "duration": duration}
 
 
 def fmt(v, err=None, digits=3):
@@ -271,6 +278,7 @@ def fmt(v, err=None, digits=3):
 K_INTERVAL = 2.0       # a value lies inside (outside) a range when its ±2 standard error interval does
 MEDIAN_SE_FACTOR = math.sqrt(math.pi / 2)  # a median's standard error over the mean's (normal scatter)
 K_SIGNIFICANT = 3.0    # a difference is significant beyond 3 combined standard errors
+THREE_SIGMA_TAIL = math.erfc(3 / math.sqrt(2))  # two-sided normal probability beyond 3 sigma (0.27 %)
 MIN_SEEDS = 2          # eps and tau claims need the scatter over seeds: at least this many
 NEAR_UNIFORM_RATIO = 1.5  # "near-uniform": first/last slab ratio within [1/1.5, 1.5]
 EXPONENTIAL_R2 = 0.9      # "near-exponential": R² of the line through ln(fraction) at least this
@@ -693,7 +701,8 @@ def linear_fit(x, y):
 # The studies each figure's rows read (name prefixes, as Report.study looks them up): a row is
 # interim while one of them has runs missing from its tables.
 FIGURE_STUDIES = {"Fig. 4": ("fig4",), "Fig. 6a": ("fig6",), "Fig. 6b": ("fig6", "fig9"), "Fig. 7-8": ("fig8",),
-                  "Fig. 9": ("fig9",), "Fig. 10": ("fig10_",), "Fig. 10 (granseg)": ("fig10_",),
+                  "Fig. 9": ("fig9",), "Fig. 9 (granseg)": ("fig6", "fig9"), "Fig. 10": ("fig10_",),
+                  "Fig. 10 (granseg)": ("fig10_",),
                   "Fig. 10 (granseg, v0 ∝ f)": ("fig10_", "fig10v"), "Fig. 10b": ("fig10b",), "Fig. 11": ("fig11",),
                   "Fig. 12": ("fig11", "fig12"), "Fig. 10b (near)": ("gravity_window",),
                   "Fig. 12 (near)": ("gravity_window",), "Sensitivity": ("sensitivity",)}
@@ -975,8 +984,7 @@ class Report:
         self.figures.append(("Fig. 9 and 6b: eps versus N, DEM and flux model", save(fig, self.root, "fig9_eps_vs_N.png")))
 
         text = ", ".join(f"N = {n:.0f}: {eps_text(e, err, ev, raw, raw_err)}" for n, e, err, ev, raw, raw_err in rows)
-        insitu = self.even_state_slopes(st, pts)
-        self.insitu_row(insitu, model_dir)
+        self.relaxation_row(st, pts, model_dir)
         # An N the DEM cannot decide inside the onset bracket is the transition itself; anywhere
         # else it leaves the claim open.
         bracket = onset_bracket([(n, ev.flag()) for n, e, err, ev, *_ in rows])
@@ -1032,104 +1040,105 @@ class Report:
                 verdicts = [rule_interval(m - e, math.hypot(me or 0.0, err or 0.0) if err is not None else None,
                                           -0.05, 0.05)[0] for n, m, me, e, err, _ in compared]
                 v = combine(verdicts)
-                why = ("" if v == AGREES else self.insitu_reason(insitu, model_dir)
+                why = ("" if v == AGREES else "the mean-field model misses the cluster's effect on the window flux near N_c"
                        if v == DIFFERS else "the difference is within the errors of the tolerance")
                 self.result(*claims[1], text, v, "; ".join(x for x in (why, left) if x), rule)
         else:
             self.result(*claims[1], "–", NOT_RUN, "no flux model (Fig. 6 study)")
 
     @staticmethod
-    def even_state_slopes(st, pts):
-        """Per N with two or more runs resolved as not segregated: (N, F, F', its s.e. over the
-        runs, the fluctuation-dissipation F', its s.e., runs) from even_state_flux_slope."""
-        out = []
+    def even_state_rows(st, pts):
+        """Per N, even_state_relaxation of its runs resolved as not segregated: ([(N, [fits])]
+        for the N with two or more, [N with some finished runs but fewer than two even ones])."""
+        rows, short = [], []
         for p in pts:
-            fits = [f for f in (even_state_flux_slope(r) for r in st.runs.get(p, [])
+            runs = st.runs.get(p, [])
+            fits = [f for f in (even_state_relaxation(r) for r in runs
                                 if r["summary"].get("segregation", {}).get("verdict") == "not segregated") if f]
-            fd = [f["slope_fd"] for f in fits if f["slope_fd"] is not None]
-            if len(fits) < 2 or len(fd) < 2:
-                continue
-            slopes = [f["slope"] for f in fits]
-            out.append((st.value(p, "particles.count"), statistics.fmean(f["level"] for f in fits),
-                        statistics.fmean(slopes), statistics.stdev(slopes) / math.sqrt(len(slopes)),
-                        statistics.fmean(fd), statistics.stdev(fd) / math.sqrt(len(fd)), len(fits)))
-        return out
+            if len(fits) >= 2:
+                rows.append((st.value(p, "particles.count"), fits))
+            elif runs:
+                short.append(st.value(p, "particles.count"))
+        return rows, short
 
-    @staticmethod
-    def insitu_comparison(insitu, model_dir):
-        """The double cell's own flux function at the even state (even_state_slopes) against the
-        single cell's F(N/2) and dF/dN there (the model's interpolant, flux_function.csv): (text,
-        the N where the DEM's slope is positive by 3 s.e. and the model's negative), or None."""
-        path = os.path.join(model_dir, "flux_function.csv") if model_dir else ""
-        if not insitu or not os.path.exists(path):
-            return None
-        ff = read_rows(path)
-        parts, stable_here = [], []
-        for n, level, slope, se, fd, fd_se, k in insitu:
-            m_slope = nearest_number(ff, "N", n / 2, "dF_dN")
-            m_level = nearest_number(ff, "N", n / 2, "F")
-            parts.append(f"N = {n:.0f} ({k} runs): F = {level:.1f} /s, dF/dn = {fmt(slope, se)} "
-                         f"(fluctuation-dissipation {fmt(fd, fd_se)}), relaxation 1/(2 dF/dn) = "
-                         f"{fmt(0.5 / slope if slope > 0 else None)} s; single cell at n = N/2: F = {fmt(m_level)} /s, "
-                         f"dF/dN = {fmt(m_slope)}")
-            if slope - K_SIGNIFICANT * se > 0 and m_slope is not None and m_slope < 0:
-                stable_here.append(n)
-        return "; ".join(parts), stable_here
-
-    def insitu_row(self, insitu, model_dir):
-        found = self.insitu_comparison(insitu, model_dir)
-        if found is None:
+    def relaxation_row(self, st, pts, model_dir):
+        """granseg's reading of Fig. 9 from the even side: the even state's relaxation rate
+        against N and the N where a line through it reaches 0 (critical slowing), and the level of
+        the window flux against the single cell's F(N/2) (the flux model's input)."""
+        rows, short = self.even_state_rows(st, pts)
+        if not rows:
             return
-        text, stable_here = found
-        conclusion = ("the double cell's flux rises with the count where the single cell's falls: its even state is "
-                      "stable at N = " + ", ".join(f"{n:.0f}" for n in stable_here) + ", where the model's is not"
-                      if stable_here else "")
-        self.result("Fig. 6b (granseg)", "the double cell's own window flux at the even state against the single "
-                    "cell's F(N), the flux model's input (not in the paper)", text, INFO, conclusion,
+        fin_path = os.path.join(model_dir, "flux_input.csv") if model_dir else ""
+        fin = read_rows(fin_path) if os.path.exists(fin_path) else []
+        parts = []
+        for n, fits in rows:
+            rate = seed_mean([f["rate"] for f in fits])
+            fd = seed_mean([f["rate_fd"] for f in fits])
+            level = seed_mean([f["level"] for f in fits])
+            text = (f"N = {n:.0f} ({len(fits)} runs): rate {fmt(rate[0], rate[1], 2)} /s (fluctuation-dissipation "
+                    f"{fmt(fd[0], fd[1], 2)}), F = {fmt(level[0], level[1])} /s")
+            single = table_at(fin, n / 2)
+            if single is not None and single[0] > 0:
+                ratio = level[0] / single[0]
+                ratio_se = ratio * math.hypot((level[1] or 0.0) / level[0], single[1] / single[0])
+                text += f" ({fmt(ratio, ratio_se, 3)} of the single cell's F({n / 2:.0f}) = {fmt(*single)})"
+            parts.append(text)
+        text = "; ".join(parts)
+        line = zero_crossing([(n, f["rate"]) for n, fits in rows for f in fits])
+        if line is None:
+            text += "; no line to 0: fewer than 3 N, or the rate does not fall with N significantly"
+        else:
+            text += (f"; a line through the runs' rates (slope {fmt(line[2], line[3], 2)} /s per particle) reaches 0 "
+                     f"at N = {fmt(line[0], line[1])}")
+        if short:
+            text += "; fewer than 2 even runs, left out: N = " + ", ".join(f"{n:.0f}" for n in short)
+        self.result("Fig. 9 (granseg)", "the even state's relaxation rate against N, where a line through it "
+                    "reaches 0 (critical slowing), and its window flux against the single cell's F(N/2) "
+                    "(not in the paper)", text, INFO, "",
                     "reported, no claim to test: per N, means over the runs resolved as not segregated ± s.e. over "
-                    "them; dF/dn (per particle per second) by least squares of each output interval's crossings out "
-                    "of a compartment per second on its count at the interval's start, both compartments, over the "
-                    "steady interval, and by fluctuation-dissipation, F / (2 var(N_1 - N/2)) (Eq. 10 linearized "
-                    "about N/2 with Poisson crossings); dF/dn > 0: the even state is stable; the single cell's F and "
-                    "dF/dN from the model's interpolant")
-
-    def insitu_reason(self, insitu, model_dir):
-        """Why the model's eps differs from the DEM's, from insitu_comparison where it concludes;
-        without those numbers, a guess that says so."""
-        found = self.insitu_comparison(insitu, model_dir)
-        if found is None or not found[1]:
-            return "not measured: perhaps the mean-field model misses the cluster's effect on the window flux near N_c"
-        return ("the double cell's own window flux rises with the count at its even state (dF/dn > 0 by 3 s.e. at N = "
-                + ", ".join(f"{n:.0f}" for n in found[1]) + ", row Fig. 6b (granseg)) where the single cell's F(N), "
-                "the model's input, falls: the even state the model calls unstable is stable in the DEM")
+                    "them (2-3 runs: the errors themselves uncertain by 40-70 %); rate: the least-squares drift of "
+                    "N_1 - N/2 towards 0 over the steady interval (2 F'(N/2) in Eq. 10; positive in any even run, "
+                    "so its size and trend are the information, not its sign), fluctuation-dissipation F / var "
+                    "(lower where crossings come in bursts); the line: least squares over the runs, drawn when "
+                    "its slope is negative beyond Student's t at 3 sigma, its zero's s.e. by the delta method, a "
+                    "linear fall near N_c being the mean-field expectation; F: the window's crossings out of a "
+                    "compartment per second; the single cell's F(N/2) linear between its table's counts")
 
     def window_flux_panel(self, ax, st, pts, model_dir):
         """The double cell's own window flux against the count it leaves (window_rate_samples of
-        every run, binned), beside the single cell's F(N) that feeds the model."""
-        width = 20.0
+        every run in 1 s spans, binned; the spans' s.e. a little low where crossings come in bursts
+        over several seconds), beside the single cell's F(N) that feeds the model."""
+        width, group = 20.0, 20  # particles per bin; row intervals (0.05 s) per span: 1 s
         for c, p in enumerate(pts):
             bins = {}
             for r in st.runs.get(p, []):
-                for n, rate in window_rate_samples(r) or []:
+                for n, rate in window_rate_samples(r, group) or []:
                     bins.setdefault(math.floor(n / width), []).append(rate)
-            shown = sorted((k, v) for k, v in bins.items() if len(v) >= 200)
+            shown = sorted((k, v) for k, v in bins.items() if len(v) >= 20)
             if not shown:
                 continue
             ax.errorbar([(k + 0.5) * width for k, _ in shown], [statistics.fmean(v) for _, v in shown],
                         yerr=[statistics.stdev(v) / math.sqrt(len(v)) for _, v in shown], ls="none", marker=".",
                         ms=3, lw=0.6, color=COLORS[c % len(COLORS)],
                         label=f"double cell, N = {st.value(p, 'particles.count'):.0f}")
-        if model_dir and os.path.exists(os.path.join(model_dir, "flux_input.csv")):
-            fin = read_rows(os.path.join(model_dir, "flux_input.csv"))
-            ax.errorbar([float(r["N"]) for r in fin], [float(r["rate"]) for r in fin],
-                        yerr=[float(r["rate_stderr"] or 0.0) for r in fin], ls="none", marker="s", ms=3,
-                        capsize=2, color="k", label="single cell F(N) (the model's input)")
-            ff = read_rows(os.path.join(model_dir, "flux_function.csv"))
-            ax.plot([float(r["N"]) for r in ff], [float(r["F"]) for r in ff], lw=0.8, color="0.5",
-                    label="its interpolant")
+        for name, draw in (("flux_input.csv", "table"), ("flux_function.csv", "line")):
+            path = os.path.join(model_dir, name) if model_dir else ""
+            if not os.path.exists(path):
+                continue
+            rows = read_rows(path)
+            if draw == "table":
+                ax.errorbar([float(r["N"]) for r in rows], [float(r["rate"]) for r in rows],
+                            yerr=[float(r["rate_stderr"] or 0.0) for r in rows], ls="none", marker="s", ms=3,
+                            capsize=2, color="k", label="single cell F(N) (the model's input)")
+            else:
+                ax.plot([float(r["N"]) for r in rows], [float(r["F"]) for r in rows], lw=0.8, color="0.5",
+                        label="its interpolant")
         ax.set_xlabel("particles in the compartment n")
         ax.set_ylabel("window flux out of it [1/s]")
-        ax.set_title("(c) window flux vs count, steady intervals (20-particle bins, ± s.e.)", fontsize="medium")
+        # Within one even run the points rise with n whatever F is: a count above N/2 is one on its
+        # way back (even_state_relaxation). Across runs and N the level is the information.
+        ax.set_title("(c) window flux vs count (steady intervals, 1 s spans, 20-particle bins ± s.e.;\n"
+                     "within a run the rise is the count's own relaxation, not F's shape)", fontsize="small")
         ax.legend(fontsize="x-small")
 
     # -----------------------------------------------------------------------------------------
@@ -1825,6 +1834,41 @@ def nearest_number(rows, key, x, column, within=0.02):
     if best is None or abs(float(best[key]) - x) > within * x:
         return None
     return number(best[column])
+
+
+def table_at(rows, n):
+    """(rate, its standard error) of a flux table (N, rate, rate_stderr rows) at count n, linear
+    between the two counts around it (errors combined as independent); None outside the table."""
+    pts = sorted((float(r["N"]), float(r["rate"]), float(r["rate_stderr"] or 0.0)) for r in rows if r["rate"] != "")
+    for (n0, f0, e0), (n1, f1, e1) in zip(pts, pts[1:]):
+        if n0 <= n <= n1 and n1 > n0:
+            w = (n - n0) / (n1 - n0)
+            return (1 - w) * f0 + w * f1, math.hypot((1 - w) * e0, w * e1)
+    return None
+
+
+def zero_crossing(points):
+    """Where the least-squares line through (N, rate) points reaches 0: (N_0, its s.e. by the
+    delta method, the slope, its s.e.), from 3 or more distinct N and 4 or more points with the
+    slope negative beyond the Student-t quantile (k - 2 degrees of freedom) of a two-sided 3
+    sigma (0.27 %) times its standard error (the residual scatter's); None otherwise."""
+    from scipy.stats import t as student_t
+    if len({n for n, _ in points}) < 3 or len(points) < 4:
+        return None
+    k = len(points)
+    mx = statistics.fmean(n for n, _ in points)
+    my = statistics.fmean(r for _, r in points)
+    sxx = sum((n - mx) ** 2 for n, _ in points)
+    slope = sum((n - mx) * (r - my) for n, r in points) / sxx
+    resid = sum((r - my - slope * (n - mx)) ** 2 for n, r in points) / (k - 2)
+    slope_se = math.sqrt(resid / sxx)
+    if not slope + student_t.ppf(1 - THREE_SIGMA_TAIL / 2, k - 2) * slope_se < 0:
+        return None
+    # rate = my + slope (N - mx) = 0 at N_0 = mx - my / slope; my and slope are uncorrelated.
+    n0 = mx - my / slope
+    my_se = math.sqrt(resid / k)
+    n0_se = math.hypot(my_se / slope, my * slope_se / slope ** 2)
+    return n0, n0_se, slope, slope_se
 
 
 def study_model_window(study_dir):

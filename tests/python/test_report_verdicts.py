@@ -555,15 +555,15 @@ def test_window_rate_samples_charge_each_interval_to_the_count_it_leaves(tmp_pat
     assert gr.window_rate_samples(whole)[:2] == [(10, 3.0), (10, 5.0)]
 
 
-def test_even_state_flux_slope_recovers_a_linear_flux_function(tmp_path):
+def test_even_state_relaxation_recovers_eq10s_restoring_rate(tmp_path):
     """Counts made by Eq. 10 itself: in each 0.05 s interval, Poisson crossings out of each
     compartment at F(n) = a + b (n - N/2) of its count at the interval's start (N = 1000, a = 40
-    /s, b = 0.02 /s per particle: relaxation 1/(2b) = 25 s, stationary sd sqrt(a / 2b) = 32
-    particles). Over 7800 s the least-squares slope has a standard error of about
-    sqrt(a / dt) / (32 sqrt(2 x 156000)) = 0.0016 (8 %), and the fluctuation-dissipation slope
-    a / (2 var) one of about sqrt(2 x 25 / 7800) = 8 % (the variance of an Ornstein-Uhlenbeck
-    count over 310 relaxation times): both within 25 % (3 standard errors) of b, the level within
-    1 % of a. A count that does not move gives None."""
+    /s, b = 0.02 /s per particle: restoring rate 2b = 0.04 /s, stationary sd sqrt(a / 2b) = 32
+    particles). Over 7800 s (310 relaxation times) the drift estimate and the
+    fluctuation-dissipation one a / var each have a relative standard error of about
+    sqrt(1 / (b T)) = 8 % (the variance of an Ornstein-Uhlenbeck count): both within 25 % (3
+    s.e.) of 2b, the level within 1 % of a. A count that does not move gives None; a missing
+    column gives None, not an error."""
     np = pytest.importorskip("numpy")
     rng = np.random.default_rng(12345)
     n_total, a, b, dt, steps = 1000, 40.0, 0.02, 0.05, 160000
@@ -580,14 +580,59 @@ def test_even_state_flux_slope_recovers_a_linear_flux_function(tmp_path):
     times = [round(k * dt, 10) for k in range(steps + 1)]
     write_counts(tmp_path / "timeseries.csv", times, n1.tolist(), (n_total - n1).tolist(), c12.tolist(), c21.tolist())
     run = {"dir": str(tmp_path), "summary": {"dt": 1e-4, "steady_interval": {"start": 200.0, "end": steps * dt}}}
-    fit = gr.even_state_flux_slope(run)
-    assert fit["samples"] == 2 * (steps - 4000)
-    assert fit["slope"] == pytest.approx(b, rel=0.25)
-    assert fit["slope_fd"] == pytest.approx(b, rel=0.25)
+    fit = gr.even_state_relaxation(run)
+    assert fit["rate"] == pytest.approx(2 * b, rel=0.25)
+    assert fit["rate_fd"] == pytest.approx(2 * b, rel=0.25)
     assert fit["level"] == pytest.approx(a, rel=0.01)
-    assert fit["relaxation"] == pytest.approx(0.5 / fit["slope"])
+    assert fit["duration"] == pytest.approx(steps * dt - 200.0)
     frozen = tmp_path / "frozen"
     frozen.mkdir()
     write_counts(frozen / "timeseries.csv", [0.0, 1.0, 2.0], [500, 500, 500], [500, 500, 500], [0, 1, 2], [0, 1, 2])
-    assert gr.even_state_flux_slope({"dir": str(frozen), "summary": {"dt": 1e-3,
-                                                                     "steady_interval": {"start": 0.0, "end": 2.0}}}) is None
+    still = {"dir": str(frozen), "summary": {"dt": 1e-3, "steady_interval": {"start": 0.0, "end": 2.0}}}
+    assert gr.even_state_relaxation(still) is None
+    with open(frozen / "timeseries.csv", "w") as f:
+        f.write("t,N_1,N_2,crossings_12\n0,500,500,0\n1,501,499,1\n2,499,501,3\n")
+    assert gr.even_state_relaxation(still) is None
+    assert gr.window_rate_samples(still) is None
+
+
+def test_table_at_interpolates_a_flux_table_with_its_errors():
+    rows = [{"N": "600", "rate": "49.0", "rate_stderr": "1.0"}, {"N": "700", "rate": "47.0", "rate_stderr": "2.0"}]
+    assert gr.table_at(rows, 650) == pytest.approx((48.0, math.hypot(0.5, 1.0)))
+    assert gr.table_at(rows, 700) == pytest.approx((47.0, 2.0))
+    assert gr.table_at(rows, 750) is None
+
+
+def test_zero_crossing_of_a_falling_rate():
+    """rate = 0.001 (1500 - N) exactly: the line reaches 0 at 1500 with no error; a scatter of
+    +-0.001 about it leaves the zero within its s.e.-sized neighbourhood; a flat rate, or two N
+    only, give None."""
+    exact = [(n, 0.001 * (1500 - n)) for n in (800, 1000, 1200, 1300) for _ in range(2)]
+    n0, n0_se, slope, slope_se = gr.zero_crossing(exact)
+    assert n0 == pytest.approx(1500.0) and n0_se == pytest.approx(0.0, abs=1e-6)
+    assert slope == pytest.approx(-0.001)
+    noisy = [(n, 0.001 * (1500 - n) + (0.001 if k else -0.001)) for n in (800, 1000, 1200, 1300) for k in range(2)]
+    n0, n0_se, _, _ = gr.zero_crossing(noisy)
+    assert n0 == pytest.approx(1500.0, abs=1.0) and 0 < n0_se < 100
+    assert gr.zero_crossing([(n, 0.02 + (0.001 if k else -0.001)) for n in (800, 1000, 1200) for k in range(2)]) is None
+    assert gr.zero_crossing([(n, 0.001 * (1500 - n)) for n in (800, 1000) for _ in range(3)]) is None
+
+
+def test_even_state_rows_take_only_runs_resolved_as_not_segregated(tmp_path):
+    """A segregated or not resolved run never enters the even state's relaxation; an N left with
+    fewer than two even runs is named, not dropped silently."""
+    def run(name, verdict, drift):
+        d = tmp_path / name
+        d.mkdir()
+        n1 = [500 + (20 if k % 2 else -20) * drift ** k for k in range(40)]
+        write_counts(d / "timeseries.csv", [0.1 * k for k in range(40)], n1, [1000 - v for v in n1],
+                     [3 * k for k in range(40)], [3 * k for k in range(40)])
+        return {"dir": str(d), "summary": {"dt": 1e-3, "steady_interval": {"start": 0.0, "end": 3.9},
+                                           "segregation": {"verdict": verdict}}}
+    st = types.SimpleNamespace(runs={"p0": [run("a", "not segregated", 0.9), run("b", "not segregated", 0.8),
+                                             run("c", "segregated", 1.0)],
+                                      "p1": [run("d", "not segregated", 0.9), run("e", "not resolved", 0.9)]},
+                               value=lambda p, key: {"p0": 1000.0, "p1": 1200.0}[p])
+    rows, short = gr.Report.even_state_rows(st, ["p0", "p1"])
+    assert [n for n, _ in rows] == [1000.0] and len(rows[0][1]) == 2
+    assert short == [1200.0]
