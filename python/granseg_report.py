@@ -1049,7 +1049,7 @@ class Report:
     @staticmethod
     def even_state_rows(st, pts):
         """Per N, even_state_relaxation of its runs resolved as not segregated: ([(N, [fits])]
-        for the N with two or more, [N with some finished runs but fewer than two even ones])."""
+        for the N with two or more, [N with just one]); an N without any is not the even state's."""
         rows, short = [], []
         for p in pts:
             runs = st.runs.get(p, [])
@@ -1057,7 +1057,7 @@ class Report:
                                 if r["summary"].get("segregation", {}).get("verdict") == "not segregated") if f]
             if len(fits) >= 2:
                 rows.append((st.value(p, "particles.count"), fits))
-            elif runs:
+            elif fits:
                 short.append(st.value(p, "particles.count"))
         return rows, short
 
@@ -1091,7 +1091,7 @@ class Report:
             text += (f"; a line through the runs' rates (slope {fmt(line[2], line[3], 2)} /s per particle) reaches 0 "
                      f"at N = {fmt(line[0], line[1])}")
         if short:
-            text += "; fewer than 2 even runs, left out: N = " + ", ".join(f"{n:.0f}" for n in short)
+            text += "; a single even run, left out: N = " + ", ".join(f"{n:.0f}" for n in short)
         self.result("Fig. 9 (granseg)", "the even state's relaxation rate against N, where a line through it "
                     "reaches 0 (critical slowing), and its window flux against the single cell's F(N/2) "
                     "(not in the paper)", text, INFO, "",

@@ -620,7 +620,7 @@ def test_zero_crossing_of_a_falling_rate():
 
 def test_even_state_rows_take_only_runs_resolved_as_not_segregated(tmp_path):
     """A segregated or not resolved run never enters the even state's relaxation; an N left with
-    fewer than two even runs is named, not dropped silently."""
+    a single even run is named, not dropped silently; an N with none (segregated) is neither."""
     def run(name, verdict, drift):
         d = tmp_path / name
         d.mkdir()
@@ -631,8 +631,9 @@ def test_even_state_rows_take_only_runs_resolved_as_not_segregated(tmp_path):
                                            "segregation": {"verdict": verdict}}}
     st = types.SimpleNamespace(runs={"p0": [run("a", "not segregated", 0.9), run("b", "not segregated", 0.8),
                                              run("c", "segregated", 1.0)],
-                                      "p1": [run("d", "not segregated", 0.9), run("e", "not resolved", 0.9)]},
-                               value=lambda p, key: {"p0": 1000.0, "p1": 1200.0}[p])
-    rows, short = gr.Report.even_state_rows(st, ["p0", "p1"])
+                                      "p1": [run("d", "not segregated", 0.9), run("e", "not resolved", 0.9)],
+                                      "p2": [run("f", "segregated", 1.0), run("g", "segregated", 1.0)]},
+                               value=lambda p, key: {"p0": 1000.0, "p1": 1200.0, "p2": 1500.0}[p])
+    rows, short = gr.Report.even_state_rows(st, ["p0", "p1", "p2"])
     assert [n for n, _ in rows] == [1000.0] and len(rows[0][1]) == 2
     assert short == [1200.0]
