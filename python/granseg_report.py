@@ -984,7 +984,6 @@ class Report:
         self.figures.append(("Fig. 9 and 6b: eps versus N, DEM and flux model", save(fig, self.root, "fig9_eps_vs_N.png")))
 
         text = ", ".join(f"N = {n:.0f}: {eps_text(e, err, ev, raw, raw_err)}" for n, e, err, ev, raw, raw_err in rows)
-        self.relaxation_row(st, pts, model_dir)
         # An N the DEM cannot decide inside the onset bracket is the transition itself; anywhere
         # else it leaves the claim open.
         bracket = onset_bracket([(n, ev.flag()) for n, e, err, ev, *_ in rows])
@@ -1045,6 +1044,7 @@ class Report:
                 self.result(*claims[1], text, v, "; ".join(x for x in (why, left) if x), rule)
         else:
             self.result(*claims[1], "–", NOT_RUN, "no flux model (Fig. 6 study)")
+        self.relaxation_row(st, pts, model_dir)
 
     @staticmethod
     def even_state_rows(st, pts):
