@@ -965,8 +965,10 @@ def read_snapshot_index(path):
         return [(float(r["time"]), r["file"]) for r in csv.DictReader(f)]
 
 
-def read_vtk_particles(path):
-    """Centres and radii from granseg's legacy VTK file; values may wrap over lines."""
+def read_vtk_blocks(path):
+    """The point data of granseg's legacy VTK file: {"points": [[x, y, z], ...], and per
+    SCALARS or VECTORS block its name: a list of values or of 3-vectors} (radius, velocity,
+    angular_velocity); values may wrap over lines."""
     with open(path) as f:
         lines = f.read().splitlines()
 
@@ -979,7 +981,7 @@ def read_vtk_particles(path):
             vals.extend(float(v) for v in lines[k].split())
         return vals
 
-    points, radius = None, None
+    blocks = {}
     for k, line in enumerate(lines):
         words = line.split()
         if not words:
@@ -987,13 +989,24 @@ def read_vtk_particles(path):
         if words[0] == "POINTS":
             n = int(words[1])
             flat = values_after(k, 3 * n)
-            points = [flat[3 * i:3 * i + 3] for i in range(n)]
-        elif words[0] == "SCALARS" and len(words) > 1 and words[1] == "radius" and points is not None:
-            start = k + 1 if k + 1 < len(lines) and lines[k + 1].startswith("LOOKUP_TABLE") else k
-            radius = values_after(start, len(points))
-    if points is None:
+            blocks["points"] = [flat[3 * i:3 * i + 3] for i in range(n)]
+        elif words[0] in ("SCALARS", "VECTORS") and len(words) > 1 and "points" in blocks:
+            n = len(blocks["points"])
+            if words[0] == "SCALARS":
+                start = k + 1 if k + 1 < len(lines) and lines[k + 1].startswith("LOOKUP_TABLE") else k
+                blocks[words[1]] = values_after(start, n)
+            else:
+                flat = values_after(k, 3 * n)
+                blocks[words[1]] = [flat[3 * i:3 * i + 3] for i in range(n)]
+    if "points" not in blocks:
         raise ValueError(f"{path}: no POINTS block")
-    return points, radius
+    return blocks
+
+
+def read_vtk_particles(path):
+    """Centres and radii (None without a radius block) from granseg's legacy VTK file."""
+    blocks = read_vtk_blocks(path)
+    return blocks["points"], blocks.get("radius")
 
 
 def pick_snapshots(index, count=4):
