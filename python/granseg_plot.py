@@ -990,7 +990,9 @@ def read_vtk_blocks(path):
             n = int(words[1])
             flat = values_after(k, 3 * n)
             blocks["points"] = [flat[3 * i:3 * i + 3] for i in range(n)]
-        elif words[0] in ("SCALARS", "VECTORS") and len(words) > 1 and "points" in blocks:
+        elif words[0] in ("SCALARS", "VECTORS") and len(words) > 1:
+            if "points" not in blocks:
+                raise ValueError(f"{path}: a {words[0]} block before POINTS")
             n = len(blocks["points"])
             if words[0] == "SCALARS":
                 start = k + 1 if k + 1 < len(lines) and lines[k + 1].startswith("LOOKUP_TABLE") else k

@@ -50,9 +50,9 @@ AGREES, DIFFERS, UNRESOLVED, NOT_RUN, INFO = "agrees", "differs", "not resolved"
 SENSITIVITY_CLAIM = "eps and tau of the SJ-10 case against the contact stiffness and dt (not in the paper)"
 # Why Eq. 10 fed with the single cell's F(N) misses the double cell's eps (measured apart from
 # the reproduction: docs/model.md, "A compartment of the double cell is not the single cell").
-MODEL_PREMISE_REASON = ("the window mixes the two gases: the dense compartment runs hotter than a single cell at its "
-                        "count (1.6-1.8x at N = 2000, 2.5-2.9x next to the window; docs/model.md), which Eq. 10's "
-                        "F(N) of an isolated cell leaves out, so the DEM's even state holds longer and its eps is lower")
+MODEL_PREMISE_REASON = ("likely the window's mixing of the two gases: the dense compartment runs hotter than a "
+                        "single cell at its count (1.65-1.89x at N = 2000, 2.8-3.1x next to the window; "
+                        "docs/model.md), which Eq. 10's F(N) of an isolated cell leaves out")
 SLIDING = 5.0  # [s] sliding mean of |eps_1| used by the brief's tau definition (display only)
 
 
@@ -1044,7 +1044,11 @@ class Report:
                 verdicts = [rule_interval(m - e, math.hypot(me or 0.0, err or 0.0) if err is not None else None,
                                           -0.05, 0.05)[0] for n, m, me, e, err, _ in compared]
                 v = combine(verdicts)
-                why = ("" if v == AGREES else MODEL_PREMISE_REASON
+                # The mixing explains a model ahead of the DEM (its eps higher), not one behind it.
+                ahead = all(m - e > 0 for (n, m, me, e, err, _), vd in zip(compared, verdicts) if vd == DIFFERS)
+                why = ("" if v == AGREES else
+                       (MODEL_PREMISE_REASON if ahead else "the model's eps lies below the DEM's at some N where they "
+                                                             "differ, which the window's mixing (docs/model.md) does not explain")
                        if v == DIFFERS else "the difference is within the errors of the tolerance")
                 self.result(*claims[1], text, v, "; ".join(x for x in (why, left) if x), rule)
         else:

@@ -10,18 +10,21 @@ in each snapshot: "dense", then "dilute"), or for the single cell's whole box,
   - n: the particles in it;
   - T: the translational granular temperature, mean |v|^2 / 3 [m^2/s^2] (per unit mass; no
     mean flow is subtracted: the cell has none on average);
-  - near: the same over the particles whose centre lies within D (default 5 mm) of the window's
-    plane and inside its x range: the divider's opening in the double cell (y within D of the
-    divider, on the compartment's side), the virtual window NAME (default x20mm) on the side
-    wall y = 0 in the single cell, which the flux model stands for the opening.
+  - near: the same over the particles in a slab of depth D (default 5 mm) against the window,
+    inside its x and z range: the divider's opening in the double cell (centres within D of the
+    divider's plane, on the compartment's side), the virtual window NAME (default x20mm) on the
+    side wall y = 0 in the single cell, which the flux model takes for the opening (centres
+    from R, where they meet the wall, to R + D: the same volume).
 Means over the snapshots with the standard error of the snapshot means (successive snapshots
 are correlated where they lie closer than the gas's relaxation, a few tenths of a second: take
 snapshots farther apart or read the errors as lower bounds). Sample the piston's phase
-evenly: a snapshot interval incommensurate with the period (0.27 s at 10 Hz), not a multiple.
+evenly: a snapshot interval that is not a multiple of the period (0.27 s at 10 Hz steps the
+phase by 0.7 of a period: 10 phases in turn).
 Prints a Markdown table. What it is for: whether a compartment of the double cell is the
 single cell at the same count that Eq. 10 assumes (docs/model.md, "Where the premise fails").
 """
 import argparse
+import json
 import math
 import os
 import statistics
@@ -42,24 +45,37 @@ def temperature(velocities):
 def regions(run_dir, depth, window):
     """(kind, selectors): selectors map a group name to (in_group(p), near_window(p)) on centres
     p = (x, y, z), from the run's summary.json geometry and, for the single cell, its config's
-    virtual window."""
+    virtual window. The near region is a slab of the given depth from the nearest plane centres
+    can reach: the divider's own plane inside the opening (centres pass through it), the side
+    wall's plane plus a radius in the single cell (a centre stays R from a wall), so that the
+    two count particles in the same volume."""
     with open(os.path.join(run_dir, "summary.json")) as f:
-        geo = __import__("json").load(f).get("geometry", {})
+        geo = json.load(f).get("geometry", {})
     if geo.get("kind") == "double":
         wall = geo["width"] + 0.5 * geo.get("divider_thickness", 0.0)
         lo = geo["window_center"] - 0.5 * geo["window_width"]
         hi = geo["window_center"] + 0.5 * geo["window_width"]
+        bottom = geo.get("window_bottom", 0.0)
+        top = bottom + geo.get("window_height", geo.get("height", math.inf))
+
+        def opening(p):
+            return lo < p[0] < hi and bottom <= p[2] <= top
+
         return "double", {
-            "1": (lambda p: p[1] < wall, lambda p: wall - depth < p[1] < wall and lo < p[0] < hi),
-            "2": (lambda p: p[1] >= wall, lambda p: wall <= p[1] < wall + depth and lo < p[0] < hi)}
+            "1": (lambda p: p[1] < wall, lambda p: wall - depth < p[1] < wall and opening(p)),
+            "2": (lambda p: p[1] >= wall, lambda p: wall <= p[1] < wall + depth and opening(p))}
     with open(os.path.join(run_dir, "config.toml"), "rb") as f:
         config = tomllib.load(f)
     found = [w for w in config.get("virtual_windows", []) if w.get("name") == window]
     if not found:
         raise SystemExit(f"granseg_window_temperature: {run_dir}: no virtual window named {window}")
+    radius = config.get("particles", {}).get("radius", 0.0)
     lo = found[0]["center"] - 0.5 * found[0]["width"]
     hi = found[0]["center"] + 0.5 * found[0]["width"]
-    return "single", {"cell": (lambda p: True, lambda p: p[1] < depth and lo < p[0] < hi)}
+    bottom = found[0].get("bottom", 0.0)
+    top = bottom + found[0].get("height", math.inf)
+    return "single", {"cell": (lambda p: True,
+                               lambda p: p[1] < radius + depth and lo < p[0] < hi and bottom <= p[2] <= top)}
 
 
 def snapshot_rows(run_dir, after, depth, window):
