@@ -960,6 +960,12 @@ def plot_fluxes(run_dir, summary, ts, config):
     return save(fig, run_dir, "fluxes.png")
 
 
+def compartment_boundary(geo):
+    """The y at which a double cell's compartments meet (summary.json geometry): the divider's
+    mid-plane, W + thickness / 2; compartment 1 below, 2 above."""
+    return geo["width"] + 0.5 * geo.get("divider_thickness", 0.0)
+
+
 def read_snapshot_index(path):
     with open(path, newline="") as f:
         return [(float(r["time"]), r["file"]) for r in csv.DictReader(f)]
@@ -1039,7 +1045,7 @@ def plot_topview(run_dir, summary, config):
         return None
     L, W = 1e3 * geo["length"], 1e3 * geo["width"]
     D = 1e3 * geo.get("divider_thickness", 0.0)
-    mid = W + 0.5 * D  # compartment 1 below, 2 above
+    mid = 1e3 * compartment_boundary(geo)
     x_lo = 1e3 * (geo["window_center"] - 0.5 * geo["window_width"])
     x_hi = 1e3 * (geo["window_center"] + 0.5 * geo["window_width"])
     chosen = pick_snapshots(index)

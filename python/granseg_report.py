@@ -1130,18 +1130,17 @@ class Report:
                         yerr=[statistics.stdev(v) / math.sqrt(len(v)) for _, v in shown], ls="none", marker=".",
                         ms=3, lw=0.6, color=COLORS[c % len(COLORS)],
                         label=f"double cell, N = {st.value(p, 'particles.count'):.0f}")
-        for name, draw in (("flux_input.csv", "table"), ("flux_function.csv", "line")):
-            path = os.path.join(model_dir, name) if model_dir else ""
-            if not os.path.exists(path):
-                continue
-            rows = read_rows(path)
-            if draw == "table":
-                ax.errorbar([float(r["N"]) for r in rows], [float(r["rate"]) for r in rows],
-                            yerr=[float(r["rate_stderr"] or 0.0) for r in rows], ls="none", marker="s", ms=3,
-                            capsize=2, color="k", label="single cell F(N) (the model's input)")
-            else:
-                ax.plot([float(r["N"]) for r in rows], [float(r["F"]) for r in rows], lw=0.8, color="0.5",
-                        label="its interpolant")
+        table = os.path.join(model_dir, "flux_input.csv") if model_dir else ""
+        if os.path.exists(table):
+            rows = read_rows(table)
+            ax.errorbar([float(r["N"]) for r in rows], [float(r["rate"]) for r in rows],
+                        yerr=[float(r["rate_stderr"] or 0.0) for r in rows], ls="none", marker="s", ms=3,
+                        capsize=2, color="k", label="single cell F(N) (the model's input)")
+        line = os.path.join(model_dir, "flux_function.csv") if model_dir else ""
+        if os.path.exists(line):
+            rows = read_rows(line)
+            ax.plot([float(r["N"]) for r in rows], [float(r["F"]) for r in rows], lw=0.8, color="0.5",
+                    label="its interpolant")
         ax.set_xlabel("particles in the compartment n")
         ax.set_ylabel("window flux out of it [1/s]")
         # Within one even run the points rise with n whatever F is: a count above N/2 is one on its
@@ -1865,11 +1864,11 @@ def zero_crossing(points):
     if len({n for n, _ in points}) < 3 or len(points) < 4:
         return None
     k = len(points)
+    slope, intercept, _ = linear_fit([n for n, _ in points], [r for _, r in points])
     mx = statistics.fmean(n for n, _ in points)
-    my = statistics.fmean(r for _, r in points)
+    my = intercept + slope * mx
     sxx = sum((n - mx) ** 2 for n, _ in points)
-    slope = sum((n - mx) * (r - my) for n, r in points) / sxx
-    resid = sum((r - my - slope * (n - mx)) ** 2 for n, r in points) / (k - 2)
+    resid = sum((r - intercept - slope * n) ** 2 for n, r in points) / (k - 2)
     slope_se = math.sqrt(resid / sxx)
     if not slope + student_t.ppf(1 - THREE_SIGMA_TAIL / 2, k - 2) * slope_se < 0:
         return None

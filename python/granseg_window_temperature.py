@@ -32,7 +32,8 @@ import sys
 import tomllib
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from granseg_plot import read_snapshot_index, read_vtk_blocks  # noqa: E402
+from granseg_plot import compartment_boundary, read_snapshot_index, read_vtk_blocks  # noqa: E402
+from granseg_report import fmt, seed_mean  # noqa: E402
 
 
 def temperature(velocities):
@@ -52,7 +53,7 @@ def regions(run_dir, depth, window):
     with open(os.path.join(run_dir, "summary.json")) as f:
         geo = json.load(f).get("geometry", {})
     if geo.get("kind") == "double":
-        wall = geo["width"] + 0.5 * geo.get("divider_thickness", 0.0)
+        wall = compartment_boundary(geo)
         lo = geo["window_center"] - 0.5 * geo["window_width"]
         hi = geo["window_center"] + 0.5 * geo["window_width"]
         bottom = geo.get("window_bottom", 0.0)
@@ -105,20 +106,6 @@ def snapshot_rows(run_dir, after, depth, window):
     return out
 
 
-def mean_se(values):
-    v = [x for x in values if x is not None]
-    if not v:
-        return None, None
-    return statistics.fmean(v), (statistics.stdev(v) / math.sqrt(len(v)) if len(v) > 1 else None)
-
-
-def fmt(pair, digits=3):
-    m, se = pair
-    if m is None:
-        return "–"
-    return f"{m:.{digits}g}" + (f" ± {se:.2g}" if se is not None else "")
-
-
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("runs", nargs="+")
@@ -135,9 +122,9 @@ def main(argv=None):
             continue
         for k, name in enumerate(r[0] for r in snaps[0]):
             col = [s[k] for s in snaps]
-            print(f"| {run_dir} | {name} | {len(snaps)} | {fmt(mean_se([c[1] for c in col]), 4)} | "
-                  f"{fmt(mean_se([c[2] for c in col]))} | {fmt(mean_se([c[3] for c in col]))} | "
-                  f"{fmt(mean_se([c[4] for c in col]))} |")
+            cells = [seed_mean([c[j] for c in col])[:2] for j in (1, 2, 3, 4)]
+            print(f"| {run_dir} | {name} | {len(snaps)} | {fmt(*cells[0], digits=4)} | {fmt(*cells[1])} | "
+                  f"{fmt(*cells[2])} | {fmt(*cells[3])} |")
     return 0
 
 
